@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.20)
+project(mmexplore VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MMX_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(MMX_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(MMX_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(assimp REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings and sanitizers per target, never in global flags.
+add_library(mmx_options INTERFACE)
+target_compile_options(mmx_options INTERFACE -Wall -Wextra)
+if(MMX_SANITIZE)
+  target_compile_options(mmx_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(mmx_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# The git revision, baked in at configure time for `mmexplore --version`.
+execute_process(
+  COMMAND git describe --always --dirty --abbrev=10
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+  OUTPUT_VARIABLE MMX_GIT_REVISION
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT MMX_GIT_REVISION)
+  set(MMX_GIT_REVISION "unknown")
+endif()
+configure_file(src/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
+
+# The core library: every module under src/, one target.
+file(GLOB_RECURSE MMX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+add_library(mmx STATIC ${MMX_SOURCES} ${CMAKE_BINARY_DIR}/generated/version.cpp)
+target_include_directories(mmx PUBLIC ${CMAKE_SOURCE_DIR}/include)
+target_link_libraries(mmx
+  PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Threads::Threads
+  PRIVATE mmx_options embree assimp::assimp yaml-cpp nlohmann_json::nlohmann_json PNG::PNG)
+
+add_subdirectory(apps)
+
+if(MMX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
