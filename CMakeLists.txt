@@ -21,6 +21,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # image decoding for mesh textures
 
 # Warnings and sanitizers per target, never in global flags.
 add_library(mmx_options INTERFACE)
@@ -45,9 +47,12 @@ configure_file(src/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONL
 file(GLOB_RECURSE MMX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(mmx STATIC ${MMX_SOURCES} ${CMAKE_BINARY_DIR}/generated/version.cpp)
 target_include_directories(mmx PUBLIC ${CMAKE_SOURCE_DIR}/include)
+# Where the bundled configs/ and scenes/ live, for `mmexplore run` with no arguments.
+target_compile_definitions(mmx PRIVATE MMX_DATA_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(mmx
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Threads::Threads
-  PRIVATE mmx_options embree assimp::assimp yaml-cpp nlohmann_json::nlohmann_json PNG::PNG)
+  PRIVATE mmx_options embree assimp::assimp yaml-cpp nlohmann_json::nlohmann_json PNG::PNG
+          PkgConfig::STB)
 
 add_subdirectory(apps)
 

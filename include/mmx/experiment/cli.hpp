@@ -1,0 +1,44 @@
+#pragma once
+// The subcommands of `mmexplore`, callable from tests: each returns the process exit code
+// and prints errors as one line per problem.
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace mmx {
+
+constexpr int kExitOk = 0;
+constexpr int kExitFailure = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitInput = 3;
+constexpr int kExitInterrupted = 130;
+
+struct CommonOptions {
+  std::string config_file;             // "" = the bundled configs/default.yaml
+  std::vector<std::string> overrides;  // KEY=VALUE
+};
+
+struct RenderRequest {
+  std::vector<double> pose;  // x, y, z, yaw_deg
+  std::string out_dir;
+  std::vector<double> thermal_range;  // min, max degC
+  int upscale = 8;
+  bool no_noise = false;
+};
+
+struct RunRequest {
+  std::string strategy;
+  std::optional<long long> seed;
+  std::optional<double> duration;
+  std::string out_dir;
+  bool force = false;
+  bool quiet = false;
+};
+
+int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& err);
+int runRender(const CommonOptions& common, const RenderRequest& req, std::ostream& out,
+              std::ostream& err);
+int runExperimentCommand(const CommonOptions& common, const RunRequest& req, std::ostream& err);
+
+}  // namespace mmx

@@ -1,0 +1,352 @@
+#pragma once
+// Visitors that walk the config structs' visit() members (see mmx/common/fields.hpp) to read
+// YAML, emit YAML and JSON, and document the keys. Included by experiment/ sources only.
+#include <yaml-cpp/yaml.h>
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "mmx/common/fields.hpp"
+#include "mmx/common/types.hpp"
+
+namespace mmx {
+
+/// Shared state of one read: where values came from, and every problem found.
+struct ReadContext {
+  std::string file;                                // config file name ("" = none)
+  std::map<std::string, std::string> override_of;  // dotted key -> "--set k=v"
+  std::vector<std::string> problems;
+};
+
+template <class T>
+struct IsVector : std::false_type {};
+template <class T>
+struct IsVector<std::vector<T>> : std::true_type {};
+
+/// Reads one YAML mapping into a struct, recording problems instead of stopping.
+class YamlReader {
+ public:
+  YamlReader(const YAML::Node& node, std::string prefix, ReadContext& ctx)
+      : node_(node), prefix_(std::move(prefix)), ctx_(ctx) {
+    if (node_ && !node_.IsNull() && !node_.IsMap()) {
+      problem(node_, prefix_.empty() ? "the document" : prefix_, "expected a mapping of keys");
+      bad_ = true;
+    }
+  }
+
+  template <class T>
+  void field(const char* key, T& value, const char* /*doc*/, Range range = Range::any()) {
+    const YAML::Node n = take(key);
+    if (!n) return;
+    const std::string path = join(key);
+    if constexpr (std::is_same_v<T, bool>) {
+      bool v;
+      if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+        return expected(n, path, "true or false");
+      value = v;
+    } else if constexpr (std::is_integral_v<T>) {
+      long long v;
+      if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v))
+        return expected(n, path, "an integer" + rangeText(range));
+      if (!range.contains(static_cast<double>(v)))
+        return expected(n, path, "an integer" + rangeText(range));
+      value = static_cast<T>(v);
+    } else if constexpr (std::is_floating_point_v<T>) {
+      double v;
+      if (!n.IsScalar() || !YAML::convert<double>::decode(n, v))
+        return expected(n, path, range.describe());
+      if (!range.contains(v)) return expected(n, path, range.describe());
+      value = v;
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      if (!n.IsScalar()) return expected(n, path, "a string");
+      value = n.Scalar();
+    } else if constexpr (std::is_same_v<T, Vec3>) {
+      Vec3 v;
+      if (!n.IsSequence() || n.size() != 3)
+        return expected(n, path, "a list of 3 numbers [x, y, z]");
+      for (int i = 0; i < 3; ++i) {
+        if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v[i]))
+          return expected(n, path, "a list of 3 numbers [x, y, z]");
+      }
+      value = v;
+    } else if constexpr (IsVector<T>::value) {
+      using E = typename T::value_type;
+      static_assert(std::is_arithmetic_v<E>, "list fields hold numbers");
+      if (!n.IsSequence()) return expected(n, path, "a list of numbers");
+      T out;
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        double x;
+        if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], x) || !range.contains(x))
+          return expected(n, path, "a list of numbers, each " + range.describe());
+        out.push_back(static_cast<E>(x));
+      }
+      value = out;
+    } else {
+      static_assert(sizeof(T) == 0, "unsupported config field type");
+    }
+  }
+
+  template <class E>
+  void choice(const char* key, E& value, const std::vector<Choice<E>>& choices, const char*) {
+    const YAML::Node n = take(key);
+    if (!n) return;
+    std::string names;
+    for (const auto& c : choices) names += (names.empty() ? "" : ", ") + std::string(c.name);
+    if (n.IsScalar()) {
+      for (const auto& c : choices) {
+        if (n.Scalar() == c.name) {
+          value = c.value;
+          return;
+        }
+      }
+    }
+    expected(n, join(key), "one of " + names);
+  }
+
+  template <class S>
+  void section(const char* key, S& sub, const char*) {
+    const YAML::Node n = take(key);
+    YamlReader r(n ? n : YAML::Node(), join(key), ctx_);
+    sub.visit(r);
+    r.finish();
+  }
+
+  template <class S>
+  void list(const char* key, std::vector<S>& items, const char*) {
+    const YAML::Node n = take(key);
+    if (!n) return;
+    if (n.IsNull()) {
+      items.clear();
+      return;
+    }
+    if (!n.IsSequence()) return expected(n, join(key), "a list of mappings");
+    std::vector<S> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      S item;
+      YamlReader r(n[i], join(key) + "[" + std::to_string(i) + "]", ctx_);
+      item.visit(r);
+      r.finish();
+      out.push_back(item);
+    }
+    items = out;
+  }
+
+  void check(bool ok, const char* key, const std::string& message) {
+    if (ok || bad_) return;
+    const std::string path = join(key);
+    const YAML::Node n = node_ && node_.IsMap() ? node_[key] : YAML::Node();
+    problem(n, path, message);
+  }
+
+  /// Reports the keys that no field claimed.
+  void finish() {
+    if (!node_ || !node_.IsMap() || bad_) return;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.as<std::string>("");
+      if (!seen_.count(key)) {
+        std::string known;
+        for (const auto& k : order_) known += (known.empty() ? "" : ", ") + k;
+        problem(kv.first, join(key.c_str()), "unknown key (known keys here: " + known + ")");
+      }
+    }
+  }
+
+ private:
+  YAML::Node take(const char* key) {
+    seen_.insert(key);
+    order_.push_back(key);
+    if (!node_ || !node_.IsMap() || bad_) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node n = node_[key];
+    if (!n.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
+    return n;
+  }
+  std::string join(const char* key) const {
+    return prefix_.empty() ? std::string(key) : prefix_ + "." + key;
+  }
+  static std::string rangeText(const Range& r) {
+    if (r.unbounded()) return "";
+    std::string d = r.describe();  // "a number >= 1" -> " >= 1"
+    return d.substr(std::string("a number").size());
+  }
+  void expected(const YAML::Node& n, const std::string& path, const std::string& what) {
+    std::string got = n.IsScalar()
+                          ? "'" + n.Scalar() + "'"
+                          : (n.IsSequence() ? "a list" : (n.IsMap() ? "a mapping" : "nothing"));
+    problem(n, path, "expected " + what + ", got " + got);
+  }
+  void problem(const YAML::Node& n, const std::string& path, const std::string& message) {
+    std::ostringstream s;
+    // Values given with --set are reported as such; others by file, line and column.
+    std::string origin;
+    for (const auto& kv : ctx_.override_of) {
+      if (path == kv.first || path.rfind(kv.first + ".", 0) == 0 ||
+          path.rfind(kv.first + "[", 0) == 0)
+        origin = kv.second;
+    }
+    if (!origin.empty()) {
+      s << origin << ": ";
+    } else if (!ctx_.file.empty()) {
+      s << ctx_.file;
+      if (n && n.Mark().line >= 0) s << ":" << n.Mark().line + 1 << ":" << n.Mark().column + 1;
+      s << ": ";
+    }
+    s << "key '" << path << "': " << message;
+    ctx_.problems.push_back(s.str());
+  }
+
+  YAML::Node node_;
+  std::string prefix_;
+  ReadContext& ctx_;
+  std::set<std::string> seen_;
+  std::vector<std::string> order_;
+  bool bad_ = false;
+};
+
+/// Writes every key with its current value (the fully resolved config).
+class YamlWriter {
+ public:
+  explicit YamlWriter(YAML::Emitter& out) : out_(out) {}
+  template <class T>
+  void field(const char* key, T& value, const char* doc, Range = Range::any()) {
+    out_ << YAML::Key << key << YAML::Value;
+    if constexpr (std::is_same_v<T, Vec3>) {
+      out_ << YAML::Flow << YAML::BeginSeq << value.x() << value.y() << value.z() << YAML::EndSeq;
+    } else if constexpr (IsVector<T>::value) {
+      out_ << YAML::Flow << YAML::BeginSeq;
+      for (const auto& x : value) out_ << x;
+      out_ << YAML::EndSeq;
+    } else {
+      out_ << value;
+    }
+    out_ << YAML::Comment(doc);
+  }
+  template <class E>
+  void choice(const char* key, E& value, const std::vector<Choice<E>>& choices, const char* doc) {
+    for (const auto& c : choices)
+      if (c.value == value) out_ << YAML::Key << key << YAML::Value << c.name << YAML::Comment(doc);
+  }
+  template <class S>
+  void section(const char* key, S& sub, const char* doc) {
+    out_ << YAML::Key << key << YAML::Comment(doc) << YAML::Value << YAML::BeginMap;
+    sub.visit(*this);
+    out_ << YAML::EndMap;
+  }
+  template <class S>
+  void list(const char* key, std::vector<S>& items, const char* doc) {
+    out_ << YAML::Key << key << YAML::Comment(doc) << YAML::Value << YAML::BeginSeq;
+    for (auto& item : items) {
+      out_ << YAML::BeginMap;
+      item.visit(*this);
+      out_ << YAML::EndMap;
+    }
+    out_ << YAML::EndSeq;
+  }
+  void check(bool, const char*, const std::string&) {}
+
+ private:
+  YAML::Emitter& out_;
+};
+
+/// The same as JSON (for summary.json).
+class JsonWriter {
+ public:
+  explicit JsonWriter(nlohmann::json& out) : out_(out) {}
+  template <class T>
+  void field(const char* key, T& value, const char*, Range = Range::any()) {
+    if constexpr (std::is_same_v<T, Vec3>) {
+      out_[key] = {value.x(), value.y(), value.z()};
+    } else {
+      out_[key] = value;
+    }
+  }
+  template <class E>
+  void choice(const char* key, E& value, const std::vector<Choice<E>>& choices, const char*) {
+    for (const auto& c : choices)
+      if (c.value == value) out_[key] = c.name;
+  }
+  template <class S>
+  void section(const char* key, S& sub, const char*) {
+    nlohmann::json j = nlohmann::json::object();
+    JsonWriter w(j);
+    sub.visit(w);
+    out_[key] = j;
+  }
+  template <class S>
+  void list(const char* key, std::vector<S>& items, const char*) {
+    nlohmann::json arr = nlohmann::json::array();
+    for (auto& item : items) {
+      nlohmann::json j = nlohmann::json::object();
+      JsonWriter w(j);
+      item.visit(w);
+      arr.push_back(j);
+    }
+    out_[key] = arr;
+  }
+  void check(bool, const char*, const std::string&) {}
+
+ private:
+  nlohmann::json& out_;
+};
+
+/// Markdown rows `| key | default | meaning |` for configs/README.md.
+class DocWriter {
+ public:
+  DocWriter(std::ostream& out, std::string prefix) : out_(out), prefix_(std::move(prefix)) {}
+  template <class T>
+  void field(const char* key, T& value, const char* doc, Range range = Range::any()) {
+    std::ostringstream v;
+    if constexpr (std::is_same_v<T, Vec3>) {
+      v << "[" << value.x() << ", " << value.y() << ", " << value.z() << "]";
+    } else if constexpr (IsVector<T>::value) {
+      v << "[";
+      for (std::size_t i = 0; i < value.size(); ++i) v << (i ? ", " : "") << value[i];
+      v << "]";
+    } else if constexpr (std::is_same_v<T, bool>) {
+      v << (value ? "true" : "false");
+    } else {
+      v << value;
+    }
+    std::string allowed = range.unbounded() ? "" : " (" + range.describe().substr(9) + ")";
+    row(key, v.str(), doc + allowed);
+  }
+  template <class E>
+  void choice(const char* key, E& value, const std::vector<Choice<E>>& choices, const char* doc) {
+    std::string names, current;
+    for (const auto& c : choices) {
+      names += (names.empty() ? "" : " | ") + std::string(c.name);
+      if (c.value == value) current = c.name;
+    }
+    row(key, current, std::string(doc) + " (" + names + ")");
+  }
+  template <class S>
+  void section(const char* key, S& sub, const char*) {
+    DocWriter w(out_, join(key));
+    sub.visit(w);
+  }
+  template <class S>
+  void list(const char* key, std::vector<S>& items, const char* doc) {
+    row(key, items.empty() ? "[]" : "(" + std::to_string(items.size()) + " items)",
+        std::string(doc) + "; each item:");
+    S item;
+    DocWriter w(out_, join(key) + "[]");
+    item.visit(w);
+  }
+  void check(bool, const char*, const std::string&) {}
+
+ private:
+  std::string join(const char* key) const {
+    return prefix_.empty() ? std::string(key) : prefix_ + "." + key;
+  }
+  void row(const char* key, const std::string& def, const std::string& doc) {
+    out_ << "| `" << join(key) << "` | `" << def << "` | " << doc << " |\n";
+  }
+  std::ostream& out_;
+  std::string prefix_;
+};
+
+}  // namespace mmx

@@ -1,0 +1,67 @@
+#include "mmx/sensors/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mmx/common/random.hpp"
+
+namespace mmx {
+
+CameraSimulator::CameraSimulator(const CameraConfig& config, SensorKind kind)
+    : config_(config),
+      kind_(kind),
+      model_(pinholeFromConfig(config)),
+      T_body_cam_(bodyToCamera(config)),
+      rays_cam_(pixelRays(model_)) {}
+
+CameraFrame CameraSimulator::render(const Scene& scene, const Isometry3& T_world_body,
+                                    std::int64_t frame_index, double t, std::uint64_t seed,
+                                    bool add_noise) const {
+  CameraFrame frame;
+  frame.index = frame_index;
+  frame.t = t;
+  frame.T_world_cam = T_world_body * T_body_cam_;
+  frame.model = model_;
+  frame.min_range = config_.min_range;
+  frame.max_range = config_.max_range;
+  const int n = model_.numPixels();
+  frame.values.resize(static_cast<std::size_t>(n));
+
+  // Rays into the world; cast from t = 0 so that a surface closer than min_range occludes
+  // (and gives no return) instead of being seen through.
+  const Mat3 R = frame.T_world_cam.linear();
+  const Vec3 origin = frame.T_world_cam.translation();
+  std::vector<Vec3> dirs(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i)
+    dirs[static_cast<std::size_t>(i)] = R * rays_cam_[static_cast<std::size_t>(i)];
+  std::vector<float> distance(static_cast<std::size_t>(n));
+  std::vector<float> temperature(static_cast<std::size_t>(n));
+  scene.intersectMany(origin, dirs.data(), n, 0.0, config_.max_range, distance.data(),
+                      kind_ == SensorKind::kThermal ? temperature.data() : nullptr);
+
+  // Noise in pixel order from the frame's own stream: the same numbers for any thread count.
+  Rng rng(
+      streamSeed(seed, static_cast<std::uint64_t>(kind_), static_cast<std::uint64_t>(frame_index)));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < n; ++i) {
+    const float d = distance[static_cast<std::size_t>(i)];
+    const double noise = rng.normal();  // drawn for every pixel, so pixels keep their numbers
+    if (std::isnan(d) || d < config_.min_range) {
+      frame.values[static_cast<std::size_t>(i)] = nan;
+      continue;
+    }
+    const double s = add_noise ? sigma(d) * noise : 0.0;
+    if (kind_ == SensorKind::kDepth) {
+      // Depth noise cannot push a return outside the sensor's range.
+      frame.values[static_cast<std::size_t>(i)] =
+          static_cast<float>(std::clamp(d + s, config_.min_range, config_.max_range));
+    } else {
+      frame.values[static_cast<std::size_t>(i)] =
+          static_cast<float>(temperature[static_cast<std::size_t>(i)] + s);
+    }
+  }
+  return frame;
+}
+
+}  // namespace mmx
