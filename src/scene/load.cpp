@@ -20,6 +20,8 @@ namespace mmx {
 
 namespace fs = std::filesystem;
 
+void checkPlyStructure(const std::string& file);  // ply_check.cpp
+
 Eigen::Affine3d SceneTransformConfig::matrix() const {
   // Rotation taking the file's up axis onto +z.
   Mat3 R_up = Mat3::Identity();
@@ -120,6 +122,7 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
     if (!probe.good()) throw SceneError(name + ": cannot be opened for reading");
   }
 
+  checkPlyStructure(name);
   Assimp::Importer importer;
   // Keep vertex colours as they are (no normals or UV generation); flatten the node
   // hierarchy so that every mesh is in file coordinates.
@@ -195,7 +198,15 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3) continue;
-      for (int k = 0; k < 3; ++k) out.indices.push_back(base + face.mIndices[k]);
+      for (int k = 0; k < 3; ++k) {
+        // assimp passes out-of-range indices of some formats (PLY) through unchecked.
+        if (face.mIndices[k] >= mesh->mNumVertices) {
+          throw SceneError(name + ": corrupt mesh: face " + std::to_string(f) + " uses vertex " +
+                           std::to_string(face.mIndices[k]) + " of " +
+                           std::to_string(mesh->mNumVertices));
+        }
+        out.indices.push_back(base + face.mIndices[k]);
+      }
       out.source.push_back(-1);
     }
   }
