@@ -30,6 +30,7 @@ struct GridGeometry {
   std::int64_t numCells() const {
     return static_cast<std::int64_t>(dims.x()) * dims.y() * dims.z();
   }
+  /// True if cell coordinates c are in the grid.
   bool inside(const Vec3i& c) const {
     return c.x() >= 0 && c.y() >= 0 && c.z() >= 0 && c.x() < dims.x() && c.y() < dims.y() &&
            c.z() < dims.z();
@@ -88,8 +89,9 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
   }
   if (s0 > s1) return;
 
-  const Vec3 p0 = a + s0 * d;
-  const Vec3 p1 = a + s1 * d;
+  // Unclipped ends are used as given, so the last cell is exactly cellOf(b).
+  const Vec3 p0 = s0 == 0.0 ? a : Vec3(a + s0 * d);
+  const Vec3 p1 = s1 == 1.0 ? b : Vec3(a + s1 * d);
   Vec3i c = g.cellOf(p0);
   Vec3i c_end = g.cellOf(p1);
   // Points on the far faces of the box belong to the last cell inside.
@@ -105,7 +107,9 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
   const Vec3 dir = d / length;
   for (int i = 0; i < 3; ++i) {
     step[i] = dir[i] > 0.0 ? 1 : (dir[i] < 0.0 ? -1 : 0);
-    remaining[i] = std::abs(c_end[i] - c[i]);
+    // Rounding is monotone, so c_end lies on the side of c that step points to; the max()
+    // keeps a count of zero (never a step backwards) should it not.
+    remaining[i] = std::max(0, step[i] * (c_end[i] - c[i]));
     if (step[i] == 0) {
       t_max[i] = std::numeric_limits<double>::infinity();
       t_delta[i] = std::numeric_limits<double>::infinity();

@@ -1,0 +1,265 @@
+#pragma once
+// The multimodal voxel map of Sect. II-B/II-C: a dense grid whose cells hold
+// {p(o), sigma_m^2, s_hat}, updated from one ToF frame and (optionally) one thermal frame at a
+// time, with the spatial and thermal entropies (the experiment's output) kept incrementally.
+//
+// Layout: parallel flat channels indexed by GridGeometry::index (x fastest) so that the
+// planners' hot loops read one channel at a time:
+//   log-odds (float), flags (uint8: known, has temperature), thermal mean (float, degC),
+//   thermal variance (float, degC^2, the prior where no estimate), frame stamp (uint32).
+#include <atomic>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mmx/common/fields.hpp"
+#include "mmx/common/types.hpp"
+#include "mmx/map/grid.hpp"
+#include "mmx/sensors/camera.hpp"
+
+namespace mmx {
+
+/// What a ToF beam without a return (NaN: nothing within [min_range, max_range]) does.
+enum class NoReturn {
+  kClear,   // the beam's cells up to max_range are observed free
+  kIgnore,  // the beam is dropped
+};
+
+/// Measurement variance sigma_r^2 of a thermal observation of a cell (eqs. 4-6).
+enum class ThermalNoise {
+  kOccupancy,            // sigma_r^2 = 1 - p(o): the paper's reading of eq. (9)
+  kOccupancyPlusSensor,  // sigma_r^2 = 1 - p(o) + (sigma0 + sigma_per_m * r)^2
+  kSensor,               // sigma_r^2 = (sigma0 + sigma_per_m * r)^2
+};
+
+/// Config section `map`. Log-odds values are natural-log odds, eq. (1).
+struct MapConfig {
+  double resolution = 0.1;  // cell edge (m)
+  double margin = 0.5;      // grid = scene bounds grown by this on every side (m)
+  // Inverse sensor model, eq. (3): l_t = clamp(l_{t-1} + ism - l0, min, max).
+  double log_odds_hit = 0.85;   // ism value of the cell holding a return (p = 0.70)
+  double log_odds_miss = -0.4;  // ism value of a cell a beam passes through (p = 0.40)
+  double log_odds_min = -2.0;   // clamping bounds (p = 0.12 .. 0.97)
+  double log_odds_max = 3.5;
+  double log_odds_prior = 0.0;        // l0: every cell starts here (p = 0.5)
+  double occupied_probability = 0.6;  // occupied(i): known and p(o) > this
+  double free_probability = 0.45;     // free(i): known and p(o) < this
+  NoReturn no_return = NoReturn::kClear;
+  double memory_budget_mb = 1024.0;  // construction refuses larger grids (MapBudgetError)
+  // Thermal layer, eqs. (4)-(6).
+  double thermal_prior_variance = 1.0;  // sigma_m^2 of a cell never observed (degC^2)
+  double thermal_process_noise = 0.0;   // sigma_q^2 (degC^2), 0 = stationary, as in the paper
+  ThermalNoise thermal_noise = ThermalNoise::kOccupancy;
+  double thermal_noise_sigma0 = 0.2;       // sensor term of sigma_r at zero range (degC)
+  double thermal_noise_sigma_per_m = 0.2;  // its growth per metre from the thermal camera
+  double thermal_min_variance = 1e-4;      // floor of sigma_r^2 (degC^2), keeps gains finite
+
+  template <class V>
+  void visit(V& v) {
+    v.field("resolution", resolution, "voxel edge length (m)", Range::positive());
+    v.field("margin", margin, "grid extends the scene bounds by this on every side (m)",
+            Range::nonNegative());
+    v.field("log_odds_hit", log_odds_hit, "inverse sensor model: log-odds of a cell with a return",
+            Range::any());
+    v.field("log_odds_miss", log_odds_miss,
+            "inverse sensor model: log-odds of a cell a beam passes through", Range::any());
+    v.field("log_odds_min", log_odds_min, "lower clamping bound of the log-odds", Range::any());
+    v.field("log_odds_max", log_odds_max, "upper clamping bound of the log-odds", Range::any());
+    v.field("log_odds_prior", log_odds_prior, "prior log-odds l0 of every cell (0: p = 0.5)",
+            Range::any());
+    v.field("occupied_probability", occupied_probability,
+            "a known cell with p(o) above this is occupied", Range::open(0, 1));
+    v.field("free_probability", free_probability, "a known cell with p(o) below this is free",
+            Range::open(0, 1));
+    v.choice("no_return", no_return, {{"clear", NoReturn::kClear}, {"ignore", NoReturn::kIgnore}},
+             "ToF beams without a return: clear free space up to max range, or ignore them");
+    v.field("memory_budget_mb", memory_budget_mb, "largest grid allowed (MiB)", Range::positive());
+    v.field("thermal_prior_variance", thermal_prior_variance,
+            "temperature variance of an unobserved cell (degC^2)", Range::positive());
+    v.field("thermal_process_noise", thermal_process_noise,
+            "Kalman process noise sigma_q^2 (degC^2), eq. (4)", Range::nonNegative());
+    v.choice("thermal_noise", thermal_noise,
+             {{"occupancy", ThermalNoise::kOccupancy},
+              {"occupancy_plus_sensor", ThermalNoise::kOccupancyPlusSensor},
+              {"sensor", ThermalNoise::kSensor}},
+             "measurement variance sigma_r^2: 1 - p(o) (eq. 9), plus the sensor noise, or the "
+             "sensor noise alone");
+    v.field("thermal_noise_sigma0", thermal_noise_sigma0,
+            "sensor term of sigma_r at zero range (degC)", Range::nonNegative());
+    v.field("thermal_noise_sigma_per_m", thermal_noise_sigma_per_m,
+            "growth of the sensor term of sigma_r per metre (degC/m)", Range::nonNegative());
+    v.field("thermal_min_variance", thermal_min_variance, "floor of sigma_r^2 (degC^2)",
+            Range::positive());
+    v.check(log_odds_min < log_odds_max, "log_odds_max", "must be greater than log_odds_min");
+    v.check(log_odds_prior >= log_odds_min && log_odds_prior <= log_odds_max, "log_odds_prior",
+            "must lie within [log_odds_min, log_odds_max]");
+    v.check(log_odds_hit > log_odds_prior, "log_odds_hit", "must be greater than log_odds_prior");
+    v.check(log_odds_miss < log_odds_prior, "log_odds_miss", "must be less than log_odds_prior");
+    v.check(free_probability <= occupied_probability, "free_probability",
+            "must not exceed occupied_probability");
+  }
+};
+
+/// Thrown by the VoxelMap constructor when the grid would exceed memory_budget_mb.
+class MapBudgetError : public std::runtime_error {
+ public:
+  MapBudgetError(const std::string& what, std::int64_t bytes_needed, std::int64_t budget_bytes)
+      : std::runtime_error(what), bytes_needed_(bytes_needed), budget_bytes_(budget_bytes) {}
+  std::int64_t bytesNeeded() const { return bytes_needed_; }
+  std::int64_t budgetBytes() const { return budget_bytes_; }
+
+ private:
+  std::int64_t bytes_needed_;
+  std::int64_t budget_bytes_;
+};
+
+/// Counts of one integrate() call.
+struct IntegrateStats {
+  std::int64_t tof_beams = 0;      // pixels of the ToF frame
+  std::int64_t hit_cells = 0;      // cells updated as hits (one per cell per frame)
+  std::int64_t miss_cells = 0;     // cells updated as misses
+  std::int64_t thermal_case1 = 0;  // thermal pixels associated with a ToF point (case 1)
+  std::int64_t thermal_case2 = 0;  // thermal pixels that met a cell known occupied (case 2)
+  std::int64_t thermal_cells = 0;  // cells whose temperature was updated
+};
+
+/// Entropy of a Bernoulli variable with log-odds l, in bits (stable for large |l|).
+inline double binaryEntropyBitsFromLogOdds(double l) {
+  const double a = std::fabs(l);
+  const double e = std::exp(-a);  // = min(p, 1-p) / max(p, 1-p)
+  // H = log(1 + e^-a) + a e^-a / (1 + e^-a), in nats.
+  return (std::log1p(e) + a * e / (1.0 + e)) * 1.4426950408889634;
+}
+
+/// p(o) from the log-odds, eq. (2).
+inline double probabilityFromLogOdds(double l) { return 1.0 - 1.0 / (1.0 + std::exp(l)); }
+
+/// Differential entropy of a Gaussian of variance var, in bits: 1/2 log2(2 pi e var).
+inline double gaussianEntropyBits(double var) {
+  return 0.5 * std::log2(2.0 * kPi * 2.718281828459045 * var);
+}
+
+/// The dense occupancy + thermal map.
+///
+/// Thread-safety: const members may be called concurrently from any number of threads;
+/// integrate() must not run concurrently with any other member (it parallelises itself with
+/// OpenMP). Results are bit-identical whatever the number of OpenMP threads.
+class VoxelMap {
+ public:
+  static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
+  static constexpr std::uint8_t kTemperature = 2;  // flag: has a temperature estimate
+  /// Bytes of storage per cell (all channels).
+  static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 4;
+
+  /// Grid over [bounds_min - margin, bounds_max + margin], grown by half a cell on each side
+  /// so that the faces of the bounds lie at cell centres: origin = bounds_min - margin -
+  /// resolution / 2. Throws MapBudgetError when it would exceed config.memory_budget_mb,
+  /// std::invalid_argument on an invalid config or bounds.
+  VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& bounds_max);
+
+  const GridGeometry& geometry() const { return geometry_; }
+  const MapConfig& config() const { return config_; }
+  std::int64_t numCells() const { return geometry_.numCells(); }
+
+  // Per-cell state. i is a flat index of geometry().
+  bool known(std::int64_t i) const { return flags_[idx(i)] & kKnown; }
+  float logOdds(std::int64_t i) const { return log_odds_[idx(i)]; }
+  /// p(o), eq. (2); the prior (0.5 for l0 = 0) for an unknown cell.
+  double probability(std::int64_t i) const { return probabilityFromLogOdds(logOdds(i)); }
+  bool occupied(std::int64_t i) const { return known(i) && logOdds(i) > occupied_log_odds_; }
+  bool free(std::int64_t i) const { return known(i) && logOdds(i) < free_log_odds_; }
+  bool hasTemperature(std::int64_t i) const { return flags_[idx(i)] & kTemperature; }
+  /// Filtered temperature s_hat (degC); NaN if the cell has no temperature estimate.
+  float thermalMean(std::int64_t i) const { return thermal_mean_[idx(i)]; }
+  /// sigma_m^2 (degC^2); thermal_prior_variance if the cell has no estimate.
+  float thermalVariance(std::int64_t i) const { return thermal_var_[idx(i)]; }
+
+  /// Integrate one ToF frame and, if given, the thermal frame taken at the same time:
+  /// occupancy by eqs. (1)-(3), then temperature by eqs. (4)-(6) with the two association
+  /// cases of Sect. III-B. Each cell gets at most one occupancy and one thermal update per
+  /// call; a cell holding a return is never cleared by another beam of the same frame.
+  IntegrateStats integrate(const CameraFrame& tof, const CameraFrame* thermal);
+
+  /// Sum over all cells of H_b(p(o)) in bits (unknown cell: 1 bit for l0 = 0). O(1).
+  double spatialEntropy() const { return fromQuanta(spatial_entropy_q_); }
+  /// Sum over all cells of 1/2 log2(2 pi e sigma_m^2) in bits, unobserved cells at the prior.
+  double thermalEntropy() const { return fromQuanta(thermal_entropy_q_); }
+  /// The same sums recomputed over the whole grid, O(cells); equal to the incremental values
+  /// exactly (both add the same per-cell terms, rounded to 2^-32 bit, as integers).
+  double spatialEntropyFull() const;
+  double thermalEntropyFull() const;
+
+  /// Log-odds thresholds equivalent to occupied_probability and free_probability.
+  float occupiedLogOdds() const { return occupied_log_odds_; }
+  float freeLogOdds() const { return free_log_odds_; }
+
+  // Raw channels for hot loops (numCells() entries each, indexed by geometry().index).
+  const float* logOddsData() const { return log_odds_.data(); }
+  const std::uint8_t* flagsData() const { return flags_.data(); }
+  const float* thermalMeanData() const { return thermal_mean_.data(); }
+  const float* thermalVarianceData() const { return thermal_var_.data(); }
+
+  /// sigma_r^2 of a thermal observation of a cell with occupancy p at range r_m (m) from the
+  /// thermal camera, by config.thermal_noise, floored at thermal_min_variance.
+  double thermalMeasurementVariance(double p_occupied, double r_m) const;
+
+  /// Number of integrate() calls so far.
+  std::int64_t framesIntegrated() const { return frames_; }
+
+ private:
+  struct ThermalObservation {
+    std::int64_t cell;
+    int pixel;         // thermal pixel index, for a deterministic order
+    int kind;          // 1 or 2: association case of Sect. III-B
+    float value;       // measured temperature (degC)
+    float range_m;     // distance from the thermal camera
+    float p_occupied;  // case 2: p(o) at t-1 (case 1 reads the updated p after the update)
+  };
+
+  static std::size_t idx(std::int64_t i) {
+    assert(i >= 0);
+    return static_cast<std::size_t>(i);
+  }
+  static constexpr double kQuantum = 4294967296.0;  // entropy quanta per bit (2^32)
+  static std::int64_t toQuanta(double bits) { return std::llround(bits * kQuantum); }
+  static double fromQuanta(std::int64_t q) { return static_cast<double>(q) / kQuantum; }
+  std::int64_t spatialQuanta(float l) const { return toQuanta(binaryEntropyBitsFromLogOdds(l)); }
+  std::int64_t thermalQuanta(float var) const { return toQuanta(gaussianEntropyBits(var)); }
+
+  void nextStamp();
+  static void cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays);
+  void updateThermal(const ThermalObservation* obs, std::size_t n);
+
+  MapConfig config_;
+  GridGeometry geometry_;
+  float hit_ = 0, miss_ = 0, lmin_ = 0, lmax_ = 0, l0_ = 0;
+  float occupied_log_odds_ = 0, free_log_odds_ = 0;
+
+  std::vector<float> log_odds_;
+  std::vector<std::uint8_t> flags_;
+  std::vector<float> thermal_mean_;
+  std::vector<float> thermal_var_;
+  // Frame stamps: hit_tag_ marks a cell that holds a return of the current frame, miss_tag_
+  // one already cleared by it. Atomic so that parallel beams claim each cell exactly once.
+  std::unique_ptr<std::atomic<std::uint32_t>[]> stamp_;
+  std::uint32_t hit_tag_ = 0, miss_tag_ = 1;
+
+  std::int64_t spatial_entropy_q_ = 0;
+  std::int64_t thermal_entropy_q_ = 0;
+  std::int64_t frames_ = 0;
+
+  // Per-frame scratch, kept to avoid allocating per frame.
+  PinholeModel tof_model_, thermal_model_;
+  std::vector<Vec3> tof_rays_cam_, thermal_rays_cam_;
+  std::vector<Vec3> tof_points_world_;      // return point per ToF pixel
+  std::vector<std::int64_t> tof_hit_cell_;  // its cell, -1 for none
+  std::vector<int> thermal_best_tof_;       // nearest associated ToF pixel per thermal pixel
+  std::vector<float> thermal_best_range_;
+  std::vector<ThermalObservation> thermal_obs_;
+};
+
+}  // namespace mmx

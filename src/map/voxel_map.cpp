@@ -1,0 +1,330 @@
+#include "mmx/map/voxel_map.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace mmx {
+
+namespace {
+
+float logit(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
+
+bool sameModel(const PinholeModel& a, const PinholeModel& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy &&
+         a.cx == b.cx && a.cy == b.cy;
+}
+
+}  // namespace
+
+VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& bounds_max)
+    : config_(config) {
+  const MapConfig& c = config_;
+  if (!(c.resolution > 0.0) || !(c.margin >= 0.0))
+    throw std::invalid_argument("map: resolution must be > 0 and margin >= 0");
+  if (!(c.log_odds_min < c.log_odds_max) || c.log_odds_prior < c.log_odds_min ||
+      c.log_odds_prior > c.log_odds_max || !(c.log_odds_hit > c.log_odds_prior) ||
+      !(c.log_odds_miss < c.log_odds_prior))
+    throw std::invalid_argument(
+        "map: need log_odds_min <= log_odds_prior <= log_odds_max and miss < prior < hit");
+  if (!(c.thermal_prior_variance > 0.0) || !(c.thermal_min_variance > 0.0))
+    throw std::invalid_argument("map: thermal variances must be > 0");
+  if (!(bounds_min.array() <= bounds_max.array()).all())
+    throw std::invalid_argument("map: bounds_min must not exceed bounds_max");
+
+  // The grid is shifted by half a cell so that the faces of the bounds (a scene's floor and
+  // outer walls) lie at cell centres, not on cell boundaries where rounding would split
+  // their returns between two layers of cells. Dimensions are computed in double first so
+  // that a huge request is reported, not overflowed.
+  const Vec3 origin = bounds_min - Vec3::Constant(c.margin + 0.5 * c.resolution);
+  const Vec3 extent = bounds_max - bounds_min + Vec3::Constant(2.0 * c.margin + c.resolution);
+  Vec3i dims;
+  double cells = 1.0;
+  for (int a = 0; a < 3; ++a) {
+    const double n = std::max(1.0, std::ceil(extent[a] / c.resolution - 1e-9));
+    cells *= n;
+    dims[a] = n > 2e9 ? 0 : static_cast<int>(n);
+  }
+  const double bytes_needed = cells * static_cast<double>(kBytesPerCell);
+  const double budget = c.memory_budget_mb * 1024.0 * 1024.0;
+  if (bytes_needed > budget || dims.minCoeff() == 0) {
+    std::ostringstream s;
+    s << "map: a grid of " << std::ceil(extent.x() / c.resolution) << " x "
+      << std::ceil(extent.y() / c.resolution) << " x " << std::ceil(extent.z() / c.resolution)
+      << " cells at resolution " << c.resolution << " m needs " << bytes_needed << " bytes ("
+      << bytes_needed / (1024.0 * 1024.0) << " MiB), over the memory budget of " << budget
+      << " bytes (memory_budget_mb = " << c.memory_budget_mb << ")";
+    throw MapBudgetError(s.str(), static_cast<std::int64_t>(std::min(bytes_needed, 9.0e18)),
+                         static_cast<std::int64_t>(std::min(budget, 9.0e18)));
+  }
+  geometry_ = GridGeometry(origin, c.resolution, dims);
+
+  hit_ = static_cast<float>(c.log_odds_hit);
+  miss_ = static_cast<float>(c.log_odds_miss);
+  lmin_ = static_cast<float>(c.log_odds_min);
+  lmax_ = static_cast<float>(c.log_odds_max);
+  l0_ = static_cast<float>(c.log_odds_prior);
+  occupied_log_odds_ = logit(c.occupied_probability);
+  free_log_odds_ = logit(c.free_probability);
+
+  const std::size_t n = static_cast<std::size_t>(geometry_.numCells());
+  log_odds_.assign(n, l0_);
+  flags_.assign(n, 0);
+  thermal_mean_.assign(n, std::numeric_limits<float>::quiet_NaN());
+  thermal_var_.assign(n, static_cast<float>(c.thermal_prior_variance));
+  stamp_.reset(new std::atomic<std::uint32_t>[n]);
+  for (std::size_t i = 0; i < n; ++i) stamp_[i].store(0, std::memory_order_relaxed);
+
+  spatial_entropy_q_ = static_cast<std::int64_t>(n) * spatialQuanta(l0_);
+  thermal_entropy_q_ = static_cast<std::int64_t>(n) * thermalQuanta(thermal_var_[0]);
+}
+
+double VoxelMap::spatialEntropyFull() const {
+  std::int64_t q = 0;
+  for (const float l : log_odds_) q += spatialQuanta(l);
+  return fromQuanta(q);
+}
+
+double VoxelMap::thermalEntropyFull() const {
+  std::int64_t q = 0;
+  for (const float v : thermal_var_) q += thermalQuanta(v);
+  return fromQuanta(q);
+}
+
+double VoxelMap::thermalMeasurementVariance(double p_occupied, double r_m) const {
+  const double sensor_sigma =
+      config_.thermal_noise_sigma0 + config_.thermal_noise_sigma_per_m * r_m;
+  double var = 0.0;
+  switch (config_.thermal_noise) {
+    case ThermalNoise::kOccupancy:  // eq. (9): sigma_r^2 = 1 - p(o)
+      var = 1.0 - p_occupied;
+      break;
+    case ThermalNoise::kOccupancyPlusSensor:
+      var = 1.0 - p_occupied + sensor_sigma * sensor_sigma;
+      break;
+    case ThermalNoise::kSensor:
+      var = sensor_sigma * sensor_sigma;
+      break;
+  }
+  return std::max(var, config_.thermal_min_variance);
+}
+
+void VoxelMap::nextStamp() {
+  // Two tags per frame; on wrap-around every stamp is reset so no old tag can match.
+  if (miss_tag_ >= 0xFFFFFFF0u) {
+    const std::size_t n = static_cast<std::size_t>(geometry_.numCells());
+    for (std::size_t i = 0; i < n; ++i) stamp_[i].store(0, std::memory_order_relaxed);
+    miss_tag_ = 1;
+  }
+  hit_tag_ = miss_tag_ + 1;
+  miss_tag_ = miss_tag_ + 2;
+}
+
+void VoxelMap::cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays) {
+  if (!rays.empty() && sameModel(m, cached)) return;
+  cached = m;
+  rays = pixelRays(m);
+}
+
+IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* thermal) {
+  IntegrateStats stats;
+  ++frames_;
+  nextStamp();
+  const std::uint32_t hit_tag = hit_tag_;
+  const std::uint32_t miss_tag = miss_tag_;
+
+  cacheRays(tof.model, tof_model_, tof_rays_cam_);
+  const int n_tof = tof.model.numPixels();
+  stats.tof_beams = n_tof;
+  if (static_cast<int>(tof.values.size()) != n_tof)
+    throw std::invalid_argument("map: ToF frame has " + std::to_string(tof.values.size()) +
+                                " values for " + std::to_string(n_tof) + " pixels");
+  tof_points_world_.resize(static_cast<std::size_t>(n_tof));
+  tof_hit_cell_.resize(static_cast<std::size_t>(n_tof));
+
+  const Mat3 R_world_cam = tof.T_world_cam.linear();
+  const Vec3 o_world = tof.T_world_cam.translation();
+
+  // Returns and their cells. A range below min_range is not a valid return (dropped); a
+  // range beyond max_range is treated as no return (cleared up to max_range or dropped).
+  for (int k = 0; k < n_tof; ++k) {
+    const float r = tof.values[static_cast<std::size_t>(k)];
+    tof_hit_cell_[static_cast<std::size_t>(k)] = -1;
+    if (!(r >= tof.min_range && r <= tof.max_range)) continue;
+    const Vec3 p = o_world + static_cast<double>(r) * (R_world_cam * tof_rays_cam_[k]);
+    tof_points_world_[static_cast<std::size_t>(k)] = p;
+    const Vec3i c = geometry_.cellOf(p);
+    if (geometry_.inside(c)) tof_hit_cell_[static_cast<std::size_t>(k)] = geometry_.index(c);
+  }
+
+  // Thermal association (Sect. III-B) before the occupancy update, because case 2 must see
+  // the map of frames up to t-1.
+  thermal_obs_.clear();
+  if (thermal != nullptr) {
+    cacheRays(thermal->model, thermal_model_, thermal_rays_cam_);
+    const int n_th = thermal->model.numPixels();
+    if (static_cast<int>(thermal->values.size()) != n_th)
+      throw std::invalid_argument("map: thermal frame has " +
+                                  std::to_string(thermal->values.size()) + " values for " +
+                                  std::to_string(n_th) + " pixels");
+    thermal_best_tof_.assign(static_cast<std::size_t>(n_th), -1);
+    thermal_best_range_.assign(static_cast<std::size_t>(n_th),
+                               std::numeric_limits<float>::infinity());
+    const Isometry3 T_th_world = thermal->T_world_cam.inverse();
+
+    // Case 1: project each ToF return into the thermal image; the thermal pixel sees the
+    // nearest of the returns that fall into it.
+    for (int k = 0; k < n_tof; ++k) {
+      if (tof_hit_cell_[static_cast<std::size_t>(k)] < 0) continue;
+      const Vec3 p_th = T_th_world * tof_points_world_[static_cast<std::size_t>(k)];
+      int u = 0, v = 0;
+      if (!thermal->model.project(p_th, u, v)) continue;
+      const float range = static_cast<float>(p_th.norm());
+      if (!(range >= thermal->min_range && range <= thermal->max_range)) continue;
+      const std::size_t j = static_cast<std::size_t>(v * thermal->model.width + u);
+      if (!CameraFrame::isReturn(thermal->values[j])) continue;
+      if (range < thermal_best_range_[j]) {
+        thermal_best_range_[j] = range;
+        thermal_best_tof_[j] = k;
+      }
+    }
+
+    const Mat3 R_world_th = thermal->T_world_cam.linear();
+    const Vec3 o_th = thermal->T_world_cam.translation();
+    for (int j = 0; j < n_th; ++j) {
+      const float s = thermal->values[static_cast<std::size_t>(j)];
+      if (!CameraFrame::isReturn(s)) continue;
+      const int k = thermal_best_tof_[static_cast<std::size_t>(j)];
+      if (k >= 0) {
+        thermal_obs_.push_back({tof_hit_cell_[static_cast<std::size_t>(k)], j, 1, s,
+                                thermal_best_range_[static_cast<std::size_t>(j)], 0.0f});
+        ++stats.thermal_case1;
+        continue;
+      }
+      // Case 2: the first cell known occupied (frames up to t-1) within thermal range.
+      const Vec3 ray = R_world_th * thermal_rays_cam_[static_cast<std::size_t>(j)];
+      const Vec3 end = o_th + thermal->max_range * ray;
+      std::int64_t found = -1;
+      const double min_range = thermal->min_range;
+      traverseSegment(geometry_, o_th, end, [&](std::int64_t i, double, double t1) {
+        if (t1 < min_range || !occupied(i)) return true;
+        found = i;
+        return false;
+      });
+      if (found >= 0) {
+        const double r = (geometry_.center(geometry_.coords(found)) - o_th).norm();
+        thermal_obs_.push_back(
+            {found, j, 2, s, static_cast<float>(r), static_cast<float>(probability(found))});
+        ++stats.thermal_case2;
+      }
+    }
+  }
+
+  // Occupancy, hits first: one hit update per cell holding at least one return, eq. (3).
+  std::int64_t spatial_delta = 0;
+  for (int k = 0; k < n_tof; ++k) {
+    const std::int64_t i = tof_hit_cell_[static_cast<std::size_t>(k)];
+    if (i < 0) continue;
+    std::atomic<std::uint32_t>& st = stamp_[idx(i)];
+    if (st.load(std::memory_order_relaxed) == hit_tag) continue;
+    st.store(hit_tag, std::memory_order_relaxed);
+    float& l = log_odds_[idx(i)];
+    const std::int64_t before = spatialQuanta(l);
+    l = std::clamp(l + hit_ - l0_, lmin_, lmax_);
+    flags_[idx(i)] |= kKnown;
+    spatial_delta += spatialQuanta(l) - before;
+    ++stats.hit_cells;
+  }
+
+  // Misses: every cell a beam passes through before its return (or up to max_range for a
+  // beam without return), once per frame, never a cell holding a return. Beams run in
+  // parallel; a cell is claimed by exactly one beam through a compare-and-swap on its
+  // stamp, and the update does not depend on which beam claims it, so the result (and the
+  // integer entropy sum) is the same for any number of threads.
+  const bool clear_no_return = config_.no_return == NoReturn::kClear;
+  const double max_range = tof.max_range;
+  const double min_range = tof.min_range;
+  std::int64_t misses = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : spatial_delta, misses) \
+    if (n_tof >= 512)
+  for (int k = 0; k < n_tof; ++k) {
+    const float r = tof.values[static_cast<std::size_t>(k)];
+    double length;
+    if (r >= min_range && r <= max_range) {
+      length = r;
+    } else if (r < min_range || !clear_no_return) {
+      continue;
+    } else {
+      length = max_range;  // NaN (no return) or beyond max_range
+    }
+    const Vec3 end = o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
+    traverseSegment(geometry_, o_world, end, [&](std::int64_t i, double, double) {
+      std::atomic<std::uint32_t>& st = stamp_[idx(i)];
+      std::uint32_t seen = st.load(std::memory_order_relaxed);
+      if (seen == hit_tag || seen == miss_tag) return true;
+      if (!st.compare_exchange_strong(seen, miss_tag, std::memory_order_relaxed)) return true;
+      float& l = log_odds_[idx(i)];
+      const std::int64_t before = spatialQuanta(l);
+      l = std::clamp(l + miss_ - l0_, lmin_, lmax_);
+      flags_[idx(i)] |= kKnown;
+      spatial_delta += spatialQuanta(l) - before;
+      ++misses;
+      return true;
+    });
+  }
+  stats.miss_cells = misses;
+  spatial_entropy_q_ += spatial_delta;
+
+  // Temperature: group the observations by cell (deterministic order: cell, case, pixel)
+  // and apply one Kalman update per cell.
+  if (!thermal_obs_.empty()) {
+    std::sort(thermal_obs_.begin(), thermal_obs_.end(),
+              [](const ThermalObservation& a, const ThermalObservation& b) {
+                if (a.cell != b.cell) return a.cell < b.cell;
+                if (a.kind != b.kind) return a.kind < b.kind;
+                return a.pixel < b.pixel;
+              });
+    std::size_t begin = 0;
+    while (begin < thermal_obs_.size()) {
+      std::size_t end = begin + 1;
+      while (end < thermal_obs_.size() && thermal_obs_[end].cell == thermal_obs_[begin].cell) ++end;
+      updateThermal(&thermal_obs_[begin], end - begin);
+      ++stats.thermal_cells;
+      begin = end;
+    }
+  }
+  return stats;
+}
+
+void VoxelMap::updateThermal(const ThermalObservation* obs, std::size_t n) {
+  // Case 1 observations come first after sorting; when a cell has both, only case 1 (the
+  // same-frame depth association) is used. Several pixels on one cell are averaged into one
+  // observation with the mean of their sigma_r^2.
+  const int kind = obs[0].kind;
+  double s_sum = 0.0, r2_sum = 0.0;
+  std::size_t m = 0;
+  const std::int64_t i = obs[0].cell;
+  for (std::size_t q = 0; q < n && obs[q].kind == kind; ++q, ++m) {
+    // Case 1 uses p(o|z) after this frame's update, case 2 p(o) of frames up to t-1.
+    const double p = kind == 1 ? probability(i) : obs[q].p_occupied;
+    s_sum += obs[q].value;
+    r2_sum += thermalMeasurementVariance(p, obs[q].range_m);
+  }
+  const double s = s_sum / static_cast<double>(m);
+  const double sigma_r2 = r2_sum / static_cast<double>(m);
+
+  float& mean = thermal_mean_[idx(i)];
+  float& var = thermal_var_[idx(i)];
+  const std::int64_t before = thermalQuanta(var);
+  const double var_pred = static_cast<double>(var) + config_.thermal_process_noise;
+  const double g = var_pred / (var_pred + sigma_r2);  // eq. (4)
+  if (flags_[idx(i)] & kTemperature) {
+    mean = static_cast<float>(mean + g * (s - mean));  // eq. (5)
+  } else {
+    mean = static_cast<float>(s);  // s_hat initialised by the first observation (Sect. II-C)
+    flags_[idx(i)] |= kTemperature;
+  }
+  var = static_cast<float>((1.0 - g) * var_pred);  // eq. (6)
+  thermal_entropy_q_ += thermalQuanta(var) - before;
+}
+
+}  // namespace mmx

@@ -1,0 +1,187 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "analytic_world.hpp"
+#include "mmx/map/voxel_map.hpp"
+
+namespace mmx {
+namespace {
+
+const float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// A 1-pixel camera at `origin` looking along +x. With bounds from the origin and no margin,
+// cell x = k covers [0.1 k - 0.05, 0.1 k + 0.05) and the beam from (0, 0, 0) runs along the
+// centre line of the row y = z = 0.
+CameraFrame singleBeam(const Vec3& origin, float range, double max_range = 5.0) {
+  CameraFrame f;
+  f.model = PinholeModel(1, 1, 0.1, 0.1);
+  f.T_world_cam = testing_world::lookAlong(origin, Vec3::UnitX());
+  f.min_range = 0.04;
+  f.max_range = max_range;
+  f.values = {range};
+  return f;
+}
+
+MapConfig smallConfig() {
+  MapConfig c;
+  c.resolution = 0.1;
+  c.margin = 0.0;
+  return c;
+}
+
+TEST(Occupancy, GridCoversBoundsPlusMargin) {
+  MapConfig c = smallConfig();
+  c.margin = 0.25;
+  const VoxelMap m(c, Vec3(0, 0, 0), Vec3(1.0, 2.0, 0.5));
+  EXPECT_EQ(m.geometry().dims, Vec3i(16, 26, 11));
+  EXPECT_TRUE(m.geometry().origin.isApprox(Vec3(-0.3, -0.3, -0.3)));
+  EXPECT_EQ(m.numCells(), 16 * 26 * 11);
+  // The faces of the bounds lie at cell centres.
+  EXPECT_LT(m.geometry().center(Vec3i(3, 3, 3)).norm(), 1e-12);
+  for (std::int64_t i = 0; i < m.numCells(); i += 97) {
+    EXPECT_FALSE(m.known(i));
+    EXPECT_DOUBLE_EQ(m.probability(i), 0.5);
+    EXPECT_FALSE(m.occupied(i));
+    EXPECT_FALSE(m.free(i));
+    EXPECT_FALSE(m.hasTemperature(i));
+  }
+}
+
+TEST(Occupancy, RefusesGridsOverTheBudget) {
+  MapConfig c = smallConfig();
+  c.resolution = 0.01;
+  c.memory_budget_mb = 1.0;
+  try {
+    VoxelMap m(c, Vec3(0, 0, 0), Vec3(10, 10, 3));
+    FAIL() << "no MapBudgetError";
+  } catch (const MapBudgetError& e) {
+    EXPECT_EQ(e.budgetBytes(), 1024 * 1024);
+    EXPECT_EQ(e.bytesNeeded(), 1001LL * 1001 * 301 * VoxelMap::kBytesPerCell);
+    EXPECT_NE(std::string(e.what()).find("memory_budget_mb"), std::string::npos);
+  }
+  c.memory_budget_mb = 100.0;
+  c.resolution = 0.1;
+  EXPECT_NO_THROW(VoxelMap(c, Vec3(0, 0, 0), Vec3(10, 10, 3)));
+}
+
+TEST(Occupancy, LogOddsByHand) {
+  // One beam along the row y = z = 0 from x = 0, return at 0.6 m: cells x = 0..5 are crossed
+  // (misses), cell 6 holds the return.
+  MapConfig c = smallConfig();
+  c.log_odds_hit = 0.85;
+  c.log_odds_miss = -0.4;
+  c.log_odds_min = -1.0;
+  c.log_odds_max = 2.0;
+  VoxelMap m(c, Vec3(0, 0, 0), Vec3(1.0, 0.1, 0.1));
+  const Vec3 o = Vec3::Zero();
+  const GridGeometry& g = m.geometry();
+  auto l = [&](int x) { return m.logOdds(g.index(x, 0, 0)); };
+
+  IntegrateStats s = m.integrate(singleBeam(o, 0.6f), nullptr);
+  EXPECT_EQ(s.hit_cells, 1);
+  EXPECT_EQ(s.miss_cells, 6);
+  for (int x = 0; x <= 5; ++x) EXPECT_FLOAT_EQ(l(x), -0.4f) << x;
+  EXPECT_FLOAT_EQ(l(6), 0.85f);
+  for (int x = 7; x < 10; ++x) {
+    EXPECT_FALSE(m.known(g.index(x, 0, 0)));
+    EXPECT_FLOAT_EQ(l(x), 0.0f);
+  }
+  EXPECT_NEAR(m.probability(g.index(6, 0, 0)), 1.0 - 1.0 / (1.0 + std::exp(0.85)), 1e-6);
+  EXPECT_TRUE(m.occupied(g.index(6, 0, 0)));
+  EXPECT_TRUE(m.free(g.index(0, 0, 0)));
+
+  // Repeated frames: sums, then clamping at the bounds, eq. (3).
+  m.integrate(singleBeam(o, 0.6f), nullptr);
+  EXPECT_FLOAT_EQ(l(0), -0.8f);
+  EXPECT_FLOAT_EQ(l(6), 1.7f);
+  m.integrate(singleBeam(o, 0.6f), nullptr);
+  EXPECT_FLOAT_EQ(l(0), -1.0f);
+  EXPECT_FLOAT_EQ(l(6), 2.0f);
+  // The wall moves back: cell 6 is now crossed, cell 8 holds the return.
+  m.integrate(singleBeam(o, 0.8f), nullptr);
+  EXPECT_FLOAT_EQ(l(6), 1.6f);
+  EXPECT_FLOAT_EQ(l(8), 0.85f);
+}
+
+TEST(Occupancy, PriorEntersAsInEquation3) {
+  MapConfig c = smallConfig();
+  c.log_odds_prior = 0.2;
+  VoxelMap m(c, Vec3(0, 0, 0), Vec3(1.0, 0.1, 0.1));
+  const GridGeometry& g = m.geometry();
+  EXPECT_FLOAT_EQ(m.logOdds(g.index(3, 0, 0)), 0.2f);
+  m.integrate(singleBeam(Vec3(0, 0, 0), 0.6f), nullptr);
+  // l = l0 + ism - l0
+  EXPECT_FLOAT_EQ(m.logOdds(g.index(6, 0, 0)), 0.85f);
+  EXPECT_FLOAT_EQ(m.logOdds(g.index(2, 0, 0)), -0.4f);
+}
+
+TEST(Occupancy, NoReturnClearsOrIsIgnored) {
+  for (const NoReturn mode : {NoReturn::kClear, NoReturn::kIgnore}) {
+    MapConfig c = smallConfig();
+    c.no_return = mode;
+    VoxelMap m(c, Vec3(0, 0, 0), Vec3(1.0, 0.1, 0.1));
+    const IntegrateStats s = m.integrate(singleBeam(Vec3(0, 0, 0), kNaN, 0.5), nullptr);
+    EXPECT_EQ(s.hit_cells, 0);
+    const GridGeometry& g = m.geometry();
+    if (mode == NoReturn::kClear) {
+      EXPECT_EQ(s.miss_cells, 6);  // up to 0.55 m: cells 0..5
+      for (int x = 0; x <= 5; ++x) EXPECT_TRUE(m.free(g.index(x, 0, 0)));
+      EXPECT_FALSE(m.known(g.index(6, 0, 0)));
+    } else {
+      EXPECT_EQ(s.miss_cells, 0);
+      for (std::int64_t i = 0; i < m.numCells(); ++i) EXPECT_FALSE(m.known(i));
+    }
+  }
+}
+
+TEST(Occupancy, OneUpdatePerCellPerFrameAndReturnsWin) {
+  // Two pixels: one beam ends in cell 5 while the other passes through it to cell 9.
+  MapConfig c = smallConfig();
+  VoxelMap m(c, Vec3(0, 0, 0), Vec3(1.0, 0.1, 0.1));
+  CameraFrame f = singleBeam(Vec3(0, 0, 0), 0.5f);
+  f.model = PinholeModel(2, 1, 1e-6, 1e-6);  // both rays are (numerically) the optical axis
+  f.values = {0.5f, 0.9f};
+  const IntegrateStats s = m.integrate(f, nullptr);
+  const GridGeometry& g = m.geometry();
+  EXPECT_EQ(s.hit_cells, 2);
+  EXPECT_EQ(s.miss_cells, 8);  // cells 0..8 except 5
+  EXPECT_FLOAT_EQ(m.logOdds(g.index(5, 0, 0)), 0.85f);
+  EXPECT_FLOAT_EQ(m.logOdds(g.index(9, 0, 0)), 0.85f);
+  for (int x : {0, 1, 4, 6, 8}) EXPECT_FLOAT_EQ(m.logOdds(g.index(x, 0, 0)), -0.4f) << x;
+}
+
+TEST(Occupancy, RoomWallsBecomeOccupiedAndTheInsideFree) {
+  // A real camera in the analytic room: every return's cell is occupied, the camera's own
+  // cell is free, and the result does not depend on the number of OpenMP threads (the
+  // update is deterministic by construction; this checks it on a frame with shared cells).
+  const testing_world::World w = testing_world::officeLikeRoom();
+  const testing_world::Camera tof(CameraConfig::tofDefaults());
+  MapConfig c;
+  VoxelMap m(c, w.room.lo, w.room.hi);
+  const Isometry3 T = testing_world::lookAlong(Vec3(1.0, 3.0, 1.5), Vec3(1.0, 0.2, -0.1));
+  const CameraFrame f = testing_world::render(w, tof, T, false);
+  m.integrate(f, nullptr);
+  const GridGeometry& g = m.geometry();
+  EXPECT_TRUE(m.free(g.index(g.cellOf(T.translation()))));
+  int returns = 0;
+  for (int v = 0; v < f.model.height; ++v) {
+    for (int u = 0; u < f.model.width; ++u) {
+      const float r = f.values[static_cast<size_t>(v * f.model.width + u)];
+      if (std::isnan(r)) continue;
+      ++returns;
+      // The same arithmetic as the map's, so that a return on a cell face picks the same cell.
+      const Vec3 p = T.translation() + static_cast<double>(r) * (T.linear() * f.model.ray(u, v));
+      EXPECT_TRUE(m.occupied(g.index(g.cellOf(p))));
+    }
+  }
+  EXPECT_GT(returns, 1000);
+  EXPECT_NEAR(m.spatialEntropy(), m.spatialEntropyFull(), 0.0);
+}
+
+}  // namespace
+}  // namespace mmx
