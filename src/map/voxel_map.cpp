@@ -35,8 +35,10 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
   // outer walls) lie at cell centres, not on cell boundaries where rounding would split
   // their returns between two layers of cells. Dimensions are computed in double first so
   // that a huge request is reported, not overflowed.
-  const Vec3 origin = bounds_min - Vec3::Constant(c.margin + 0.5 * c.resolution);
-  const Vec3 extent = bounds_max - bounds_min + Vec3::Constant(2.0 * c.margin + c.resolution);
+  // The margin is rounded up to whole cells for the same reason.
+  const double margin = std::ceil(c.margin / c.resolution - 1e-9) * c.resolution;
+  const Vec3 origin = bounds_min - Vec3::Constant(margin + 0.5 * c.resolution);
+  const Vec3 extent = bounds_max - bounds_min + Vec3::Constant(2.0 * margin + c.resolution);
   Vec3i dims;
   double cells = 1.0;
   for (int a = 0; a < 3; ++a) {

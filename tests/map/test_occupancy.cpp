@@ -38,9 +38,10 @@ TEST(Occupancy, GridCoversBoundsPlusMargin) {
   MapConfig c = smallConfig();
   c.margin = 0.25;
   const VoxelMap m(c, Vec3(0, 0, 0), Vec3(1.0, 2.0, 0.5));
-  EXPECT_EQ(m.geometry().dims, Vec3i(16, 26, 11));
-  EXPECT_TRUE(m.geometry().origin.isApprox(Vec3(-0.3, -0.3, -0.3)));
-  EXPECT_EQ(m.numCells(), 16 * 26 * 11);
+  // The margin rounds up to 3 cells, plus half a cell.
+  EXPECT_EQ(m.geometry().dims, Vec3i(17, 27, 12));
+  EXPECT_TRUE(m.geometry().origin.isApprox(Vec3(-0.35, -0.35, -0.35)));
+  EXPECT_EQ(m.numCells(), 17 * 27 * 12);
   // The faces of the bounds lie at cell centres.
   EXPECT_LT(m.geometry().center(Vec3i(3, 3, 3)).norm(), 1e-12);
   for (std::int64_t i = 0; i < m.numCells(); i += 97) {

@@ -39,7 +39,7 @@ enum class ThermalNoise {
 /// Config section `map`. Log-odds values are natural-log odds, eq. (1).
 struct MapConfig {
   double resolution = 0.1;  // cell edge (m)
-  double margin = 0.5;      // grid = scene bounds grown by this on every side (m)
+  double margin = 0.5;      // grid = scene bounds grown by this on every side (m, whole cells)
   // Inverse sensor model, eq. (3): l_t = clamp(l_{t-1} + ism - l0, min, max).
   double log_odds_hit = 0.85;   // ism value of the cell holding a return (p = 0.70)
   double log_odds_miss = -0.4;  // ism value of a cell a beam passes through (p = 0.40)
@@ -155,10 +155,11 @@ class VoxelMap {
   /// Bytes of storage per cell (all channels).
   static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 4;
 
-  /// Grid over [bounds_min - margin, bounds_max + margin], grown by half a cell on each side
-  /// so that the faces of the bounds lie at cell centres: origin = bounds_min - margin -
-  /// resolution / 2. Throws MapBudgetError when it would exceed config.memory_budget_mb,
-  /// std::invalid_argument on an invalid config or bounds.
+  /// Grid over [bounds_min - margin, bounds_max + margin], the margin rounded up to whole
+  /// cells and grown by half a cell on each side so that the faces of the bounds lie at cell
+  /// centres: origin = bounds_min - (ceil(margin / resolution) + 1/2) * resolution. Throws
+  /// MapBudgetError when it would exceed config.memory_budget_mb, std::invalid_argument on an
+  /// invalid config or bounds.
   VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& bounds_max);
 
   const GridGeometry& geometry() const { return geometry_; }
