@@ -1,0 +1,178 @@
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "analytic_world.hpp"
+#include "mmx/map/voxel_map.hpp"
+
+namespace mmx {
+namespace {
+
+using testing_world::Camera;
+using testing_world::render;
+using testing_world::World;
+
+TEST(Entropy, FormulasByHand) {
+  EXPECT_NEAR(binaryEntropyBitsFromLogOdds(0.0), 1.0, 1e-15);
+  for (double p : {0.01, 0.2, 0.5, 0.7, 0.97, 0.999999}) {
+    const double l = std::log(p / (1 - p));
+    const double h = -(p * std::log2(p) + (1 - p) * std::log2(1 - p));
+    EXPECT_NEAR(binaryEntropyBitsFromLogOdds(l), h, 1e-12) << p;
+    EXPECT_NEAR(binaryEntropyBitsFromLogOdds(-l), h, 1e-12) << p;
+    EXPECT_NEAR(probabilityFromLogOdds(l), p, 1e-12);
+  }
+  EXPECT_NEAR(binaryEntropyBitsFromLogOdds(800.0), 0.0, 1e-300);  // no overflow
+  EXPECT_NEAR(gaussianEntropyBits(1.0), 0.5 * std::log2(2 * kPi * std::exp(1.0)), 1e-12);
+  EXPECT_NEAR(gaussianEntropyBits(4.0) - gaussianEntropyBits(1.0), 1.0, 1e-12);
+}
+
+TEST(Entropy, UnknownMapIsOneBitPerCellAndThePriorPerCell) {
+  MapConfig c;
+  c.thermal_prior_variance = 2.5;
+  const VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
+  const double n = static_cast<double>(m.numCells());
+  EXPECT_NEAR(m.spatialEntropy(), n, 1e-6);
+  EXPECT_NEAR(m.thermalEntropy(), n * gaussianEntropyBits(2.5), 1e-5);
+  EXPECT_EQ(m.spatialEntropy(), m.spatialEntropyFull());
+  EXPECT_EQ(m.thermalEntropy(), m.thermalEntropyFull());
+}
+
+// A random flight through the analytic room with noisy frames of both cameras.
+struct Flight {
+  std::vector<CameraFrame> tof, thermal;
+};
+
+Flight randomFlight(const World& w, int frames, std::uint64_t seed) {
+  const CameraConfig ct = CameraConfig::tofDefaults(), cth = CameraConfig::thermalDefaults();
+  const Camera tof(ct), th(cth);
+  Rng rng(seed);
+  Flight f;
+  for (int k = 0; k < frames; ++k) {
+    const Vec3 p(0.5 + 7.0 * rng.uniform(), 0.5 + 5.0 * rng.uniform(), 0.4 + 2.2 * rng.uniform());
+    bool blocked = false;
+    for (const auto& b : w.obstacles)
+      blocked |= (p.array() > b.lo.array() - 0.3).all() && (p.array() < b.hi.array() + 0.3).all();
+    if (blocked) {
+      --k;
+      continue;
+    }
+    const Isometry3 T_world_body = poseFromXyzYaw(p, 2 * kPi * rng.uniform());
+    Rng noise(streamSeed(seed, 9, static_cast<std::uint64_t>(k)));
+    f.tof.push_back(render(w, tof, T_world_body * bodyToCamera(ct), false, &noise, 0.02));
+    f.thermal.push_back(render(w, th, T_world_body * bodyToCamera(cth), true, &noise, 0.5));
+  }
+  return f;
+}
+
+World warmRoom() {
+  World w = testing_world::officeLikeRoom();
+  w.temperature = [](const Vec3& p) {
+    return static_cast<float>(20.0 + 15.0 * std::exp(-(p - Vec3(5, 3, 1)).squaredNorm()));
+  };
+  return w;
+}
+
+class EntropyIncremental : public ::testing::TestWithParam<int> {};
+
+TEST_P(EntropyIncremental, EqualsTheFullSumsAfterRandomFrames) {
+  const World w = warmRoom();
+  MapConfig c;
+  c.resolution = GetParam() == 0 ? 0.1 : 0.2;
+  c.thermal_noise = GetParam() == 2 ? ThermalNoise::kOccupancyPlusSensor : ThermalNoise::kOccupancy;
+  c.thermal_process_noise = GetParam() == 2 ? 0.01 : 0.0;
+  c.no_return = GetParam() == 1 ? NoReturn::kIgnore : NoReturn::kClear;
+  VoxelMap m(c, w.room.lo, w.room.hi);
+  const Flight f = randomFlight(w, 12, streamSeed(11, 3, static_cast<std::uint64_t>(GetParam())));
+  double previous_spatial = m.spatialEntropy();
+  for (std::size_t k = 0; k < f.tof.size(); ++k) {
+    m.integrate(f.tof[k], &f.thermal[k]);
+    // Exactly equal: both sum the same rounded per-cell terms as integers.
+    EXPECT_EQ(m.spatialEntropy(), m.spatialEntropyFull());
+    EXPECT_EQ(m.thermalEntropy(), m.thermalEntropyFull());
+    EXPECT_LT(m.spatialEntropy(), previous_spatial);
+    previous_spatial = m.spatialEntropy();
+  }
+  // And close to the sums in double precision, straight from the definitions.
+  double hs = 0.0, ht = 0.0;
+  int with_temperature = 0;
+  for (std::int64_t i = 0; i < m.numCells(); ++i) {
+    const double p = m.probability(i);
+    hs += (p <= 0 || p >= 1) ? 0.0 : -(p * std::log2(p) + (1 - p) * std::log2(1 - p));
+    ht += 0.5 * std::log2(2 * kPi * std::exp(1.0) * m.thermalVariance(i));
+    with_temperature += m.hasTemperature(i);
+  }
+  EXPECT_NEAR(m.spatialEntropy(), hs, 1e-6 * static_cast<double>(m.numCells()));
+  EXPECT_NEAR(m.thermalEntropy(), ht, 1e-6 * static_cast<double>(m.numCells()));
+  EXPECT_GT(with_temperature, 100);
+  EXPECT_LT(m.thermalEntropy(),
+            static_cast<double>(m.numCells()) * gaussianEntropyBits(c.thermal_prior_variance));
+}
+
+INSTANTIATE_TEST_SUITE_P(Configs, EntropyIncremental, ::testing::Values(0, 1, 2));
+
+TEST(Determinism, SameMapForAnyNumberOfThreads) {
+  const World w = warmRoom();
+  const Flight f = randomFlight(w, 8, 77);
+  MapConfig c;
+  std::vector<VoxelMap> maps;
+  for (int threads : {1, 2, 3}) {
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(threads);
+    maps.emplace_back(c, w.room.lo, w.room.hi);
+    for (std::size_t k = 0; k < f.tof.size(); ++k) maps.back().integrate(f.tof[k], &f.thermal[k]);
+    omp_set_num_threads(saved);
+  }
+  const std::size_t n = static_cast<std::size_t>(maps[0].numCells());
+  for (std::size_t k = 1; k < maps.size(); ++k) {
+    EXPECT_EQ(std::memcmp(maps[0].logOddsData(), maps[k].logOddsData(), n * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(maps[0].flagsData(), maps[k].flagsData(), n), 0);
+    EXPECT_EQ(std::memcmp(maps[0].thermalVarianceData(), maps[k].thermalVarianceData(),
+                          n * sizeof(float)),
+              0);
+    EXPECT_EQ(maps[0].spatialEntropy(), maps[k].spatialEntropy());
+    EXPECT_EQ(maps[0].thermalEntropy(), maps[k].thermalEntropy());
+  }
+}
+
+// A visitor that records the keys and evaluates the checks, as the YAML reader will.
+struct KeyCollector {
+  std::set<std::string> keys;
+  std::vector<std::string> failed_checks;
+  template <class T>
+  void field(const char* name, T&, const char*, Range = Range::any()) {
+    EXPECT_TRUE(keys.insert(name).second) << "duplicate key " << name;
+  }
+  template <class E>
+  void choice(const char* name, E&, std::initializer_list<Choice<E>> choices, const char*) {
+    EXPECT_TRUE(keys.insert(name).second) << "duplicate key " << name;
+    EXPECT_GE(choices.size(), 2u);
+  }
+  void check(bool ok, const char* key, const char*) {
+    if (!ok) failed_checks.push_back(key);
+  }
+};
+
+TEST(MapConfig, VisitListsEveryKeyAndDefaultsPassTheChecks) {
+  MapConfig c;
+  KeyCollector v;
+  c.visit(v);
+  EXPECT_EQ(v.keys.size(), 17u);
+  EXPECT_TRUE(v.failed_checks.empty());
+  for (const char* k : {"resolution", "margin", "log_odds_hit", "log_odds_miss", "no_return",
+                        "memory_budget_mb", "thermal_prior_variance", "thermal_noise"})
+    EXPECT_TRUE(v.keys.count(k)) << k;
+  c.log_odds_hit = -1.0;
+  KeyCollector bad;
+  c.visit(bad);
+  ASSERT_EQ(bad.failed_checks.size(), 1u);
+  EXPECT_EQ(bad.failed_checks[0], "log_odds_hit");
+  EXPECT_THROW(VoxelMap(c, Vec3::Zero(), Vec3::Ones()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace mmx
