@@ -73,7 +73,7 @@ TEST_P(KalmanClosedForm, VarianceAndMean) {
   }
   // Only the hit cell has a temperature.
   for (std::int64_t i = 0; i < m.numCells(); ++i) {
-    if (i != cell) EXPECT_FALSE(m.hasTemperature(i));
+    EXPECT_FALSE(i != cell && m.hasTemperature(i)) << i;
   }
 }
 

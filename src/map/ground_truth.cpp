@@ -1,0 +1,213 @@
+#include "mmx/map/ground_truth.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+
+#include "mmx/map/voxel_map.hpp"
+
+namespace mmx {
+
+namespace {
+
+// Projections of the triangle (v0, v1, v2) and of the box (half extents h) onto `axis`
+// overlap; box centred at the origin.
+bool overlapOnAxis(const Vec3& axis, const Vec3& v0, const Vec3& v1, const Vec3& v2,
+                   const Vec3& h) {
+  const double p0 = axis.dot(v0), p1 = axis.dot(v1), p2 = axis.dot(v2);
+  const double r =
+      h.x() * std::abs(axis.x()) + h.y() * std::abs(axis.y()) + h.z() * std::abs(axis.z());
+  return !(std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r);
+}
+
+// Barycentric weights of the point of triangle (a, b, c) closest to p (Ericson, Real-Time
+// Collision Detection, 5.1.5).
+Vec3 closestBarycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return Vec3(1, 0, 0);
+  const Vec3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return Vec3(0, 1, 0);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return Vec3(1 - v, v, 0);
+  }
+  const Vec3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return Vec3(0, 0, 1);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return Vec3(1 - w, 0, w);
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return Vec3(0, 1 - w, w);
+  }
+  const double denom = va + vb + vc;
+  if (!(std::abs(denom) > 0)) return Vec3(1.0 / 3, 1.0 / 3, 1.0 / 3);  // degenerate
+  const double v = vb / denom, w = vc / denom;
+  return Vec3(1 - v - w, v, w);
+}
+
+}  // namespace
+
+bool triangleOverlapsBox(const Vec3& box_center, const Vec3& box_half, const Vec3& a, const Vec3& b,
+                         const Vec3& c) {
+  const Vec3 v0 = a - box_center, v1 = b - box_center, v2 = c - box_center;
+  const Vec3& h = box_half;
+  // The box's face normals: the triangle's bounding box against the box.
+  for (int k = 0; k < 3; ++k) {
+    if (std::min({v0[k], v1[k], v2[k]}) > h[k] || std::max({v0[k], v1[k], v2[k]}) < -h[k])
+      return false;
+  }
+  // The triangle's normal.
+  const Vec3 e0 = v1 - v0, e1 = v2 - v1, e2 = v0 - v2;
+  const Vec3 n = e0.cross(e1);
+  if (n.squaredNorm() > 0 && !overlapOnAxis(n, v0, v1, v2, h)) return false;
+  // The nine cross products of box axes and triangle edges.
+  for (const Vec3& e : {e0, e1, e2}) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 axis = Vec3::Unit(k).cross(e);
+      if (axis.squaredNorm() > 0 && !overlapOnAxis(axis, v0, v1, v2, h)) return false;
+    }
+  }
+  return true;
+}
+
+GroundTruth voxelizeSurface(const GridGeometry& g, const std::vector<Vec3f>& vertices,
+                            const std::vector<std::uint32_t>& indices,
+                            const std::vector<float>& vertex_temperature,
+                            const std::vector<int>& triangle_source) {
+  if (indices.size() % 3 != 0)
+    throw std::invalid_argument("voxelizeSurface: index count is not a multiple of 3");
+  if (vertex_temperature.size() != vertices.size())
+    throw std::invalid_argument("voxelizeSurface: one temperature per vertex needed");
+  const std::size_t n_tri = indices.size() / 3;
+  if (!triangle_source.empty() && triangle_source.size() != n_tri)
+    throw std::invalid_argument("voxelizeSurface: one source id per triangle needed");
+  for (const std::uint32_t i : indices)
+    if (i >= vertices.size())
+      throw std::invalid_argument("voxelizeSurface: vertex index " + std::to_string(i) +
+                                  " out of range");
+
+  // Half-open cells: the upper faces are pulled in by a hair so that a triangle lying on a
+  // face between two cells overlaps only the upper one.
+  const double shrink = 1e-6 * g.resolution;
+  const Vec3 half = Vec3::Constant(0.5 * (g.resolution - shrink));
+
+  struct Acc {
+    double temperature_sum = 0;
+    int count = 0;
+  };
+  std::unordered_map<std::int64_t, Acc> acc;
+  std::unordered_map<std::int64_t, std::vector<int>> sources_of;  // cell -> source ids
+  int n_sources = 0;
+  for (std::size_t t = 0; t < n_tri; ++t) {
+    const std::uint32_t ia = indices[3 * t], ib = indices[3 * t + 1], ic = indices[3 * t + 2];
+    const Vec3 a = vertices[ia].cast<double>(), b = vertices[ib].cast<double>(),
+               c = vertices[ic].cast<double>();
+    const int source = triangle_source.empty() ? -1 : triangle_source[t];
+    n_sources = std::max(n_sources, source + 1);
+    // Candidate cells: the triangle's bounding box, clipped to the grid.
+    const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+    Vec3i c0 = g.cellOf(lo), c1 = g.cellOf(hi);
+    for (int k = 0; k < 3; ++k) {
+      c0[k] = std::max(c0[k], 0);
+      c1[k] = std::min(c1[k], g.dims[k] - 1);
+    }
+    for (int z = c0.z(); z <= c1.z(); ++z) {
+      for (int y = c0.y(); y <= c1.y(); ++y) {
+        for (int x = c0.x(); x <= c1.x(); ++x) {
+          const Vec3 cell_lo = g.origin + Vec3(x, y, z) * g.resolution;
+          const Vec3 center = cell_lo + half;
+          if (!triangleOverlapsBox(center, half, a, b, c)) continue;
+          const std::int64_t i = g.index(x, y, z);
+          const Vec3 w = closestBarycentric(g.center(Vec3i(x, y, z)), a, b, c);
+          Acc& e = acc[i];
+          e.temperature_sum += w.x() * vertex_temperature[ia] + w.y() * vertex_temperature[ib] +
+                               w.z() * vertex_temperature[ic];
+          ++e.count;
+          if (source >= 0) {
+            std::vector<int>& s = sources_of[i];
+            if (std::find(s.begin(), s.end(), source) == s.end()) s.push_back(source);
+          }
+        }
+      }
+    }
+  }
+
+  GroundTruth gt;
+  gt.cells.reserve(acc.size());
+  for (const auto& kv : acc) gt.cells.push_back(kv.first);
+  std::sort(gt.cells.begin(), gt.cells.end());
+  gt.temperature.reserve(gt.cells.size());
+  for (const std::int64_t i : gt.cells) {
+    const Acc& e = acc[i];
+    gt.temperature.push_back(static_cast<float>(e.temperature_sum / e.count));
+  }
+  gt.source_cells.assign(static_cast<std::size_t>(n_sources), {});
+  for (const auto& kv : sources_of)
+    for (const int s : kv.second) gt.source_cells[static_cast<std::size_t>(s)].push_back(kv.first);
+  for (auto& v : gt.source_cells) std::sort(v.begin(), v.end());
+  return gt;
+}
+
+GroundTruthTracker::GroundTruthTracker(GroundTruth truth, const MetricsConfig& config)
+    : truth_(std::move(truth)), config_(config) {
+  metrics_.source_fraction.assign(truth_.source_cells.size(), 0.0);
+  metrics_.source_first_observed.assign(truth_.source_cells.size(),
+                                        std::numeric_limits<double>::quiet_NaN());
+}
+
+const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
+  const std::int64_t n_cells = map.numCells();
+  const float threshold = static_cast<float>(config_.thermal_variance_threshold);
+  const float* var = map.thermalVarianceData();
+  const float* mean = map.thermalMeanData();
+  auto temperatureKnown = [&](std::int64_t i) {
+    return map.hasTemperature(i) && var[i] < threshold;
+  };
+
+  std::int64_t occupied = 0, known_temperature = 0, estimated = 0;
+  double squared_error = 0.0;
+  for (std::size_t k = 0; k < truth_.cells.size(); ++k) {
+    const std::int64_t i = truth_.cells[k];
+    if (i < 0 || i >= n_cells)
+      throw std::invalid_argument("GroundTruthTracker: truth made on another grid");
+    occupied += map.occupied(i);
+    known_temperature += temperatureKnown(i);
+    if (map.hasTemperature(i)) {
+      const double e = static_cast<double>(mean[i]) - truth_.temperature[k];
+      squared_error += e * e;
+      ++estimated;
+    }
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(truth_.cells.size(), 1));
+  metrics_.surface_coverage = static_cast<double>(occupied) / n;
+  metrics_.thermal_coverage = static_cast<double>(known_temperature) / n;
+  metrics_.estimated_cells = estimated;
+  metrics_.thermal_rmse = estimated > 0 ? std::sqrt(squared_error / static_cast<double>(estimated))
+                                        : std::numeric_limits<double>::quiet_NaN();
+
+  for (std::size_t s = 0; s < truth_.source_cells.size(); ++s) {
+    const std::vector<std::int64_t>& cells = truth_.source_cells[s];
+    std::int64_t known = 0;
+    for (const std::int64_t i : cells) known += temperatureKnown(i);
+    const double fraction =
+        cells.empty() ? 0.0 : static_cast<double>(known) / static_cast<double>(cells.size());
+    metrics_.source_fraction[s] = fraction;
+    if (std::isnan(metrics_.source_first_observed[s]) && !cells.empty() &&
+        fraction >= config_.source_confidence_fraction)
+      metrics_.source_first_observed[s] = t;
+  }
+  return metrics_;
+}
+
+}  // namespace mmx
