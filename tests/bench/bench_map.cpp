@@ -1,0 +1,216 @@
+// Map update speed against OctoMap (the library a user would otherwise use): the same
+// recorded ToF frames of the default office scene integrated into VoxelMap and into
+// octomap::OcTree::insertPointCloud at the same resolution and max range. Both clear free
+// space up to max range for beams without return (OctoMap: a point beyond maxrange is
+// integrated as free space up to maxrange). Prints beams/s for both and the ratio.
+//
+//   build/tests/bench_map [--benchmark_min_time=2]
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "mmx/map/voxel_map.hpp"
+#include "mmx/scene/scene.hpp"
+#include "mmx/sensors/simulator.hpp"
+
+#ifdef MMX_HAVE_OCTOMAP
+#include <octomap/OcTree.h>
+#endif
+
+namespace {
+
+using namespace mmx;
+
+// Recorded frames: a loop through the office at 1.2-1.8 m, turning, at the camera rate.
+struct Recording {
+  Vec3 bounds_min, bounds_max;
+  std::vector<CameraFrame> tof, thermal;
+  std::int64_t beams = 0;
+  double max_range = 0.0;
+};
+
+const Recording& recording() {
+  static const Recording rec = [] {
+    Recording r;
+    SceneConfig sc;
+    sc.mesh = std::string(MMX_SOURCE_DIR) + "/scenes/office.ply";
+    sc.heat_sources_file = std::string(MMX_SOURCE_DIR) + "/scenes/office.sources.yaml";
+    const Scene scene = loadScene(sc);
+    r.bounds_min = scene.boundsMin();
+    r.bounds_max = scene.boundsMax();
+    const SensorsConfig sensors;
+    const CameraSimulator tof(sensors.tof, SensorKind::kDepth);
+    const CameraSimulator th(sensors.thermal, SensorKind::kThermal);
+    r.max_range = sensors.tof.max_range;
+    const Vec3 centre = 0.5 * (r.bounds_min + r.bounds_max);
+    const Vec3 half = 0.5 * (r.bounds_max - r.bounds_min);
+    const int n = 60;
+    for (int k = 0, tries = 0; static_cast<int>(r.tof.size()) < n && tries < 10 * n; ++tries, ++k) {
+      const double a = 2.0 * kPi * k / n;
+      const Vec3 p(centre.x() + 0.55 * half.x() * std::cos(a),
+                   centre.y() + 0.55 * half.y() * std::sin(a), 1.5 + 0.3 * std::sin(3 * a));
+      if (scene.distanceToSurface(p, 1.0) < 0.4) continue;  // keep clear of furniture
+      const Isometry3 T_world_body = poseFromXyzYaw(p, a + 0.5 * kPi + 0.6 * std::sin(5 * a));
+      const std::int64_t idx = static_cast<std::int64_t>(r.tof.size());
+      r.tof.push_back(tof.render(scene, T_world_body, idx, 0.2 * idx, 1));
+      r.thermal.push_back(th.render(scene, T_world_body, idx, 0.2 * idx, 1));
+      r.beams += r.tof.back().model.numPixels();
+    }
+    return r;
+  }();
+  return rec;
+}
+
+MapConfig mapConfig(double resolution) {
+  MapConfig c;
+  c.resolution = resolution;
+  return c;
+}
+
+// VoxelMap: each iteration integrates the whole recording into a fresh map (construction
+// not timed). range(0) = resolution in mm, range(1) = OpenMP threads.
+void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
+  const Recording& rec = recording();
+  const double res = state.range(0) * 1e-3;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(static_cast<int>(state.range(1)));
+  double entropy = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    VoxelMap map(mapConfig(res), rec.bounds_min, rec.bounds_max);
+    state.ResumeTiming();
+    for (std::size_t k = 0; k < rec.tof.size(); ++k)
+      map.integrate(rec.tof[k], with_thermal ? &rec.thermal[k] : nullptr);
+    entropy = map.spatialEntropy();
+    benchmark::DoNotOptimize(entropy);
+  }
+  omp_set_num_threads(saved);
+  state.counters["beams_per_s"] =
+      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.counters["spatial_entropy_bits"] = entropy;
+}
+BENCHMARK_CAPTURE(BM_VoxelMap, tof, false)
+    ->ArgsProduct({{100}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)
+    ->ArgsProduct({{100}, {1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+#ifdef MMX_HAVE_OCTOMAP
+// The same frames as world-frame point clouds (converted once, not timed: OctoMap's input).
+// Beams without return become points at twice max range, which insertPointCloud integrates
+// as free space up to maxrange, like NoReturn::kClear.
+struct Clouds {
+  std::vector<octomap::Pointcloud> clouds;
+  std::vector<octomap::point3d> origins;
+};
+
+const Clouds& clouds() {
+  static const Clouds c = [] {
+    const Recording& rec = recording();
+    Clouds out;
+    for (const CameraFrame& f : rec.tof) {
+      octomap::Pointcloud pc;
+      pc.reserve(f.values.size());
+      const Vec3 o = f.T_world_cam.translation();
+      for (int v = 0; v < f.model.height; ++v) {
+        for (int u = 0; u < f.model.width; ++u) {
+          const float r = f.values[static_cast<std::size_t>(v * f.model.width + u)];
+          const double range = std::isnan(r) ? 2.0 * f.max_range : static_cast<double>(r);
+          if (!(range >= f.min_range)) continue;
+          const Vec3 p = o + range * (f.T_world_cam.linear() * f.model.ray(u, v));
+          pc.push_back(static_cast<float>(p.x()), static_cast<float>(p.y()),
+                       static_cast<float>(p.z()));
+        }
+      }
+      out.clouds.push_back(pc);
+      out.origins.emplace_back(static_cast<float>(o.x()), static_cast<float>(o.y()),
+                               static_cast<float>(o.z()));
+    }
+    return out;
+  }();
+  return c;
+}
+
+// range(0) = resolution in mm, range(1) = lazy_eval (1: inner nodes updated once at the end).
+void BM_OctoMap(benchmark::State& state) {
+  const Recording& rec = recording();
+  const Clouds& c = clouds();
+  const double res = state.range(0) * 1e-3;
+  const bool lazy = state.range(1) != 0;
+  std::size_t leaves = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    octomap::OcTree tree(res);
+    state.ResumeTiming();
+    for (std::size_t k = 0; k < c.clouds.size(); ++k)
+      tree.insertPointCloud(c.clouds[k], c.origins[k], rec.max_range, lazy);
+    if (lazy) tree.updateInnerOccupancy();
+    leaves = tree.getNumLeafNodes();
+    benchmark::DoNotOptimize(leaves);
+  }
+  state.counters["beams_per_s"] =
+      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.counters["leaves"] = static_cast<double>(leaves);
+}
+BENCHMARK(BM_OctoMap)->ArgsProduct({{100}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+#endif
+
+// Console output plus the ratio of beams/s, from the runs of this process.
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      const auto it = r.counters.find("beams_per_s");
+      if (it != r.counters.end() && r.run_type == Run::RT_Iteration)
+        rates_[r.benchmark_name()] = it->second.value;
+    }
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    const Recording& rec = recording();
+    std::printf(
+        "\nrecording: %zu ToF frames of the default office scene, %lld beams, "
+        "max range %.1f m, resolution 0.1 m\n",
+        rec.tof.size(), static_cast<long long>(rec.beams), rec.max_range);
+    for (const auto& kv : rates_)
+      std::printf("  %-42s %12.0f beams/s\n", kv.first.c_str(), kv.second);
+    const char* octo = "BM_OctoMap/100/0/real_time";
+    const auto o = rates_.find(octo);
+    if (o == rates_.end()) return;
+    for (const auto& kv : rates_) {
+      if (kv.first.rfind("BM_VoxelMap", 0) != 0) continue;
+      std::printf("  ratio %-36s / OctoMap insertPointCloud: %6.1fx\n", kv.first.c_str(),
+                  kv.second / o->second);
+    }
+    const auto lazy = rates_.find("BM_OctoMap/100/1/real_time");
+    const auto one = rates_.find("BM_VoxelMap/tof/100/1/real_time");
+    if (lazy != rates_.end() && one != rates_.end())
+      std::printf("  ratio %-36s / OctoMap (lazy_eval):        %6.1fx\n", one->first.c_str(),
+                  one->second / lazy->second);
+  }
+
+ private:
+  std::map<std::string, double> rates_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
