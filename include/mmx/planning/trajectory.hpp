@@ -1,0 +1,71 @@
+#pragma once
+// Reference trajectories of the vehicle: piecewise polynomials in x, y, z and yaw (world
+// frame, or body frame for the precomputed lattice), sampled as flat states for the SE(3)
+// controller. A quadrotor is differentially flat in (p, yaw) (Mellinger & Kumar 2011), so
+// position, its derivatives up to jerk and yaw with two derivatives are all the controller
+// needs.
+//
+// Thread-safety: PolyPiece and Trajectory are plain values; const methods are safe to call
+// concurrently.
+#include <array>
+#include <vector>
+
+#include "mmx/common/types.hpp"
+
+namespace mmx {
+
+/// Flat output of the vehicle and its derivatives (world frame unless stated otherwise).
+struct FlatState {
+  Vec3 p = Vec3::Zero();  // position (m)
+  Vec3 v = Vec3::Zero();  // velocity (m/s)
+  Vec3 a = Vec3::Zero();  // acceleration (m/s^2)
+  Vec3 j = Vec3::Zero();  // jerk (m/s^3)
+  double yaw = 0.0;       // rad, continuous (not wrapped)
+  double yaw_rate = 0.0;  // rad/s
+  double yaw_acc = 0.0;   // rad/s^2
+};
+
+/// One polynomial piece of degree kPolyDegree in local time tau in [0, duration]:
+/// x(tau) = sum_k coeffs[0][k] tau^k, likewise y (row 1), z (row 2), yaw (row 3).
+struct PolyPiece {
+  static constexpr int kDegree = 7;
+  static constexpr int kNumCoeffs = kDegree + 1;
+  std::array<std::array<double, kNumCoeffs>, 4> coeffs{};  // [axis][power]
+  double duration = 0.0;                                   // s
+
+  /// Value and first three derivatives of axis `axis` at tau (not clamped).
+  void evalAxis(int axis, double tau, double out[4]) const;
+  /// Flat state at local time tau, clamped to [0, duration].
+  FlatState sample(double tau) const;
+
+  /// The same piece seen from another level frame: p' = Rz(yaw) p + offset, yaw' = yaw + dyaw.
+  /// Exact (the polynomial coefficients are rotated), so it commutes with sample().
+  PolyPiece transformed(const Vec3& offset, double dyaw) const;
+
+  /// A constant piece holding position p and yaw for `duration` seconds.
+  static PolyPiece constant(const Vec3& p, double yaw, double duration);
+};
+
+/// A sequence of pieces, each starting where the previous one ends in time.
+/// sample(t) is clamped to [0, duration()]; the pieces are expected (not checked) to be
+/// continuous in p, v, a and yaw, yaw_rate, yaw_acc at their junctions.
+class Trajectory {
+ public:
+  Trajectory() = default;
+  explicit Trajectory(std::vector<PolyPiece> pieces);
+
+  void append(const PolyPiece& piece);
+  double duration() const { return start_times_.empty() ? 0.0 : total_; }
+  FlatState sample(double t) const;
+  bool empty() const { return pieces_.empty(); }
+  const std::vector<PolyPiece>& pieces() const { return pieces_; }
+  /// Start time of piece i within the trajectory (s).
+  double pieceStart(std::size_t i) const { return start_times_[i]; }
+
+ private:
+  std::vector<PolyPiece> pieces_;
+  std::vector<double> start_times_;
+  double total_ = 0.0;
+};
+
+}  // namespace mmx

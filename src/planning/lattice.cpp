@@ -1,0 +1,299 @@
+#include "mmx/planning/lattice.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "mmx/common/random.hpp"
+
+namespace mmx {
+namespace {
+
+constexpr double kKeyQuantum = 1e-6;  // m and rad
+
+struct KeyHash {
+  std::size_t operator()(const Lattice::StateKey& k) const {
+    std::uint64_t h = mix64(static_cast<std::uint64_t>(k.x));
+    h = mix64(h ^ static_cast<std::uint64_t>(k.y));
+    h = mix64(h ^ static_cast<std::uint64_t>(k.z));
+    h = mix64(h ^ static_cast<std::uint64_t>(k.yaw));
+    return static_cast<std::size_t>(mix64(h ^ static_cast<std::uint64_t>(k.speed)));
+  }
+};
+
+// Yaw wrapped to [-pi, pi), with values within 1e-9 of +pi mapped to -pi so that the two
+// ends of the circle give one key.
+double wrapYaw(double yaw) {
+  double w = yaw - 2.0 * kPi * std::floor((yaw + kPi) / (2.0 * kPi));
+  if (w >= kPi - 1e-9) w -= 2.0 * kPi;
+  return w;
+}
+
+FlatState latticeState(const Vec3& p, double yaw, double speed) {
+  FlatState s;
+  s.p = p;
+  s.yaw = yaw;
+  s.v = speed * Vec3(std::cos(yaw), std::sin(yaw), 0.0);
+  return s;
+}
+
+// A (state, depth) node of the unpruned graph.
+struct GraphNode {
+  Vec3 p;
+  double yaw;
+  double cos_yaw, sin_yaw;
+  int speed;
+  int depth;
+  double cost;
+  int parent;     // node index, -1 = root
+  int primitive;  // primitive that reaches this node from its parent
+};
+
+}  // namespace
+
+Lattice::StateKey Lattice::keyOf(const Vec3& p, double yaw, int speed) {
+  StateKey k;
+  k.x = std::llround(p.x() / kKeyQuantum);
+  k.y = std::llround(p.y() / kKeyQuantum);
+  k.z = std::llround(p.z() / kKeyQuantum);
+  k.yaw = std::llround(wrapYaw(yaw) / kKeyQuantum);
+  k.speed = speed;
+  return k;
+}
+
+Lattice::Lattice(const LatticeConfig& config) : config_(config) {
+  const auto& speeds = config_.speed_values;
+  const int num_speeds = static_cast<int>(speeds.size());
+  // Dictionary: every start speed to every end state of Table I, except the start itself.
+  for (int s0 = 0; s0 < num_speeds; ++s0) {
+    for (double x : config_.x_values)
+      for (double y : config_.y_values)
+        for (double z : config_.z_values)
+          for (double yaw : config_.yaw_values)
+            for (int s1 = 0; s1 < num_speeds; ++s1) {
+              const Vec3 p(x, y, z);
+              if (keyOf(p, yaw, s1) == keyOf(Vec3::Zero(), 0.0, s0)) continue;
+              BoundaryConditions bc;
+              bc.start = latticeState(Vec3::Zero(), 0.0, speeds[static_cast<size_t>(s0)]);
+              bc.end = latticeState(p, yaw, speeds[static_cast<size_t>(s1)]);
+              Primitive prim;
+              prim.start_speed = s0;
+              prim.end_speed = s1;
+              prim.end_p = p;
+              prim.end_yaw = yaw;
+              if (!solveMinimumDuration(bc, config_.limits, prim.piece))
+                throw std::invalid_argument("lattice: no feasible duration for a primitive");
+              prim.duration = prim.piece.duration;
+              prim.length = pieceLength(prim.piece);
+              prim.cost = config_.cost == LatticeCost::kTime
+                              ? prim.duration
+                              : pieceEnergy(prim.piece, config_.energy);
+              primitives_.push_back(prim);
+            }
+  }
+  for (int s0 = 0; s0 < num_speeds; ++s0) trees_.push_back(buildTree(s0));
+}
+
+LatticeTree Lattice::buildTree(int start_speed) const {
+  LatticeTree tree;
+  tree.start_speed = start_speed;
+  const StateKey root_key = keyOf(Vec3::Zero(), 0.0, start_speed);
+
+  // Primitives grouped by start speed, in dictionary order.
+  std::vector<std::vector<int>> by_speed(config_.speed_values.size());
+  for (size_t i = 0; i < primitives_.size(); ++i)
+    by_speed[static_cast<size_t>(primitives_[i].start_speed)].push_back(static_cast<int>(i));
+
+  // Layered relaxation over (state, depth) nodes: layer k holds the cheapest path of
+  // exactly k primitives to each state. Ties keep the first path found (dictionary order),
+  // so the result is deterministic.
+  std::vector<GraphNode> nodes;
+  nodes.push_back({Vec3::Zero(), 0.0, 1.0, 0.0, start_speed, 0, 0.0, -1, -1});
+  size_t layer_begin = 0, layer_end = 1;
+  for (int k = 1; k <= config_.depth; ++k) {
+    std::unordered_map<StateKey, int, KeyHash> layer;
+    for (size_t n = layer_begin; n < layer_end; ++n) {
+      const GraphNode parent = nodes[n];
+      for (int pi : by_speed[static_cast<size_t>(parent.speed)]) {
+        const Primitive& prim = primitives_[static_cast<size_t>(pi)];
+        ++tree.graph_edges;
+        // Compose: child = parent (+) primitive end, in the root frame.
+        const Vec3 p(
+            parent.p.x() + parent.cos_yaw * prim.end_p.x() - parent.sin_yaw * prim.end_p.y(),
+            parent.p.y() + parent.sin_yaw * prim.end_p.x() + parent.cos_yaw * prim.end_p.y(),
+            parent.p.z() + prim.end_p.z());
+        const double yaw = parent.yaw + prim.end_yaw;
+        const StateKey key = keyOf(p, yaw, prim.end_speed);
+        if (key == root_key) continue;  // back at the start: never a candidate, never useful
+        const double cost = parent.cost + prim.cost;
+        auto it = layer.find(key);
+        if (it == layer.end()) {
+          layer.emplace(key, static_cast<int>(nodes.size()));
+          nodes.push_back({p, yaw, std::cos(yaw), std::sin(yaw), prim.end_speed, k, cost,
+                           static_cast<int>(n), pi});
+        } else if (cost < nodes[static_cast<size_t>(it->second)].cost) {
+          GraphNode& node = nodes[static_cast<size_t>(it->second)];
+          node.p = p;
+          node.yaw = yaw;
+          node.cos_yaw = std::cos(yaw);
+          node.sin_yaw = std::sin(yaw);
+          node.cost = cost;
+          node.parent = static_cast<int>(n);
+          node.primitive = pi;
+        }
+      }
+    }
+    layer_begin = layer_end;
+    layer_end = nodes.size();
+  }
+  tree.graph_nodes = static_cast<std::int64_t>(nodes.size()) - 1;
+
+  // Cheapest node per distinct state over all depths (ties: the shallower path).
+  std::unordered_map<StateKey, int, KeyHash> best;
+  std::vector<int> best_order;  // first-seen order of the states, deterministic
+  for (size_t n = 1; n < nodes.size(); ++n) {
+    const GraphNode& node = nodes[n];
+    const StateKey key = keyOf(node.p, node.yaw, node.speed);
+    auto it = best.find(key);
+    if (it == best.end()) {
+      best.emplace(key, static_cast<int>(n));
+      best_order.push_back(static_cast<int>(n));
+    } else if (node.cost < nodes[static_cast<size_t>(it->second)].cost) {
+      it->second = static_cast<int>(n);
+    }
+  }
+
+  // Keep the kept nodes and their ancestors: these are the tree's edges.
+  std::vector<char> needed(nodes.size(), 0);
+  std::vector<char> is_end(nodes.size(), 0);
+  for (int s : best_order) {
+    const int n = best.at(keyOf(nodes[static_cast<size_t>(s)].p, nodes[static_cast<size_t>(s)].yaw,
+                                nodes[static_cast<size_t>(s)].speed));
+    is_end[static_cast<size_t>(n)] = 1;
+    for (int a = n; a > 0 && !needed[static_cast<size_t>(a)];
+         a = nodes[static_cast<size_t>(a)].parent)
+      needed[static_cast<size_t>(a)] = 1;
+  }
+  // Nodes are stored layer by layer, so parents come first.
+  std::vector<int> edge_of(nodes.size(), -1);
+  for (size_t n = 1; n < nodes.size(); ++n) {
+    if (!needed[n]) continue;
+    const GraphNode& node = nodes[n];
+    const Primitive& prim = primitives_[static_cast<size_t>(node.primitive)];
+    LatticeEdge e;
+    e.primitive = node.primitive;
+    e.depth = node.depth;
+    e.duration = prim.duration;
+    e.cost = prim.cost;
+    e.path_cost = node.cost;
+    e.length = prim.length;
+    e.end_p = node.p;
+    e.end_yaw = node.yaw;
+    e.end_speed = node.speed;
+    if (node.parent > 0) {
+      const GraphNode& parent = nodes[static_cast<size_t>(node.parent)];
+      e.parent = edge_of[static_cast<size_t>(node.parent)];
+      const LatticeEdge& pe = tree.edges[static_cast<size_t>(e.parent)];
+      e.t_start = pe.t_start + pe.duration;
+      e.piece = prim.piece.transformed(parent.p, parent.yaw);
+    } else {
+      e.piece = prim.piece;
+    }
+    edge_of[n] = static_cast<int>(tree.edges.size());
+    tree.edges.push_back(e);
+    if (is_end[n]) tree.candidates.push_back(edge_of[n]);
+  }
+  return tree;
+}
+
+int Lattice::startSpeedIndex(const FlatState& start_world) const {
+  const double forward =
+      start_world.v.x() * std::cos(start_world.yaw) + start_world.v.y() * std::sin(start_world.yaw);
+  int best = 0;
+  for (size_t i = 1; i < config_.speed_values.size(); ++i) {
+    if (std::abs(config_.speed_values[i] - forward) <
+        std::abs(config_.speed_values[static_cast<size_t>(best)] - forward))
+      best = static_cast<int>(i);
+  }
+  return best;
+}
+
+CandidateSet Lattice::expand(const FlatState& start_world) const {
+  CandidateSet out;
+  out.origin = start_world.p;
+  out.yaw = start_world.yaw;
+  out.start_speed = startSpeedIndex(start_world);
+  const LatticeTree& tree = trees_[static_cast<size_t>(out.start_speed)];
+
+  // Body-to-world: rotate the root-frame pieces by the start yaw, shift by the start.
+  out.edges.reserve(tree.edges.size() + 1);
+  const double c = std::cos(out.yaw), s = std::sin(out.yaw);
+  for (const LatticeEdge& e : tree.edges) {
+    LatticeEdge w = e;
+    w.piece = e.piece.transformed(out.origin, out.yaw);
+    w.end_p = out.origin + Vec3(c * e.end_p.x() - s * e.end_p.y(),
+                                s * e.end_p.x() + c * e.end_p.y(), e.end_p.z());
+    w.end_yaw = e.end_yaw + out.yaw;
+    out.edges.push_back(w);
+  }
+  out.candidates.reserve(tree.candidates.size() + 1);
+  for (int end : tree.candidates) {
+    const LatticeEdge& e = out.edges[static_cast<size_t>(end)];
+    out.candidates.push_back({end, e.t_start + e.duration, e.path_cost, false});
+  }
+
+  // Stop-and-hover: its own root edge, the last edge and the last candidate.
+  const FlatState start = latticeState(start_world.p, start_world.yaw,
+                                       config_.speed_values[static_cast<size_t>(out.start_speed)]);
+  LatticeEdge hover;
+  hover.piece = stopAndHoverPiece(start, config_.limits, config_.hover_duration);
+  hover.duration = hover.piece.duration;
+  hover.cost = config_.cost == LatticeCost::kTime ? hover.duration
+                                                  : pieceEnergy(hover.piece, config_.energy);
+  hover.path_cost = hover.cost;
+  hover.length = pieceLength(hover.piece);
+  const FlatState end = hover.piece.sample(hover.duration);
+  hover.end_p = end.p;
+  hover.end_yaw = end.yaw;
+  hover.end_speed = 0;
+  out.edges.push_back(hover);
+  out.hover_candidate = static_cast<int>(out.candidates.size());
+  out.candidates.push_back(
+      {static_cast<int>(out.edges.size()) - 1, hover.duration, hover.cost, true});
+  return out;
+}
+
+std::vector<int> CandidateSet::chain(int candidate) const {
+  std::vector<int> c;
+  for (int e = candidates[static_cast<size_t>(candidate)].end_edge; e >= 0;
+       e = edges[static_cast<size_t>(e)].parent)
+    c.push_back(e);
+  std::reverse(c.begin(), c.end());
+  return c;
+}
+
+Trajectory CandidateSet::trajectory(int candidate) const {
+  Trajectory t;
+  for (int e : chain(candidate)) t.append(edges[static_cast<size_t>(e)].piece);
+  return t;
+}
+
+PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, double duration) {
+  // Decelerate to rest along the velocity, with the end placed where a smooth stop of the
+  // given duration lands (v0 T / 2), lengthening T until the limits hold.
+  BoundaryConditions bc;
+  bc.start = start;
+  bc.end = FlatState{};
+  bc.end.yaw = start.yaw;
+  double T = duration;
+  for (int iter = 0; iter < 60; ++iter) {
+    bc.end.p = start.p + 0.5 * T * start.v;
+    PolyPiece piece = solvePiece(bc, T);
+    if (limitRatio(piece, limits, 256) <= 1.0 - 2e-3) return piece;
+    T *= 1.25;
+  }
+  return solvePiece(bc, T);
+}
+
+}  // namespace mmx

@@ -1,0 +1,85 @@
+#include "mmx/planning/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mmx {
+
+void PolyPiece::evalAxis(int axis, double tau, double out[4]) const {
+  // Horner for the value and the first three derivatives together.
+  const auto& c = coeffs[static_cast<size_t>(axis)];
+  double p = 0.0, d1 = 0.0, d2 = 0.0, d3 = 0.0;
+  for (int k = kDegree; k >= 0; --k) {
+    d3 = d3 * tau + 3.0 * d2;
+    d2 = d2 * tau + 2.0 * d1;
+    d1 = d1 * tau + p;
+    p = p * tau + c[static_cast<size_t>(k)];
+  }
+  out[0] = p;
+  out[1] = d1;
+  out[2] = d2;
+  out[3] = d3;
+}
+
+FlatState PolyPiece::sample(double tau) const {
+  tau = std::clamp(tau, 0.0, duration);
+  FlatState s;
+  double o[4];
+  for (int i = 0; i < 3; ++i) {
+    evalAxis(i, tau, o);
+    s.p[i] = o[0];
+    s.v[i] = o[1];
+    s.a[i] = o[2];
+    s.j[i] = o[3];
+  }
+  evalAxis(3, tau, o);
+  s.yaw = o[0];
+  s.yaw_rate = o[1];
+  s.yaw_acc = o[2];
+  return s;
+}
+
+PolyPiece PolyPiece::transformed(const Vec3& offset, double dyaw) const {
+  PolyPiece out = *this;
+  const double c = std::cos(dyaw), s = std::sin(dyaw);
+  for (int k = 0; k < kNumCoeffs; ++k) {
+    const double x = coeffs[0][k], y = coeffs[1][k];
+    out.coeffs[0][k] = c * x - s * y;
+    out.coeffs[1][k] = s * x + c * y;
+  }
+  out.coeffs[0][0] += offset.x();
+  out.coeffs[1][0] += offset.y();
+  out.coeffs[2][0] += offset.z();
+  out.coeffs[3][0] += dyaw;
+  return out;
+}
+
+PolyPiece PolyPiece::constant(const Vec3& p, double yaw, double duration) {
+  PolyPiece out;
+  for (int i = 0; i < 3; ++i) out.coeffs[static_cast<size_t>(i)][0] = p[i];
+  out.coeffs[3][0] = yaw;
+  out.duration = duration;
+  return out;
+}
+
+Trajectory::Trajectory(std::vector<PolyPiece> pieces) {
+  for (const auto& p : pieces) append(p);
+}
+
+void Trajectory::append(const PolyPiece& piece) {
+  start_times_.push_back(total_);
+  pieces_.push_back(piece);
+  total_ += piece.duration;
+}
+
+FlatState Trajectory::sample(double t) const {
+  if (pieces_.empty()) return FlatState{};
+  t = std::clamp(t, 0.0, total_);
+  // Last piece whose start time is <= t.
+  auto it = std::upper_bound(start_times_.begin(), start_times_.end(), t);
+  const size_t i =
+      static_cast<size_t>(std::max<std::ptrdiff_t>(0, (it - start_times_.begin()) - 1));
+  return pieces_[i].sample(t - start_times_[i]);
+}
+
+}  // namespace mmx

@@ -1,0 +1,181 @@
+// The lattice graph and its pruning: the pruned tree against a brute-force enumeration of
+// every path, the tree's invariants, and its placement in the world at a planning step.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <tuple>
+#include <unordered_map>
+
+#include "mmx/planning/lattice.hpp"
+
+namespace mmx {
+namespace {
+
+using Key = std::tuple<std::int64_t, std::int64_t, std::int64_t, std::int64_t, int>;
+Key tupleOf(const Lattice::StateKey& k) { return {k.x, k.y, k.z, k.yaw, k.speed}; }
+
+// Cheapest cost per end state over every path of 1..depth primitives, by enumeration.
+void enumerate(const Lattice& lattice, const Vec3& p, double yaw, int speed, double cost,
+               int depth_left, const Key& root, std::map<Key, double>& best) {
+  if (depth_left == 0) return;
+  for (const Primitive& prim : lattice.primitives()) {
+    if (prim.start_speed != speed) continue;
+    const Vec3 q = p + rotationFromRpy(0, 0, yaw) * prim.end_p;
+    const double y = yaw + prim.end_yaw;
+    const double c = cost + prim.cost;
+    const Key key = tupleOf(Lattice::keyOf(q, y, prim.end_speed));
+    if (key == root) continue;  // the lattice drops paths through the start state
+    auto it = best.find(key);
+    if (it == best.end() || c < it->second) best[key] = c;
+    enumerate(lattice, q, y, prim.end_speed, c, depth_left - 1, root, best);
+  }
+}
+
+class PruningTest : public ::testing::TestWithParam<std::tuple<int, LatticeCost>> {};
+
+TEST_P(PruningTest, KeepsExactlyTheCheapestPathPerEndState) {
+  LatticeConfig cfg;
+  cfg.depth = std::get<0>(GetParam());
+  cfg.cost = std::get<1>(GetParam());
+  const Lattice lattice(cfg);
+  for (int s0 = 0; s0 < lattice.numStartSpeeds(); ++s0) {
+    const LatticeTree& tree = lattice.tree(s0);
+    std::map<Key, double> best;
+    const Key root = tupleOf(Lattice::keyOf(Vec3::Zero(), 0.0, s0));
+    enumerate(lattice, Vec3::Zero(), 0.0, s0, 0.0, cfg.depth, root, best);
+    ASSERT_EQ(tree.candidates.size(), best.size());
+    std::map<Key, int> seen;
+    for (int end : tree.candidates) {
+      const LatticeEdge& e = tree.edges[static_cast<size_t>(end)];
+      // Recompose the path from its primitives, independently of the stored end state.
+      std::vector<int> chain;
+      for (int i = end; i >= 0; i = tree.edges[static_cast<size_t>(i)].parent) chain.push_back(i);
+      Vec3 p = Vec3::Zero();
+      double yaw = 0.0, cost = 0.0;
+      int speed = s0;
+      for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+        const Primitive& prim =
+            lattice
+                .primitives()[static_cast<size_t>(tree.edges[static_cast<size_t>(*it)].primitive)];
+        ASSERT_EQ(prim.start_speed, speed);
+        p += rotationFromRpy(0, 0, yaw) * prim.end_p;
+        yaw += prim.end_yaw;
+        cost += prim.cost;
+        speed = prim.end_speed;
+      }
+      ASSERT_LE(static_cast<int>(chain.size()), cfg.depth);
+      const Key key = tupleOf(Lattice::keyOf(p, yaw, speed));
+      EXPECT_EQ(key, tupleOf(Lattice::keyOf(e.end_p, e.end_yaw, e.end_speed)));
+      ASSERT_TRUE(best.count(key)) << "candidate ends in a state no path reaches";
+      EXPECT_EQ(++seen[key], 1) << "two candidates for one end state";
+      EXPECT_NEAR(cost, best[key], 1e-12);
+      EXPECT_NEAR(e.path_cost, best[key], 1e-12);
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Depths, PruningTest,
+                         ::testing::Combine(::testing::Values(1, 2),
+                                            ::testing::Values(LatticeCost::kTime,
+                                                              LatticeCost::kEnergy)));
+
+TEST(Lattice, TreeInvariantsAndContinuity) {
+  LatticeConfig cfg;
+  cfg.depth = 2;
+  const Lattice lattice(cfg);
+  for (int s0 = 0; s0 < lattice.numStartSpeeds(); ++s0) {
+    const LatticeTree& tree = lattice.tree(s0);
+    for (size_t i = 0; i < tree.edges.size(); ++i) {
+      const LatticeEdge& e = tree.edges[i];
+      ASSERT_LT(e.parent, static_cast<int>(i));
+      const FlatState start = e.piece.sample(0.0);
+      if (e.parent < 0) {
+        EXPECT_EQ(e.depth, 1);
+        EXPECT_EQ(e.t_start, 0.0);
+        EXPECT_LT(start.p.norm(), 1e-12);
+        EXPECT_NEAR(start.v.x(), cfg.speed_values[static_cast<size_t>(s0)], 1e-12);
+        continue;
+      }
+      const LatticeEdge& parent = tree.edges[static_cast<size_t>(e.parent)];
+      EXPECT_EQ(e.depth, parent.depth + 1);
+      EXPECT_DOUBLE_EQ(e.t_start, parent.t_start + parent.duration);
+      EXPECT_NEAR(e.path_cost, parent.path_cost + e.cost, 1e-12);
+      // C3 at the junction: the child starts in the parent's end state.
+      const FlatState end = parent.piece.sample(parent.duration);
+      EXPECT_LT((start.p - end.p).norm(), 1e-9);
+      EXPECT_LT((start.v - end.v).norm(), 1e-9);
+      EXPECT_LT((start.a - end.a).norm(), 1e-9);
+      EXPECT_LT((start.j - end.j).norm(), 1e-9);
+      EXPECT_NEAR(start.yaw, end.yaw, 1e-9);
+      EXPECT_LT((end.p - parent.end_p).norm(), 1e-9);
+    }
+  }
+}
+
+TEST(Lattice, ExpandPlacesTheTreeAtTheStartAndAddsHover) {
+  LatticeConfig cfg;
+  cfg.depth = 2;
+  const Lattice lattice(cfg);
+  FlatState start;
+  start.p = Vec3(2.0, -1.0, 1.5);
+  start.yaw = 2.2;
+  start.v = 0.25 * Vec3(std::cos(start.yaw), std::sin(start.yaw), 0.0);
+  const CandidateSet set = lattice.expand(start);
+  ASSERT_EQ(set.start_speed, 1);
+  const LatticeTree& tree = lattice.tree(1);
+  ASSERT_EQ(set.edges.size(), tree.edges.size() + 1);
+  ASSERT_EQ(set.candidates.size(), tree.candidates.size() + 1);
+  const Mat3 R = rotationFromRpy(0, 0, start.yaw);
+  for (size_t i = 0; i < tree.edges.size(); ++i) {
+    for (double f : {0.0, 0.3, 1.0}) {
+      const FlatState b = tree.edges[i].piece.sample(f * tree.edges[i].duration);
+      const FlatState w = set.edges[i].piece.sample(f * tree.edges[i].duration);
+      EXPECT_LT((R * b.p + start.p - w.p).norm(), 1e-9);
+      EXPECT_LT((R * b.v - w.v).norm(), 1e-9);
+      EXPECT_NEAR(b.yaw + start.yaw, w.yaw, 1e-12);
+    }
+  }
+  // Every candidate's trajectory starts at the start state and ends at rest or at a
+  // lattice speed along its heading.
+  for (size_t c = 0; c < set.candidates.size(); ++c) {
+    const Trajectory traj = set.trajectory(static_cast<int>(c));
+    EXPECT_NEAR(traj.duration(), set.candidates[c].duration, 1e-9);
+    const FlatState s = traj.sample(0.0);
+    EXPECT_LT((s.p - start.p).norm(), 1e-9);
+    EXPECT_LT((s.v - start.v).norm(), 1e-9);
+    EXPECT_NEAR(s.yaw, start.yaw, 1e-9);
+  }
+  // The stop-and-hover candidate: last, one edge, ends at rest with the start's yaw.
+  const Candidate& hover = set.candidates.back();
+  EXPECT_TRUE(hover.hover);
+  EXPECT_EQ(set.hover_candidate, static_cast<int>(set.candidates.size()) - 1);
+  EXPECT_EQ(set.edges[static_cast<size_t>(hover.end_edge)].parent, -1);
+  const FlatState end = set.trajectory(set.hover_candidate).sample(hover.duration);
+  EXPECT_LT(end.v.norm(), 1e-9);
+  EXPECT_LT(end.a.norm(), 1e-9);
+  EXPECT_NEAR(end.yaw, start.yaw, 1e-9);
+  EXPECT_GE(hover.duration, cfg.hover_duration);
+  EXPECT_LE(limitRatio(set.edges[static_cast<size_t>(hover.end_edge)].piece, cfg.limits, 5001),
+            1.0);
+}
+
+TEST(Lattice, StartSpeedIsTheNearestLatticeSpeed) {
+  const Lattice lattice(LatticeConfig{});
+  FlatState s;
+  s.yaw = -0.5;
+  s.v = 0.2 * Vec3(std::cos(s.yaw), std::sin(s.yaw), 0.0);
+  EXPECT_EQ(lattice.startSpeedIndex(s), 1);
+  s.v *= 0.1;
+  EXPECT_EQ(lattice.startSpeedIndex(s), 0);
+}
+
+TEST(Lattice, KeysWrapYaw) {
+  EXPECT_TRUE(Lattice::keyOf(Vec3(1, 2, 3), kPi, 0) == Lattice::keyOf(Vec3(1, 2, 3), -kPi, 0));
+  EXPECT_TRUE(Lattice::keyOf(Vec3(1, 2, 3), kPi / 4, 0) ==
+              Lattice::keyOf(Vec3(1, 2, 3), kPi / 4 + 4 * kPi, 0));
+  EXPECT_FALSE(Lattice::keyOf(Vec3(1, 2, 3), kPi / 4, 0) ==
+               Lattice::keyOf(Vec3(1, 2, 3), kPi / 4, 1));
+}
+
+}  // namespace
+}  // namespace mmx

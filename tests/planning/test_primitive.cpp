@@ -1,0 +1,134 @@
+// Motion primitives: endpoint constraints to 1e-9, limits along the whole trajectory by
+// dense sampling, minimality of the duration, and the analytic rest-to-rest case.
+#include <gtest/gtest.h>
+
+#include "mmx/planning/lattice.hpp"
+#include "mmx/planning/primitive.hpp"
+
+namespace mmx {
+namespace {
+
+TEST(Primitive, RestToRestYawMatchesClosedForm) {
+  // Rest-to-rest degree-7 profile: q(s) = 35 s^4 - 84 s^5 + 70 s^6 - 20 s^7, peak q'(1/2) =
+  // 35/16, so the shortest duration is T = 35/16 dpsi / max_yaw_rate (position fixed).
+  MotionLimits limits;
+  limits.max_yaw_rate = 0.8;
+  BoundaryConditions bc;
+  bc.end.yaw = kPi / 2;
+  PolyPiece piece;
+  DurationSearch search;
+  ASSERT_TRUE(solveMinimumDuration(bc, limits, piece, search));
+  // The true minimum, and the search's answer: above it (the limit holds everywhere, also
+  // between the checked samples) by at most the design margin.
+  const double exact = 35.0 / 16.0 * (kPi / 2) / limits.max_yaw_rate;
+  EXPECT_GT(piece.duration, exact);
+  EXPECT_LT(piece.duration, exact / (1.0 - search.margin) + search.time_tolerance);
+}
+
+TEST(Primitive, SolvedPieceMeetsArbitraryBoundaryConditions) {
+  BoundaryConditions bc;
+  bc.start.p = Vec3(1, 2, 3);
+  bc.start.v = Vec3(0.1, -0.2, 0.3);
+  bc.start.a = Vec3(0.5, 0.0, -0.5);
+  bc.start.j = Vec3(1.0, 2.0, -1.0);
+  bc.start.yaw = 0.3;
+  bc.start.yaw_rate = 0.2;
+  bc.start.yaw_acc = -0.1;
+  bc.end.p = Vec3(-1, 0.5, 2);
+  bc.end.v = Vec3(0.2, 0.2, 0.0);
+  bc.end.a = Vec3(0.0, 0.1, 0.0);
+  bc.end.j = Vec3(0.0, 0.0, 0.3);
+  bc.end.yaw = -1.0;
+  bc.end.yaw_rate = 0.05;
+  bc.end.yaw_acc = 0.02;
+  for (double T : {0.5, 1.7, 4.0}) {
+    const PolyPiece p = solvePiece(bc, T);
+    for (const auto& [tau, ref] : {std::pair{0.0, bc.start}, std::pair{T, bc.end}}) {
+      const FlatState s = p.sample(tau);
+      EXPECT_LT((s.p - ref.p).norm(), 1e-9);
+      EXPECT_LT((s.v - ref.v).norm(), 1e-9);
+      EXPECT_LT((s.a - ref.a).norm(), 1e-9);
+      EXPECT_LT((s.j - ref.j).norm(), 1e-9);
+      EXPECT_NEAR(s.yaw, ref.yaw, 1e-9);
+      EXPECT_NEAR(s.yaw_rate, ref.yaw_rate, 1e-9);
+      EXPECT_NEAR(s.yaw_acc, ref.yaw_acc, 1e-9);
+    }
+  }
+}
+
+// Every primitive of the Table I dictionary, for each cost and a second set of limits.
+class DictionaryTest : public ::testing::TestWithParam<std::tuple<LatticeCost, double>> {};
+
+TEST_P(DictionaryTest, EveryPrimitiveMeetsEndpointsAndLimits) {
+  LatticeConfig cfg;
+  cfg.cost = std::get<0>(GetParam());
+  cfg.limits.max_speed = std::get<1>(GetParam());
+  cfg.limits.max_accel = 1.5 * std::get<1>(GetParam());
+  const Lattice lattice(cfg);
+  const auto& prims = lattice.primitives();
+  // 2 x 3 x 3 x 5 end states x 2 end speeds per start speed, minus the start state itself.
+  ASSERT_EQ(prims.size(), 2u * (2 * 3 * 3 * 5 * 2 - 1));
+  for (const Primitive& prim : prims) {
+    const double v0 = cfg.speed_values[static_cast<size_t>(prim.start_speed)];
+    const double v1 = cfg.speed_values[static_cast<size_t>(prim.end_speed)];
+    const FlatState s = prim.piece.sample(0.0), e = prim.piece.sample(prim.duration);
+    // Start: origin, heading 0, speed v0 along x, everything else zero.
+    EXPECT_LT(s.p.norm(), 1e-9);
+    EXPECT_LT((s.v - Vec3(v0, 0, 0)).norm(), 1e-9);
+    EXPECT_LT(s.a.norm(), 1e-9);
+    EXPECT_LT(s.j.norm(), 1e-9);
+    EXPECT_NEAR(s.yaw, 0.0, 1e-9);
+    EXPECT_NEAR(s.yaw_rate, 0.0, 1e-9);
+    EXPECT_NEAR(s.yaw_acc, 0.0, 1e-9);
+    // End: Table I state, velocity v1 along the end heading, |a| = zdot = zddot = 0,
+    // yaw rate = yaw acceleration = 0.
+    EXPECT_LT((e.p - prim.end_p).norm(), 1e-9);
+    EXPECT_LT((e.v - v1 * Vec3(std::cos(prim.end_yaw), std::sin(prim.end_yaw), 0)).norm(), 1e-9);
+    EXPECT_NEAR(e.v.z(), 0.0, 1e-9);
+    EXPECT_LT(e.a.norm(), 1e-9);
+    EXPECT_LT(e.j.norm(), 1e-9);
+    EXPECT_NEAR(e.yaw, prim.end_yaw, 1e-9);
+    EXPECT_NEAR(e.yaw_rate, 0.0, 1e-9);
+    EXPECT_NEAR(e.yaw_acc, 0.0, 1e-9);
+    // Limits along the whole trajectory: 20001 samples, 40x denser than the search.
+    EXPECT_LE(limitRatio(prim.piece, cfg.limits, 20001), 1.0);
+    // Minimal: a duration shorter by two bisection tolerances breaks a limit.
+    DurationSearch search;
+    BoundaryConditions bc{s, e};
+    const PolyPiece shorter = solvePiece(bc, prim.duration - 2 * search.time_tolerance);
+    EXPECT_GT(limitRatio(shorter, cfg.limits, search.check_samples), 1.0 - search.margin);
+    // Cost.
+    if (cfg.cost == LatticeCost::kTime) {
+      EXPECT_DOUBLE_EQ(prim.cost, prim.duration);
+    } else {
+      // At least the hover energy of the same duration: P_hover = (m g)^{3/2}/sqrt(2 rho A).
+      const EnergyModel& m = cfg.energy;
+      const double p_hover =
+          std::pow(m.mass * m.gravity, 1.5) / std::sqrt(2 * m.air_density * m.disk_area);
+      EXPECT_GE(prim.cost, p_hover * prim.duration * (1 - 1e-6));
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Costs, DictionaryTest,
+                         ::testing::Combine(::testing::Values(LatticeCost::kTime,
+                                                              LatticeCost::kEnergy),
+                                            ::testing::Values(1.0, 0.5)));
+
+TEST(Primitive, EnergyOfHoverIsHoverPowerTimesDuration) {
+  const EnergyModel m;
+  const PolyPiece p = PolyPiece::constant(Vec3(0, 0, 1), 0.0, 2.0);
+  const double p_hover =
+      std::pow(m.mass * m.gravity, 1.5) / std::sqrt(2 * m.air_density * m.disk_area);
+  EXPECT_NEAR(pieceEnergy(p, m), 2.0 * p_hover, 1e-9);
+  EXPECT_NEAR(pieceLength(p), 0.0, 1e-12);
+}
+
+TEST(Primitive, LengthOfStraightRestToRest) {
+  BoundaryConditions bc;
+  bc.end.p = Vec3(0.6, 0.8, 0.0);
+  EXPECT_NEAR(pieceLength(solvePiece(bc, 2.0), 256), 1.0, 1e-7);
+}
+
+}  // namespace
+}  // namespace mmx
