@@ -11,19 +11,9 @@
 #include <vector>
 
 #include "mmx/common/types.hpp"
+#include "mmx/dynamics/flat_state.hpp"
 
 namespace mmx {
-
-/// Flat output of the vehicle and its derivatives (world frame unless stated otherwise).
-struct FlatState {
-  Vec3 p = Vec3::Zero();  // position (m)
-  Vec3 v = Vec3::Zero();  // velocity (m/s)
-  Vec3 a = Vec3::Zero();  // acceleration (m/s^2)
-  Vec3 j = Vec3::Zero();  // jerk (m/s^3)
-  double yaw = 0.0;       // rad, continuous (not wrapped)
-  double yaw_rate = 0.0;  // rad/s
-  double yaw_acc = 0.0;   // rad/s^2
-};
 
 /// One polynomial piece of degree kPolyDegree in local time tau in [0, duration]:
 /// x(tau) = sum_k coeffs[0][k] tau^k, likewise y (row 1), z (row 2), yaw (row 3).

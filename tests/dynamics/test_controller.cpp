@@ -1,0 +1,136 @@
+// SE(3) tracking controller closed around the simulated vehicle: hover, reference steps,
+// and the lattice's primitives.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "mmx/dynamics/controller.hpp"
+#include "mmx/dynamics/quadrotor.hpp"
+#include "mmx/planning/lattice.hpp"
+
+namespace mmx {
+namespace {
+
+// Wrapped yaw difference (rad).
+double yawError(double a, double b) { return std::remainder(a - b, 2.0 * kPi); }
+
+TEST(Controller, HoverHoldsPositionWithinAMillimetreFor10s) {
+  const QuadrotorConfig vehicle;
+  Quadrotor quad(vehicle);
+  quad.setState(quad.hoverState(Vec3(1.0, 2.0, 1.5), 0.7));
+  const SE3Controller controller(vehicle, ControllerConfig{});
+  FlatState ref;
+  ref.p = Vec3(1.0, 2.0, 1.5);
+  ref.yaw = 0.7;
+  double worst = 0.0, worst_yaw = 0.0;
+  const int steps = static_cast<int>(10.0 * vehicle.physics_rate_hz);
+  for (int i = 0; i < steps; ++i) {
+    quad.step(controller.compute(quad.state(), ref), quad.defaultStep());
+    worst = std::max(worst, (quad.state().p - ref.p).norm());
+    worst_yaw = std::max(worst_yaw, std::abs(yawError(quad.state().yaw(), ref.yaw)));
+  }
+  EXPECT_LT(worst, 1e-3);
+  EXPECT_LT(worst_yaw, 1e-3);
+}
+
+// A 1 m step of the position reference (or a 1 rad step of yaw) is tracked with bounded
+// overshoot and settles within 2 % and stays there.
+struct StepCase {
+  const char* name;
+  Vec3 dp;
+  double dyaw;
+};
+
+class StepTest : public ::testing::TestWithParam<StepCase> {};
+
+TEST_P(StepTest, StepIsTrackedWithBoundedOvershootAndSettles) {
+  const StepCase& sc = GetParam();
+  const QuadrotorConfig vehicle;
+  Quadrotor quad(vehicle);
+  const Vec3 p0(0.0, 0.0, 1.5);
+  quad.setState(quad.hoverState(p0, 0.0));
+  const SE3Controller controller(vehicle, ControllerConfig{});
+  FlatState ref;
+  ref.p = p0 + sc.dp;
+  ref.yaw = sc.dyaw;
+  const double size = sc.dp.norm() + std::abs(sc.dyaw);
+  const Vec3 dir = sc.dp.norm() > 0 ? Vec3(sc.dp.normalized()) : Vec3::Zero();
+  double overshoot = 0.0, settle_time = 0.0, max_tilt = 0.0;
+  const double dt = quad.defaultStep();
+  for (int i = 0; i < static_cast<int>(8.0 / dt); ++i) {
+    quad.step(controller.compute(quad.state(), ref), dt);
+    const double t = (i + 1) * dt;
+    // Progress along the step (1 = done), for position or yaw.
+    const double progress = sc.dp.norm() > 0 ? (quad.state().p - p0).dot(dir) / sc.dp.norm()
+                                             : quad.state().yaw() / sc.dyaw;
+    overshoot = std::max(overshoot, progress - 1.0);
+    const double err =
+        (quad.state().p - ref.p).norm() + std::abs(yawError(quad.state().yaw(), ref.yaw));
+    if (err > 0.02 * size) settle_time = t;
+    const Vec3 z_body = quad.state().R_world_body().col(2);
+    max_tilt = std::max(max_tilt, std::acos(std::clamp(z_body.z(), -1.0, 1.0)));
+  }
+  std::printf("step %s: overshoot %.1f %%, 2%% settling %.2f s, max tilt %.1f deg\n", sc.name,
+              100 * overshoot, settle_time, max_tilt / kDegToRad);
+  EXPECT_LT(overshoot, 0.10);
+  EXPECT_LT(settle_time, 4.0);
+  EXPECT_LT(max_tilt, ControllerConfig{}.max_tilt_deg * kDegToRad + 0.05);
+}
+
+INSTANTIATE_TEST_SUITE_P(Axes, StepTest,
+                         ::testing::Values(StepCase{"x", Vec3(1, 0, 0), 0.0},
+                                           StepCase{"y", Vec3(0, 1, 0), 0.0},
+                                           StepCase{"z", Vec3(0, 0, 1), 0.0},
+                                           StepCase{"diag", Vec3(1, -1, 0.5), 0.0},
+                                           StepCase{"yaw", Vec3(0, 0, 0), 1.0}),
+                         [](const auto& info) { return std::string(info.param.name); });
+
+// Following whole candidates of a depth-2 lattice from rest and from the moving start.
+class TrackingTest : public ::testing::TestWithParam<int> {};
+
+TEST_P(TrackingTest, FollowsLatticeCandidates) {
+  LatticeConfig lc;
+  lc.depth = 2;
+  const Lattice lattice(lc);
+  const QuadrotorConfig vehicle;
+  const SE3Controller controller(vehicle, ControllerConfig{});
+  FlatState start;
+  start.p = Vec3(0.0, 0.0, 1.5);
+  start.yaw = 0.4;
+  const double speed = lc.speed_values[static_cast<size_t>(GetParam())];
+  start.v = speed * Vec3(std::cos(start.yaw), std::sin(start.yaw), 0.0);
+  const CandidateSet set = lattice.expand(start);
+  double worst = 0.0, worst_yaw = 0.0, sum_sq = 0.0;
+  long samples = 0;
+  // Every 25th candidate (a spread of directions and depths) and the hover candidate.
+  for (size_t c = 0; c < set.candidates.size(); c += (c + 25 < set.candidates.size() ? 25 : 1)) {
+    const Trajectory traj = set.trajectory(static_cast<int>(c));
+    Quadrotor quad(vehicle);
+    QuadState s = quad.hoverState(start.p, start.yaw);
+    s.v = start.v;
+    quad.setState(s);
+    const double dt = quad.defaultStep();
+    const int steps = static_cast<int>(std::ceil(traj.duration() / dt));
+    for (int i = 0; i < steps; ++i) {
+      quad.step(controller.compute(quad.state(), traj.sample(i * dt)), dt);
+      const FlatState ref = traj.sample((i + 1) * dt);
+      const double e = (quad.state().p - ref.p).norm();
+      worst = std::max(worst, e);
+      sum_sq += e * e;
+      ++samples;
+      worst_yaw = std::max(worst_yaw, std::abs(yawError(quad.state().yaw(), ref.yaw)));
+    }
+  }
+  std::printf(
+      "tracking from %.2f m/s: max position error %.1f mm, rms %.1f mm, max yaw error "
+      "%.2f deg\n",
+      speed, 1e3 * worst, 1e3 * std::sqrt(sum_sq / samples), worst_yaw / kDegToRad);
+  // Measured: 8.9 mm max, 2.5 mm rms, 0.7 deg (default vehicle and gains, 500 Hz).
+  EXPECT_LT(worst, 0.015);
+  EXPECT_LT(worst_yaw, 1.5 * kDegToRad);
+}
+
+INSTANTIATE_TEST_SUITE_P(StartSpeeds, TrackingTest, ::testing::Values(0, 1));
+
+}  // namespace
+}  // namespace mmx
