@@ -184,9 +184,9 @@ class YamlReader {
     // Values given with --set are reported as such; others by file, line and column.
     std::string origin;
     for (const auto& kv : ctx_.override_of) {
-      if (path == kv.first || path.rfind(kv.first + ".", 0) == 0 ||
-          path.rfind(kv.first + "[", 0) == 0)
-        origin = kv.second;
+      const bool inside = path.rfind(kv.first + ".", 0) == 0 || path.rfind(kv.first + "[", 0) == 0;
+      const bool contains = kv.first.rfind(path + ".", 0) == 0;  // unknown section made by --set
+      if (path == kv.first || inside || contains) origin = kv.second;
     }
     if (!origin.empty()) {
       s << origin << ": ";
