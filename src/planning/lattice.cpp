@@ -86,6 +86,7 @@ Lattice::Lattice(const LatticeConfig& config) : config_(config) {
                 throw std::invalid_argument("lattice: no feasible duration for a primitive");
               prim.duration = prim.piece.duration;
               prim.length = pieceLength(prim.piece);
+              prim.max_speed = pieceMaxSpeed(prim.piece);
               prim.cost = config_.cost == LatticeCost::kTime
                               ? prim.duration
                               : pieceEnergy(prim.piece, config_.energy);
@@ -200,6 +201,9 @@ LatticeTree Lattice::buildTree(int start_speed) const {
     } else {
       e.piece = prim.piece;
     }
+    e.sample_begin = static_cast<int>(tree.samples.size());
+    appendEdgeSamples(e.piece, prim.max_speed, config_.sample_spacing, e.parent < 0, tree.samples);
+    e.sample_end = static_cast<int>(tree.samples.size());
     edge_of[n] = static_cast<int>(tree.edges.size());
     tree.edges.push_back(e);
     if (is_end[n]) tree.candidates.push_back(edge_of[n]);
@@ -237,6 +241,11 @@ CandidateSet Lattice::expand(const FlatState& start_world) const {
     w.end_yaw = e.end_yaw + out.yaw;
     out.edges.push_back(w);
   }
+  out.samples.resize(tree.samples.size());
+  for (size_t i = 0; i < tree.samples.size(); ++i) {
+    const Vec3& b = tree.samples[i];
+    out.samples[i] = out.origin + Vec3(c * b.x() - s * b.y(), s * b.x() + c * b.y(), b.z());
+  }
   out.candidates.reserve(tree.candidates.size() + 1);
   for (int end : tree.candidates) {
     const LatticeEdge& e = out.edges[static_cast<size_t>(end)];
@@ -257,6 +266,10 @@ CandidateSet Lattice::expand(const FlatState& start_world) const {
   hover.end_p = end.p;
   hover.end_yaw = end.yaw;
   hover.end_speed = 0;
+  hover.sample_begin = static_cast<int>(out.samples.size());
+  appendEdgeSamples(hover.piece, pieceMaxSpeed(hover.piece), config_.sample_spacing, true,
+                    out.samples);
+  hover.sample_end = static_cast<int>(out.samples.size());
   out.edges.push_back(hover);
   out.hover_candidate = static_cast<int>(out.candidates.size());
   out.candidates.push_back(
@@ -294,6 +307,36 @@ PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, 
     T *= 1.25;
   }
   return solvePiece(bc, T);
+}
+
+void appendEdgeSamples(const PolyPiece& piece, double max_speed, double spacing, bool include_start,
+                       std::vector<Vec3>& out) {
+  const int n = std::max(1, static_cast<int>(std::ceil(max_speed * piece.duration / spacing)));
+  for (int k = include_start ? 0 : 1; k <= n; ++k) {
+    const double tau = piece.duration * k / n;
+    Vec3 p;
+    double o[4];
+    for (int i = 0; i < 3; ++i) {
+      piece.evalAxis(i, tau, o);
+      p[i] = o[0];
+    }
+    out.push_back(p);
+  }
+}
+
+double pieceMaxSpeed(const PolyPiece& piece, int n) {
+  double best = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double tau = piece.duration * k / (n - 1);
+    Vec3 v;
+    double o[4];
+    for (int i = 0; i < 3; ++i) {
+      piece.evalAxis(i, tau, o);
+      v[i] = o[1];
+    }
+    best = std::max(best, v.norm());
+  }
+  return best;
 }
 
 }  // namespace mmx

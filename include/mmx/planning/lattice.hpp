@@ -46,7 +46,8 @@ struct LatticeConfig {
   LatticeCost cost = LatticeCost::kTime;
   MotionLimits limits;
   EnergyModel energy;
-  double hover_duration = 1.0;  // duration of the stop-and-hover candidate (s)
+  double hover_duration = 1.0;   // duration of the stop-and-hover candidate (s)
+  double sample_spacing = 0.05;  // distance between collision-check samples of a path (m)
 
   template <class V>
   void visit(V& v) {
@@ -62,6 +63,9 @@ struct LatticeConfig {
     v.section("limits", limits, "kinematic limits of the primitives");
     v.section("energy", energy, "energy model of the `energy` cost");
     v.field("hover_duration", hover_duration, "duration of the stop-and-hover candidate (s)",
+            Range::positive());
+    v.field("sample_spacing", sample_spacing,
+            "largest distance between the feasibility-check samples along a path (m)",
             Range::positive());
     v.check(!x_values.empty() && !y_values.empty() && !z_values.empty() && !yaw_values.empty(),
             "x_values", "every end-state list needs at least one value");
@@ -82,20 +86,25 @@ struct Primitive {
   double duration = 0.0;      // s
   double cost = 0.0;          // s or J (LatticeConfig::cost)
   double length = 0.0;        // arc length (m)
+  double max_speed = 0.0;     // largest speed along the piece (m/s)
 };
 
 /// Edge of a pruned tree: one primitive placed at the end of its parent edge.
 /// `piece` is in the frame of the tree's root (body frame of the start in a LatticeTree,
 /// world frame in a CandidateSet), local time 0..duration.
 struct LatticeEdge {
-  int parent = -1;            // parent edge, -1 = starts at the root; parent < own index always
-  int primitive = -1;         // dictionary index, -1 = the stop-and-hover edge
-  int depth = 1;              // number of edges from the root up to and including this one
-  double t_start = 0.0;       // start time within its candidate (s) = parent t_start + duration
-  double duration = 0.0;      // s
-  double cost = 0.0;          // this edge's cost (s or J)
-  double path_cost = 0.0;     // cost from the root to this edge's end
-  double length = 0.0;        // arc length of this edge (m)
+  int parent = -1;         // parent edge, -1 = starts at the root; parent < own index always
+  int primitive = -1;      // dictionary index, -1 = the stop-and-hover edge
+  int depth = 1;           // number of edges from the root up to and including this one
+  double t_start = 0.0;    // start time within its candidate (s) = parent t_start + duration
+  double duration = 0.0;   // s
+  double cost = 0.0;       // this edge's cost (s or J)
+  double path_cost = 0.0;  // cost from the root to this edge's end
+  double length = 0.0;     // arc length of this edge (m)
+  // Feasibility samples of this edge: samples[sample_begin, sample_end) of its tree or set,
+  // at uniform times, at most sample_spacing apart; t = 0 only on root edges (a child's
+  // first point is its parent's last).
+  int sample_begin = 0, sample_end = 0;
   Vec3 end_p = Vec3::Zero();  // end state in the root frame
   double end_yaw = 0.0;       // continuous (not wrapped)
   int end_speed = 0;
@@ -107,6 +116,7 @@ struct LatticeTree {
   int start_speed = 0;
   std::vector<LatticeEdge> edges;  // parents before children
   std::vector<int> candidates;     // end edge of the cheapest path per distinct end state
+  std::vector<Vec3> samples;       // feasibility samples of all edges (root body frame)
   std::int64_t graph_nodes = 0;    // (state, depth) nodes before pruning
   std::int64_t graph_edges = 0;    // primitive applications before pruning (paths enumerated)
 };
@@ -128,7 +138,8 @@ struct CandidateSet {
   int start_speed = 0;             // index of the lattice start speed used
   std::vector<LatticeEdge> edges;  // world frame; parents before children
   std::vector<Candidate> candidates;
-  int hover_candidate = -1;  // index in candidates (the last one)
+  std::vector<Vec3> samples;  // feasibility samples of all edges (world frame)
+  int hover_candidate = -1;   // index in candidates (the last one)
 
   /// Edge indices from the root to the candidate's end edge.
   std::vector<int> chain(int candidate) const;
@@ -178,5 +189,14 @@ class Lattice {
 /// Stop-and-hover piece from a lattice state: decelerates along the heading to rest
 /// and holds, at least `duration` s, within `limits` (world frame in, world frame out).
 PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, double duration);
+
+/// Appends the feasibility samples of one edge piece to `out` (see LatticeEdge): uniform
+/// times, n = max(1, ceil(max_speed duration / spacing)) intervals, t = 0 included only if
+/// `include_start`.
+void appendEdgeSamples(const PolyPiece& piece, double max_speed, double spacing, bool include_start,
+                       std::vector<Vec3>& out);
+
+/// Largest speed along a piece (m/s), from `n` uniform samples.
+double pieceMaxSpeed(const PolyPiece& piece, int n = 128);
 
 }  // namespace mmx

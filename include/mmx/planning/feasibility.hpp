@@ -1,0 +1,127 @@
+#pragma once
+// Plan-time feasibility of the candidates (Sect. IV-A, III-C): every feasibility sample of a
+// path (lattice.hpp: at most sample_spacing apart) must lie within z in [z_min, z_max] and
+// keep the vehicle's collision ellipsoid (semi-axes r, r, h) clear of every blocked cell:
+// occupied, and by config unknown (cells outside the map count as unknown). A sample p
+// collides with cell b (the closed box [lo, hi]) iff
+//     sum_i (gap_i / a_i)^2 < 1,   gap_i = max(0, lo_i - p_i, p_i - hi_i),  a = (r, r, h),
+// i.e. the ellipsoid around p overlaps the box: "cells inflated by the robot radius".
+//
+// How (chosen by measurement, tests/bench/bench_lattice.cpp): once per planning step the
+// cells around all candidates are copied into a local blocked mask, and two inflated
+// masks are built from it by separable min-convolutions (exact, O(cells * window)):
+//   - "maybe": some point of the cell may collide (box-to-box gaps),
+//   - "surely": every point of the cell collides (farthest-point gaps).
+// A sample is then one lookup, except in the thin shell between the two masks where the
+// exact test above runs over the few blocked cells of its window. The result equals the
+// brute-force test of every sample against every blocked cell (tested), at a cost per
+// sample that does not grow with the radius. The per-segment alternative (traverseSegment
+// between consecutive samples on the "maybe" mask) is measured in the benchmark too.
+//
+// Edges are checked once and inherited down the tree: an edge is feasible iff its own
+// samples are and its parent is. The stop-and-hover candidate is always reported feasible
+// (so the planner always has an action); whether its path is actually clear is reported
+// separately.
+//
+// Thread-safety: a FeasibilityChecker keeps no state between calls; check() is const and
+// may run concurrently with other check() calls and with const use of the map.
+#include <cstdint>
+#include <vector>
+
+#include "mmx/common/fields.hpp"
+#include "mmx/map/grid.hpp"
+#include "mmx/planning/lattice.hpp"
+
+namespace mmx {
+
+/// Config section `planning.feasibility`.
+struct FeasibilityConfig {
+  double z_min = 0.33;              // m, world (Sect. IV-A)
+  double z_max = 3.0;               // m
+  bool unknown_is_blocked = false;  // treat unknown cells (and outside the map) as occupied
+  double safety_margin = 0.0;       // added to the vehicle's collision semi-axes (m)
+
+  template <class V>
+  void visit(V& v) {
+    v.field("z_min", z_min, "lowest allowed altitude of a path (m)");
+    v.field("z_max", z_max, "highest allowed altitude of a path (m)");
+    v.field("unknown_is_blocked", unknown_is_blocked,
+            "paths must also keep clear of unknown cells (and of the outside of the map)");
+    v.field("safety_margin", safety_margin, "margin added to the vehicle's collision size (m)",
+            Range::nonNegative());
+    v.check(z_max > z_min, "z_max", "must be greater than z_min");
+  }
+};
+
+/// Outcome of one planning step's check.
+struct FeasibilityResult {
+  std::vector<std::uint8_t> edge_ok;       // per edge of the CandidateSet, inherited
+  std::vector<std::uint8_t> candidate_ok;  // per candidate; the hover candidate is always 1
+  bool hover_clear = true;                 // the hover path itself is clear
+  int num_feasible = 0;                    // candidates with candidate_ok, hover included
+  std::int64_t samples_checked = 0;
+  std::int64_t exact_tests = 0;  // samples that needed the exact per-cell test
+};
+
+/// The blocked cells around a planning step: a box of the map's cells (local coordinates,
+/// x fastest), 1 = blocked.
+struct LocalBlockedGrid {
+  GridGeometry geometry;             // aligned with the map's cells
+  Vec3i map_offset = Vec3i::Zero();  // local cell (0,0,0) is map cell map_offset
+  std::vector<std::uint8_t> blocked;
+};
+
+class FeasibilityChecker {
+ public:
+  /// collision_semi_axes: the vehicle's ellipsoid (r, r, h), normally
+  /// (collision_radius, collision_radius, collision_half_height) of QuadrotorConfig.
+  FeasibilityChecker(const FeasibilityConfig& config, const Vec3& collision_semi_axes);
+
+  const FeasibilityConfig& config() const { return config_; }
+  /// Semi-axes including the safety margin (m).
+  const Vec3& semiAxes() const { return axes_; }
+
+  /// Checks every candidate of `set` against `map`, any type with
+  ///   const GridGeometry& geometry() const; bool known(std::int64_t) const;
+  ///   bool occupied(std::int64_t) const;
+  /// (VoxelMap). Blocked = occupied, or unknown when unknown_is_blocked.
+  template <class Map>
+  FeasibilityResult check(const Map& map, const CandidateSet& set) const {
+    LocalBlockedGrid local = localBox(map.geometry(), set);
+    const GridGeometry& mg = map.geometry();
+    const Vec3i& d = local.geometry.dims;
+    const bool unknown_blocked = config_.unknown_is_blocked;
+    // Copy the cells' state once; outside the map counts as unknown.
+    for (int z = 0; z < d.z(); ++z)
+      for (int y = 0; y < d.y(); ++y)
+        for (int x = 0; x < d.x(); ++x) {
+          const Vec3i c = local.map_offset + Vec3i(x, y, z);
+          std::uint8_t b;
+          if (mg.inside(c)) {
+            const std::int64_t i = mg.index(c);
+            b = map.occupied(i) || (unknown_blocked && !map.known(i));
+          } else {
+            b = unknown_blocked;
+          }
+          local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = b;
+        }
+    return checkBlocked(local, set);
+  }
+
+  /// The box of map cells that covers every sample of `set` with a margin of the semi-axes
+  /// plus one cell, blocked mask still empty (all 0).
+  LocalBlockedGrid localBox(const GridGeometry& map_geometry, const CandidateSet& set) const;
+
+  /// The check proper, on a filled local grid.
+  FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set) const;
+
+  /// Exact test of one point against every blocked cell of the local grid (the reference
+  /// the fast path must equal; O(cells), for tests).
+  bool collidesBruteForce(const LocalBlockedGrid& local, const Vec3& p) const;
+
+ private:
+  FeasibilityConfig config_;
+  Vec3 axes_;
+};
+
+}  // namespace mmx

@@ -1,0 +1,270 @@
+// Plan-time feasibility: the inflated-mask check against brute force over every sample and
+// every blocked cell, a wall that removes exactly the candidates that cross it, altitude
+// bounds, unknown space, and the stop-and-hover candidate that always remains.
+#include <gtest/gtest.h>
+
+#include "mmx/common/random.hpp"
+#include "mmx/planning/feasibility.hpp"
+
+namespace mmx {
+namespace {
+
+// A map with a cell-state array we control: 0 unknown, 1 free, 2 occupied.
+struct TestMap {
+  GridGeometry g;
+  std::vector<std::uint8_t> state;
+  TestMap(const Vec3& origin, double res, const Vec3i& dims, std::uint8_t fill)
+      : g(origin, res, dims), state(static_cast<size_t>(g.numCells()), fill) {}
+  const GridGeometry& geometry() const { return g; }
+  bool known(std::int64_t i) const { return state[static_cast<size_t>(i)] != 0; }
+  bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
+};
+
+const Vec3 kAxes(0.34, 0.34, 0.1);
+
+const Lattice& lattice(int depth) {
+  static const Lattice l1 = [] {
+    LatticeConfig c;
+    c.depth = 1;
+    return Lattice(c);
+  }();
+  static const Lattice l2 = [] {
+    LatticeConfig c;
+    c.depth = 2;
+    return Lattice(c);
+  }();
+  return depth == 1 ? l1 : l2;
+}
+
+FlatState startAt(const Vec3& p, double yaw) {
+  FlatState s;
+  s.p = p;
+  s.yaw = yaw;
+  return s;
+}
+
+// Reference: brute force of every sample against every blocked cell of the whole map.
+std::vector<std::uint8_t> referenceEdges(const TestMap& map, const FeasibilityConfig& cfg,
+                                         const Vec3& axes, const CandidateSet& set) {
+  const GridGeometry& g = map.g;
+  std::vector<Vec3> blocked_lo;
+  for (std::int64_t i = 0; i < g.numCells(); ++i)
+    if (map.occupied(i) || (cfg.unknown_is_blocked && !map.known(i)))
+      blocked_lo.push_back(g.origin + g.coords(i).cast<double>() * g.resolution);
+  auto collides = [&](const Vec3& p) {
+    for (const Vec3& lo : blocked_lo) {
+      double sum = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
+        sum += (gap / axes[k]) * (gap / axes[k]);
+      }
+      if (sum < 1.0) return true;
+    }
+    return false;
+  };
+  // Own samples of each edge, inherited from the parent.
+  std::vector<std::uint8_t> ok(set.edges.size());
+  for (size_t e = 0; e < set.edges.size(); ++e) {
+    const LatticeEdge& edge = set.edges[e];
+    bool own = true;
+    for (int s = edge.sample_begin; s < edge.sample_end && own; ++s) {
+      const Vec3& p = set.samples[static_cast<size_t>(s)];
+      own = p.z() >= cfg.z_min && p.z() <= cfg.z_max && !collides(p);
+    }
+    ok[e] = own && (edge.parent < 0 || ok[static_cast<size_t>(edge.parent)]);
+  }
+  return ok;
+}
+
+struct RandomCase {
+  double resolution;
+  Vec3 axes;
+  bool unknown_blocked;
+};
+
+class RandomMapTest : public ::testing::TestWithParam<RandomCase> {};
+
+TEST_P(RandomMapTest, EqualsBruteForceOnEverySample) {
+  const RandomCase& rc = GetParam();
+  // 3.6 x 3.6 x 3 m around the start.
+  const Vec3 origin(-0.3, -0.3, 0.0);
+  const Vec3i dims = (Vec3(3.6, 3.6, 3.0) / rc.resolution).array().round().cast<int>();
+  TestMap map(origin, rc.resolution, dims, 1);
+  // Random boxes (metric sizes, so the scene is the same at every resolution): 14
+  // occupied, 10 unknown, 0.1-0.5 m on a side, fixed seed.
+  Rng rng(streamSeed(42, 7, 0));
+  auto paintBox = [&](std::uint8_t value) {
+    const Vec3 lo(origin.x() + 3.6 * rng.uniform(), origin.y() + 3.6 * rng.uniform(),
+                  3.0 * rng.uniform());
+    const Vec3 hi =
+        lo + Vec3(0.1 + 0.4 * rng.uniform(), 0.1 + 0.4 * rng.uniform(), 0.1 + 0.4 * rng.uniform());
+    for (std::int64_t i = 0; i < map.g.numCells(); ++i) {
+      const Vec3 c = map.g.center(map.g.coords(i));
+      if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all())
+        map.state[static_cast<size_t>(i)] = value;
+    }
+  };
+  for (int k = 0; k < 14; ++k) paintBox(2);
+  for (int k = 0; k < 10; ++k) paintBox(0);
+  FeasibilityConfig cfg;
+  cfg.unknown_is_blocked = rc.unknown_blocked;
+  cfg.z_min = 0.0;
+  const FeasibilityChecker checker(cfg, rc.axes);
+  std::int64_t exact = 0, feasible_edges = 0, edges = 0;
+  for (double yaw : {0.0, 0.9}) {
+    const CandidateSet set = lattice(1).expand(startAt(Vec3(1.5, 1.5, 1.5), yaw));
+    const FeasibilityResult r = checker.check(map, set);
+    const std::vector<std::uint8_t> ref = referenceEdges(map, cfg, checker.semiAxes(), set);
+    ASSERT_EQ(r.edge_ok.size(), ref.size());
+    for (size_t e = 0; e < ref.size(); ++e) EXPECT_EQ(r.edge_ok[e], ref[e]) << "edge " << e;
+    exact += r.exact_tests;
+    edges += static_cast<std::int64_t>(ref.size());
+    for (auto ok : ref) feasible_edges += ok;
+  }
+  // Non-trivial: both outcomes occur and the exact path was exercised.
+  EXPECT_GT(exact, 0);
+  EXPECT_GT(feasible_edges, 0);
+  EXPECT_LT(feasible_edges, edges);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, RandomMapTest,
+                         ::testing::Values(RandomCase{0.1, kAxes, false},
+                                           RandomCase{0.1, kAxes, true},
+                                           RandomCase{0.05, kAxes, false},
+                                           RandomCase{0.2, Vec3(0.25, 0.25, 0.25), false},
+                                           RandomCase{0.15, Vec3(0.3, 0.3, 0.15), true}));
+
+// A wall of occupied cells across the whole map at x in [x_w, x_w + res): exactly the
+// candidates whose path comes within the vehicle's radius of it disappear.
+class WallTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(WallTest, WallRemovesExactlyTheCandidatesThatCrossIt) {
+  const double res = GetParam();
+  const Vec3 origin(-2.0, -3.0, 0.0);
+  const Vec3i dims = (Vec3(6.0, 6.0, 3.5) / res).array().round().cast<int>();
+  TestMap map(origin, res, dims, 1);
+  const int wall_x = static_cast<int>(std::lround((1.2 - origin.x()) / res));
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y)
+      map.state[static_cast<size_t>(map.g.index(wall_x, y, z))] = 2;
+  const double x_lo = origin.x() + wall_x * res, x_hi = x_lo + res;
+
+  FeasibilityConfig cfg;  // altitude bounds out of the way
+  cfg.z_min = -10.0;
+  cfg.z_max = 10.0;
+  const FeasibilityChecker checker(cfg, kAxes);
+  const CandidateSet set = lattice(2).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
+  const FeasibilityResult r = checker.check(map, set);
+
+  // Expected, from the wall's geometry alone: a path is removed iff one of its samples is
+  // within r (in x) of the slab [x_lo, x_hi].
+  int removed = 0, beyond = 0;
+  for (size_t c = 0; c < set.candidates.size(); ++c) {
+    bool crosses = false, ends_beyond = false;
+    for (int e : set.chain(static_cast<int>(c))) {
+      const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
+      for (int s = edge.sample_begin; s < edge.sample_end; ++s) {
+        const double x = set.samples[static_cast<size_t>(s)].x();
+        const double gap = std::max({0.0, x_lo - x, x - x_hi});
+        crosses = crosses || gap < kAxes.x();
+        ends_beyond = ends_beyond || x > x_hi;
+      }
+    }
+    if (set.candidates[c].hover) {
+      EXPECT_FALSE(crosses);
+      EXPECT_EQ(r.candidate_ok[c], 1);
+      continue;
+    }
+    EXPECT_EQ(r.candidate_ok[c], crosses ? 0 : 1) << "candidate " << c;
+    if (ends_beyond) {
+      EXPECT_TRUE(crosses);
+    }
+    removed += crosses;
+    beyond += ends_beyond;
+  }
+  EXPECT_GT(removed, 0);
+  EXPECT_GT(beyond, 0);
+  EXPECT_LT(removed, static_cast<int>(set.candidates.size()) - 1);
+  EXPECT_EQ(r.num_feasible, static_cast<int>(set.candidates.size()) - removed);
+
+  // Without the wall nothing is removed.
+  TestMap empty(origin, res, dims, 1);
+  const FeasibilityResult r0 = checker.check(empty, set);
+  EXPECT_EQ(r0.num_feasible, static_cast<int>(set.candidates.size()));
+}
+
+INSTANTIATE_TEST_SUITE_P(Resolutions, WallTest, ::testing::Values(0.05, 0.1, 0.2));
+
+TEST(Feasibility, AltitudeBoundsRemoveExactlyThePathsThatLeaveThem) {
+  TestMap map(Vec3(-3, -3, -1), 0.1, Vec3i(60, 60, 50), 1);
+  FeasibilityConfig cfg;  // z in [0.33, 3.0]
+  const FeasibilityChecker checker(cfg, kAxes);
+  const CandidateSet set = lattice(2).expand(startAt(Vec3(0.0, 0.0, 0.9), 0.3));
+  const FeasibilityResult r = checker.check(map, set);
+  int removed = 0;
+  for (size_t c = 0; c + 1 < set.candidates.size(); ++c) {
+    bool leaves = false;
+    for (int e : set.chain(static_cast<int>(c))) {
+      const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
+      for (int s = edge.sample_begin; s < edge.sample_end; ++s) {
+        const double z = set.samples[static_cast<size_t>(s)].z();
+        leaves = leaves || z < cfg.z_min || z > cfg.z_max;
+      }
+    }
+    EXPECT_EQ(r.candidate_ok[c], leaves ? 0 : 1);
+    // Ending at 0.9 - 0.75 = 0.15 m or lower is out; ending at the start height or above
+    // (and never below it by the smooth profiles of Table I) is in.
+    if (set.edges[static_cast<size_t>(set.candidates[c].end_edge)].end_p.z() < cfg.z_min) {
+      EXPECT_TRUE(leaves);
+    }
+    removed += leaves;
+  }
+  EXPECT_GT(removed, 0);
+}
+
+TEST(Feasibility, UnknownSpaceBlocksOnlyWhenConfigured) {
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 0);  // all unknown
+  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
+  FeasibilityConfig cfg;
+  const FeasibilityResult open = FeasibilityChecker(cfg, kAxes).check(map, set);
+  EXPECT_EQ(open.num_feasible, static_cast<int>(set.candidates.size()));
+  cfg.unknown_is_blocked = true;
+  const FeasibilityResult closed = FeasibilityChecker(cfg, kAxes).check(map, set);
+  EXPECT_EQ(closed.num_feasible, 1);  // the stop-and-hover candidate only
+  EXPECT_EQ(closed.candidate_ok[static_cast<size_t>(set.hover_candidate)], 1);
+  EXPECT_FALSE(closed.hover_clear);
+}
+
+TEST(Feasibility, StopAndHoverAlwaysRemains) {
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 2);  // solid
+  for (int speed = 0; speed < 2; ++speed) {
+    FlatState s = startAt(Vec3(0.0, 0.0, 1.5), 1.0);
+    s.v = 0.25 * speed * Vec3(std::cos(1.0), std::sin(1.0), 0.0);
+    const CandidateSet set = lattice(2).expand(s);
+    const FeasibilityResult r = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
+    EXPECT_EQ(r.num_feasible, 1);
+    EXPECT_EQ(r.candidate_ok.back(), 1);
+    EXPECT_TRUE(set.candidates.back().hover);
+  }
+}
+
+TEST(Feasibility, SamplesAreDenseEnough) {
+  const Lattice& l = lattice(2);
+  const CandidateSet set = l.expand(startAt(Vec3(1, 2, 1.5), -0.4));
+  for (const LatticeEdge& e : set.edges) {
+    // Consecutive samples (including the parent's last point) at most sample_spacing apart.
+    Vec3 prev = e.parent < 0 ? set.samples[static_cast<size_t>(e.sample_begin)]
+                             : set.samples[static_cast<size_t>(
+                                   set.edges[static_cast<size_t>(e.parent)].sample_end - 1)];
+    EXPECT_LT((prev - e.piece.sample(0.0).p).norm(), 1e-9);
+    for (int s = e.sample_begin; s < e.sample_end; ++s) {
+      const Vec3& p = set.samples[static_cast<size_t>(s)];
+      EXPECT_LE((p - prev).norm(), l.config().sample_spacing * 1.001);
+      prev = p;
+    }
+    EXPECT_LT((prev - e.piece.sample(e.duration).p).norm(), 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace mmx
