@@ -5,7 +5,13 @@
 #include <vector>
 
 #include "mmx/common/fields.hpp"
+#include "mmx/dynamics/controller.hpp"
+#include "mmx/dynamics/quadrotor.hpp"
 #include "mmx/experiment/config_io.hpp"
+#include "mmx/map/ground_truth.hpp"
+#include "mmx/map/voxel_map.hpp"
+#include "mmx/planning/feasibility.hpp"
+#include "mmx/planning/lattice.hpp"
 #include "mmx/scene/scene.hpp"
 #include "mmx/sensors/simulator.hpp"
 
@@ -26,8 +32,6 @@ struct RunConfig {
   void visit(V& v) {
     v.field("seed", seed, "seed of every random stream of the run", Range::nonNegative());
     v.field("duration", duration, "simulated time to explore (s)", Range::positive());
-    v.field("physics_rate_hz", physics_rate_hz, "fixed integration rate of the vehicle (Hz)",
-            Range::atLeast(100));
     v.field("trajectory_rate_hz", trajectory_rate_hz, "rows per second of trajectory.csv",
             Range::positive());
     v.field("start_position", start_position, "take-off position [x, y, z] (m, world)");
@@ -40,13 +44,27 @@ struct RunConfig {
 struct ExperimentConfig {
   SceneConfig scene;
   SensorsConfig sensors;
+  MapConfig map;
+  MetricsConfig metrics;
+  QuadrotorConfig vehicle;
+  ControllerConfig controller;
+  LatticeConfig lattice;
+  FeasibilityConfig feasibility;
   RunConfig run;
 
   template <class V>
   void visit(V& v) {
     v.section("scene", scene, "ground-truth scene");
     v.section("sensors", sensors, "simulated cameras");
+    v.section("map", map, "occupancy and thermal voxel map");
+    v.section("metrics", metrics, "ground-truth metrics");
+    v.section("vehicle", vehicle, "quadrotor dynamics");
+    v.section("controller", controller, "SE(3) tracking controller");
+    v.section("lattice", lattice, "state-lattice motion primitives (Table I)");
+    v.section("feasibility", feasibility, "plan-time feasibility of candidates");
     v.section("run", run, "the experiment");
+    v.check(std::abs(sensors.tof.rate_hz - sensors.thermal.rate_hz) < 1e-9, "sensors",
+            "tof.rate_hz and thermal.rate_hz must be equal (frames are integrated in pairs)");
   }
 };
 

@@ -1,0 +1,310 @@
+#include "mmx/experiment/runner.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "mmx/dynamics/controller.hpp"
+#include "mmx/dynamics/quadrotor.hpp"
+#include "mmx/experiment/io.hpp"
+#include "mmx/experiment/planning_step.hpp"
+#include "mmx/map/ground_truth.hpp"
+#include "mmx/map/ply.hpp"
+#include "mmx/map/voxel_map.hpp"
+#include "mmx/sensors/simulator.hpp"
+#include "mmx/version.hpp"
+
+namespace mmx {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Wall time per stage of the loop, for summary.json.
+struct StageTimes {
+  double load = 0, sensors = 0, map = 0, metrics = 0, planning = 0, physics = 0, output = 0;
+};
+
+/// Accumulates the time of a scope into a stage.
+class StageTimer {
+ public:
+  explicit StageTimer(double& acc) : acc_(acc), t0_(Clock::now()) {}
+  ~StageTimer() { acc_ += secondsSince(t0_); }
+
+ private:
+  double& acc_;
+  Clock::time_point t0_;
+};
+
+// Fixed formatting of CSV numbers: the same bytes on every machine and thread count.
+std::string fmt(double x, int decimals = 6) {
+  if (std::isnan(x)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, x);
+  return buf;
+}
+
+Isometry3 bodyPose(const QuadState& s) {
+  Isometry3 T = Isometry3::Identity();
+  T.linear() = s.R_world_body();
+  T.translation() = s.p;
+  return T;
+}
+
+const char* strategyName(Strategy s) {
+  switch (s) {
+    case Strategy::kMi:
+      return "mi";
+    case Strategy::kMiMi:
+      return "mi_mi";
+    default:
+      return "cmi_mi";
+  }
+}
+
+}  // namespace
+
+void prepareRunFolder(const std::string& dir, bool force) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw OutputError(dir + ": exists and is not a folder");
+    if (!fs::is_empty(dir, ec) && !force)
+      throw OutputError(dir + ": the run folder exists (use --force to overwrite it)");
+    if (force) {
+      // Drop the files of the earlier run, so that nothing stale looks like this run's.
+      for (const char* f : {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv", "map.ply"})
+        fs::remove(fs::path(dir) / f, ec);
+    }
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw OutputError(dir + ": cannot create the folder (" + ec.message() + ")");
+}
+
+RunResult runExperiment(const ExperimentConfig& config, const RunOptions& options) {
+  const auto wall0 = Clock::now();
+  StageTimes times;
+  RunResult result;
+  prepareRunFolder(options.out_dir, options.force);
+  const std::string dir = options.out_dir + "/";
+
+  // Start-up: scene, ground truth, map, vehicle, planner.
+  std::vector<std::string> warnings;
+  const Scene scene = [&] {
+    StageTimer timer(times.load);
+    return loadScene(config.scene, ".", &warnings);
+  }();
+  if (options.progress)
+    for (const auto& w : warnings) *options.progress << "mmexplore: warning: " << w << "\n";
+  VoxelMap map(config.map, scene.boundsMin(), scene.boundsMax());
+  GroundTruthTracker tracker(
+      voxelizeSurface(map.geometry(), scene.mesh().vertices, scene.mesh().indices,
+                      scene.mesh().temperature, scene.mesh().source),
+      config.metrics);
+  const CameraSimulator tof(config.sensors.tof, SensorKind::kDepth);
+  const CameraSimulator thermal(config.sensors.thermal, SensorKind::kThermal);
+  const ExplorationPlanner planner(config);
+
+  const QuadrotorConfig& vc = config.vehicle;
+  const double dt = 1.0 / vc.physics_rate_hz;
+  const auto steps_per_frame = static_cast<std::int64_t>(std::llround(vc.physics_rate_hz / config.sensors.tof.rate_hz));
+  const auto steps_per_row = std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / config.run.trajectory_rate_hz));
+  const auto total_steps = static_cast<std::int64_t>(std::llround(config.run.duration * vc.physics_rate_hz));
+  if (std::abs(steps_per_frame * config.sensors.tof.rate_hz - vc.physics_rate_hz) > 1e-6 * vc.physics_rate_hz) {
+    throw ConfigError({"vehicle.physics_rate_hz: must be a whole multiple of sensors.tof.rate_hz (" +
+                       fmt(config.sensors.tof.rate_hz, 3) + " Hz)"});
+  }
+  Quadrotor quad(vc, Quadrotor(vc).hoverState(config.run.start_position,
+                                               config.run.start_yaw_deg * kDegToRad));
+  const SE3Controller controller(vc, config.controller);
+  const auto seed = static_cast<std::uint64_t>(config.run.seed);
+  const bool noise = config.sensors.noise;
+
+  // Outputs, streamed to temporary names and renamed at the end.
+  AtomicFile entropy_csv(dir + "entropy.csv");
+  AtomicFile trajectory_csv(dir + "trajectory.csv");
+  AtomicFile plans_csv(dir + "plans.csv");
+  entropy_csv.stream() << "t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
+                          "surface_coverage,thermal_coverage,thermal_rmse,sources_found\n";
+  trajectory_csv.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
+  plans_csv.stream() << "t,candidates,feasible,chosen,hover,gain_spatial,gain_thermal_mi,"
+                        "gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,rate,wall_ms\n";
+  const double h0_spatial = map.spatialEntropy();
+  const double h0_thermal = map.thermalEntropy();
+
+  // The reference the controller follows: a piece of trajectory from t_ref0 on.
+  Trajectory reference;
+  double t_ref0 = 0.0;
+  FlatState plan_start;
+  plan_start.p = config.run.start_position;
+  plan_start.yaw = config.run.start_yaw_deg * kDegToRad;
+  std::int64_t frame = 0;
+  std::string crash_reason;
+  double t = 0.0;
+  const std::int64_t progress_every = std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz * 5.0));
+
+  for (std::int64_t k = 0; k <= total_steps; ++k) {
+    t = k * dt;
+    // Both cameras from the true pose; then the map and the metrics.
+    if (k % steps_per_frame == 0) {
+      const Isometry3 T_world_body = bodyPose(quad.state());
+      CameraFrame depth, heat;
+      {
+        StageTimer timer(times.sensors);
+        depth = tof.render(scene, T_world_body, frame, t, seed, noise);
+        heat = thermal.render(scene, T_world_body, frame, t, seed, noise);
+      }
+      {
+        StageTimer timer(times.map);
+        map.integrate(depth, &heat);
+      }
+      StageTimer timer(times.metrics);
+      const MapMetrics& m = tracker.update(map, t);
+      int found = 0;
+      for (double ft : m.source_first_observed) found += !std::isnan(ft);
+      const double hs = map.spatialEntropy(), ht = map.thermalEntropy();
+      entropy_csv.stream() << fmt(t, 3) << ',' << frame << ',' << fmt(hs, 4) << ',' << fmt(ht, 4)
+                           << ',' << fmt(h0_spatial - hs, 4) << ',' << fmt(h0_thermal - ht, 4)
+                           << ',' << fmt(m.surface_coverage) << ',' << fmt(m.thermal_coverage)
+                           << ',' << fmt(m.thermal_rmse) << ',' << found << '\n';
+      ++frame;
+      if (options.interrupt && options.interrupt->load()) {
+        result.interrupted = true;
+        break;
+      }
+    }
+    if (k == total_steps) break;
+
+    // Replan at the end of the executed primitive, from its (lattice) end state.
+    if (reference.empty() || t - t_ref0 >= reference.duration() - 1e-9) {
+      if (!reference.empty()) plan_start = reference.sample(reference.duration());
+      StageTimer timer(times.planning);
+      const auto w0 = Clock::now();
+      const PlanOutcome plan = planner.plan(map, plan_start);
+      const double wall_ms = 1e3 * secondsSince(w0);
+      reference = plan.executed;
+      t_ref0 = t;
+      ++result.plans;
+      plans_csv.stream() << fmt(t, 3) << ',' << plan.candidates << ',' << plan.feasible << ','
+                         << plan.chosen << ',' << (plan.hover ? 1 : 0) << ','
+                         << fmt(plan.gain.occupancy) << ',' << fmt(plan.gain.thermal_mi) << ','
+                         << fmt(plan.gain.m_z_given_o) << ',' << fmt(plan.gain.m_o_given_z) << ','
+                         << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4) << ','
+                         << fmt(plan.rate) << ',' << fmt(wall_ms, 3) << '\n';
+    }
+
+    // Physics: track the reference, integrate one fixed step, check contact with the mesh.
+    {
+      StageTimer timer(times.physics);
+      const FlatState ref = reference.sample(t - t_ref0);
+      quad.step(controller.compute(quad.state(), ref), dt);
+      const QuadState& s = quad.state();
+      if (k % steps_per_row == 0) {
+        const Vec3 rpy = s.R_world_body().eulerAngles(2, 1, 0);
+        trajectory_csv.stream() << fmt(t, 3) << ',' << fmt(s.p.x()) << ',' << fmt(s.p.y()) << ','
+                                << fmt(s.p.z()) << ',' << fmt(s.yaw()) << ',' << fmt(s.v.x())
+                                << ',' << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ','
+                                << fmt(s.omega_body.z()) << ',' << fmt(rpy.z()) << ','
+                                << fmt(rpy.y()) << '\n';
+      }
+      const double clearance = scene.distanceToSurface(s.p, vc.collision_radius);
+      if (clearance < vc.collision_radius && !result.crashed) {
+        result.crashed = true;
+        crash_reason = "contact with the mesh at t = " + fmt(t + dt, 3) + " s, position (" +
+                       fmt(s.p.x(), 3) + ", " + fmt(s.p.y(), 3) + ", " + fmt(s.p.z(), 3) + ")";
+        if (options.progress) *options.progress << "\nmmexplore: crash: " << crash_reason << "\n";
+        if (config.run.on_crash == RunConfig::OnCrash::kEnd) {
+          t += dt;
+          break;
+        }
+        // Stop and hover where the vehicle is.
+        reference = Trajectory({PolyPiece::constant(s.p, s.yaw(), config.run.duration)});
+        t_ref0 = t;
+      }
+    }
+
+    if (options.progress && !options.quiet && k % progress_every == 0) {
+      const double wall = secondsSince(wall0);
+      std::ostringstream line;
+      line << "t " << fmt(t, 1) << "/" << fmt(config.run.duration, 0) << " s  x"
+           << fmt(wall > 0 ? t / wall : 0.0, 1) << " realtime  H_spatial "
+           << fmt(map.spatialEntropy(), 0) << "  H_thermal " << fmt(map.thermalEntropy(), 0)
+           << "  plans " << result.plans;
+      *options.progress << (options.progress_in_place ? "\r" : "") << line.str()
+                        << (options.progress_in_place ? "" : "\n") << std::flush;
+    }
+  }
+  if (options.progress && options.progress_in_place && !options.quiet) *options.progress << "\n";
+
+  result.sim_seconds = t;
+  result.frames = frame;
+  result.complete = !result.interrupted && !(result.crashed && config.run.on_crash == RunConfig::OnCrash::kEnd);
+
+  // Files: the CSVs, the map, then the summary that marks the run as finished.
+  {
+    StageTimer timer(times.output);
+    entropy_csv.commit();
+    trajectory_csv.commit();
+    plans_csv.commit();
+    AtomicFile ply(dir + "map.ply", true);
+    writePly(map, ply.stream());
+    ply.commit();
+  }
+  result.wall_seconds = secondsSince(wall0);
+
+  nlohmann::json j;
+  j["version"] = versionString();
+  j["git"] = gitRevision();
+  j["strategy"] = strategyName(planner.strategy());
+  j["seed"] = config.run.seed;
+  j["complete"] = result.complete;
+  j["interrupted"] = result.interrupted;
+  j["crashed"] = result.crashed;
+  if (result.crashed) j["crash"] = crash_reason;
+  j["sim_seconds"] = result.sim_seconds;
+  j["wall_seconds"] = result.wall_seconds;
+  j["realtime_factor"] = result.wall_seconds > 0 ? result.sim_seconds / result.wall_seconds : 0.0;
+  j["frames"] = result.frames;
+  j["plans"] = result.plans;
+  j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
+                        {"map", times.map},           {"metrics", times.metrics},
+                        {"planning", times.planning}, {"physics", times.physics},
+                        {"output", times.output}};
+  const MapMetrics& m = tracker.metrics();
+  j["final"] = {{"spatial_entropy", map.spatialEntropy()},
+                {"thermal_entropy", map.thermalEntropy()},
+                {"spatial_gain", h0_spatial - map.spatialEntropy()},
+                {"thermal_gain", h0_thermal - map.thermalEntropy()},
+                {"surface_coverage", m.surface_coverage},
+                {"thermal_coverage", m.thermal_coverage},
+                {"thermal_rmse", std::isnan(m.thermal_rmse) ? nlohmann::json() : nlohmann::json(m.thermal_rmse)}};
+  nlohmann::json sources = nlohmann::json::array();
+  for (std::size_t i = 0; i < scene.sources().size(); ++i) {
+    const SourceInfo& s = scene.sources()[i];
+    const double first = i < m.source_first_observed.size() ? m.source_first_observed[i] : NAN;
+    sources.push_back({{"name", s.name},
+                       {"kind", s.kind},
+                       {"position", {s.position.x(), s.position.y(), s.position.z()}},
+                       {"cells", i < tracker.truth().source_cells.size() ? tracker.truth().source_cells[i].size() : 0},
+                       {"first_found_t", std::isnan(first) ? nlohmann::json() : nlohmann::json(first)}});
+  }
+  j["sources"] = sources;
+  j["scene"] = {{"mesh", config.scene.mesh},
+                {"triangles", scene.mesh().numTriangles()},
+                {"bounds_min", {scene.boundsMin().x(), scene.boundsMin().y(), scene.boundsMin().z()}},
+                {"bounds_max", {scene.boundsMax().x(), scene.boundsMax().y(), scene.boundsMax().z()}}};
+  j["warnings"] = warnings;
+  j["config"] = nlohmann::json::parse(configToJson(config));
+  writeFileAtomic(dir + "summary.json", j.dump(2) + "\n");
+  return result;
+}
+
+}  // namespace mmx
