@@ -8,6 +8,7 @@ namespace mmx {
 namespace {
 
 constexpr double kInvSqrt2Pi = 0.39894228040143267794;
+constexpr double kInvSqrt4Pi = 0.28209479177387814347;
 
 // Overlap of two event densities: int N(z; mu_a, s_a^2) N(z; mu_b, s_b^2) dz
 // = N(mu_a - mu_b; 0, s_a^2 + s_b^2).
@@ -62,7 +63,7 @@ double csqmiBeam(const CsqmiBeam& b, double truncation_sigmas, CsqmiScratch& s) 
   //   A = sum_k w_k G_kk,  B = sum_j sum_l pe_j pe_l G_jl,  C = sum_k w_k sum_j pe_j G_kj.
   double a = 0.0, bb = 0.0, c = 0.0;
   for (int k = 0; k < m; ++k) {
-    const double g = overlap(0.0, 2.0 * sg[k] * sg[k]);
+    const double g = kInvSqrt4Pi / sg[k];  // overlap(0, 2 sigma_k^2), no exp needed
     a += w[k] * g;
     bb += pe[k] * pe[k] * g;
     c += w[k] * pe[k] * g;
