@@ -58,7 +58,7 @@ double printedCase1(double p_prev, double var, double delta, double floor_1mp) {
 }
 
 double printedCase2(double p, double var, double floor_1mp) {
-  if (!(p > 0.0)) return 0.0;
+  if (!(p > 0.0) || !(var > 0.0)) return 0.0;
   const double m_given_o = var;                                           // eq. (13)
   const double m_given_zo = (1.0 - printedEq9(var, p, floor_1mp)) / var;  // eq. (12)
   const double joint = p * m_given_zo;               // p(m, z, o) = p(z) p(o) p(m | z, o), p(z) = 1

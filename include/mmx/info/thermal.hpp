@@ -60,7 +60,8 @@ enum ThermalCellFlags : std::uint8_t {
 };
 
 /// One thermal beam's inputs, n cells in order: occupancy p[k], thermal variance var[k]
-/// (degC^2, > 0), distance range[k] (m) from the thermal camera, flags[k].
+/// (degC^2; 0 = nothing left to learn, contributes 0), distance range[k] (m) from the thermal
+/// camera, flags[k].
 struct ThermalBeam {
   const double* p = nullptr;
   const double* var = nullptr;

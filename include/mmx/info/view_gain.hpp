@@ -1,0 +1,129 @@
+#pragma once
+// Predicted information of one sensor view: the ToF and thermal beams of a body pose cast
+// through the MAP (never the mesh) with the shared traversal, their cells gathered into the
+// flat per-beam arrays of csqmi.hpp / thermal.hpp, and the terms of every strategy summed.
+//
+// Thread-safety: ViewGain is immutable after construction and score() is const; each thread
+// passes its own ViewScratch (and, for count-once scoring, its own ViewMarks).
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "mmx/common/types.hpp"
+#include "mmx/info/csqmi.hpp"
+#include "mmx/info/thermal.hpp"
+#include "mmx/map/grid.hpp"
+#include "mmx/sensors/camera.hpp"
+
+namespace mmx {
+
+/// The exploration strategies of the paper (Sect. IV-A).
+enum class Strategy {
+  kMi,     // I(O; Z): CSQMI of the ToF camera only
+  kMiMi,   // + the naive thermal MI of the first known-occupied cell per thermal beam
+  kCmiMi,  // + I(M; Z | O) + I(M; O | Z), eqs. 7-13
+};
+
+/// Read-only view of the map's flat channels (the layout of VoxelMap: log-odds, flags with a
+/// "known" bit, thermal variance with the prior where never observed). No ownership.
+struct MapView {
+  GridGeometry geometry;
+  const float* log_odds = nullptr;      // natural-log odds, eq. (1)
+  const std::uint8_t* flags = nullptr;  // bit known_flag: observed at least once
+  const float* thermal_var = nullptr;   // sigma_m^2 (degC^2)
+  std::uint8_t known_flag = 1;
+  float occupied_log_odds = 0.405f;  // known and log-odds above this = occupied
+  // Known cells at or below this log-odds (the map's lower clamp, log_odds_min) are predicted
+  // certainly free (p = 0); -inf keeps their clamped p. See MODEL.md sect. 5.
+  float saturated_free_log_odds = -std::numeric_limits<float>::infinity();
+};
+
+/// Information terms of a view or a sum of views (bits).
+struct GainTerms {
+  double occupancy = 0.0;    // I(O; Z), Sect. III-A
+  double thermal_mi = 0.0;   // mi_mi thermal term
+  double m_z_given_o = 0.0;  // I(M; Z | O), case 2
+  double m_o_given_z = 0.0;  // I(M; O | Z), case 1
+
+  /// The strategy's objective (numerator of Sect. III-D).
+  double total(Strategy s) const {
+    switch (s) {
+      case Strategy::kMi:
+        return occupancy;
+      case Strategy::kMiMi:
+        return occupancy + thermal_mi;
+      case Strategy::kCmiMi:
+        return occupancy + m_z_given_o + m_o_given_z;
+    }
+    return occupancy;
+  }
+  GainTerms& operator+=(const GainTerms& o) {
+    occupancy += o.occupancy;
+    thermal_mi += o.thermal_mi;
+    m_z_given_o += o.m_z_given_o;
+    m_o_given_z += o.m_o_given_z;
+    return *this;
+  }
+  GainTerms scaled(double f) const {
+    return {occupancy * f, thermal_mi * f, m_z_given_o * f, m_o_given_z * f};
+  }
+};
+
+/// Settings of the per-view prediction (keys of the planner config).
+struct ViewGainConfig {
+  Strategy strategy = Strategy::kCmiMi;
+  int beam_stride = 4;             // every beam_stride-th pixel per image axis
+  double truncation_sigmas = 4.0;  // CSQMI window (csqmiBeam); 0 = full double sums
+  double stop_probability = 0.97;  // a beam stops after the first cell with p(o) >= this
+  ThermalModel thermal;            // noise model (from the map) + reading choices
+};
+
+/// Per-thread scratch of ViewGain::score.
+struct ViewScratch {
+  std::vector<double> p, mu, sigma, var, range;
+  std::vector<std::uint8_t> flags;
+  std::vector<std::int64_t> cells;                         // thermal beam's cell indices
+  std::vector<std::int64_t> seen_occupancy, seen_thermal;  // cells to mark after the view
+  CsqmiScratch csqmi;
+};
+
+/// Cells already credited to the candidate being scored (count-once policy): a stamp per
+/// cell and channel; a cell is marked when its stamp equals the current one. Per thread.
+struct ViewMarks {
+  std::vector<std::uint32_t> occupancy, thermal;
+  std::uint32_t current = 0;
+  /// Start a new candidate (clears all marks in O(1), O(cells) once every 2^32 candidates).
+  void reset(std::int64_t num_cells);
+};
+
+class ViewGain {
+ public:
+  ViewGain(const ViewGainConfig& config, const CameraConfig& tof, const CameraConfig& thermal);
+
+  /// Terms of the strategy for a view from a level body pose, per frame (the strided beams'
+  /// sums scaled by pixels / sampled beams of each camera). Terms the strategy does not use
+  /// stay 0. marks == nullptr: every view counts in full (the paper's sum); otherwise cells
+  /// marked are treated as already observed and the view's cells are marked afterwards.
+  GainTerms score(const MapView& map, const Isometry3& T_world_body, ViewScratch& scratch,
+                  ViewMarks* marks = nullptr) const;
+
+  const ViewGainConfig& config() const { return config_; }
+  int numTofBeams() const { return static_cast<int>(tof_rays_.size()); }
+  int numThermalBeams() const { return static_cast<int>(thermal_rays_.size()); }
+
+ private:
+  double tofBeam(const MapView& map, const Vec3& o_world, const Vec3& d_world, ViewScratch& s,
+                 ViewMarks* marks) const;
+  void thermalBeam(const MapView& map, const Vec3& o_world, const Vec3& d_world,
+                   const Isometry3& T_cam_world_tof, ViewScratch& s, ViewMarks* marks,
+                   GainTerms& out) const;
+
+  ViewGainConfig config_;
+  CameraConfig tof_, thermal_;
+  PinholeModel tof_model_, thermal_model_;
+  Isometry3 T_body_tof_, T_body_thermal_;
+  std::vector<Vec3> tof_rays_, thermal_rays_;     // strided, camera frame, unit
+  double tof_scale_ = 1.0, thermal_scale_ = 1.0;  // pixels per sampled beam
+};
+
+}  // namespace mmx

@@ -1,0 +1,130 @@
+#pragma once
+// The information-gain planner (Sect. III-D): score every feasible candidate path by the
+// information its future ToF and thermal frames would bring (predicted by casting the
+// cameras' beams through the map), divide by its duration, take the argmax.
+//
+// Work sharing: candidates form a tree of edges (the lattice's pruned tree); each edge's
+// views are scored once and summed along parent chains (overlap: sum), or each candidate is
+// scored on its own with its cells counted once (overlap: count_once). OpenMP over views
+// (sum) or candidates (count_once), per-thread scratch, reductions in index order: every
+// gain and the choice are identical for any number of threads.
+#include <cstdint>
+#include <vector>
+
+#include "mmx/common/fields.hpp"
+#include "mmx/common/types.hpp"
+#include "mmx/info/view_gain.hpp"
+#include "mmx/sensors/camera.hpp"
+
+namespace mmx {
+
+/// How views of one candidate that see the same cells are counted (MODEL.md sect. 5).
+enum class OverlapPolicy {
+  kSum,        // every view in full, as the paper sums over measurements
+  kCountOnce,  // each cell's information once per candidate
+};
+
+/// Config section `planner`.
+struct PlannerConfig {
+  Strategy strategy = Strategy::kCmiMi;
+  int view_stride = 1;  // score every view_stride-th camera frame along a path
+  int beam_stride = 4;  // every beam_stride-th pixel per image axis
+  OverlapPolicy overlap = OverlapPolicy::kSum;
+  double replan_period = 1.0;      // s; also replan when the current path ends
+  double truncation_sigmas = 4.0;  // CSQMI truncation window (sigmas), 0 = none
+  double stop_probability = 0.97;  // beams stop after the first cell with p(o) >= this
+  CmiReading cmi_reading = CmiReading::kExact;
+  bool clamp_negative = true;
+  ThermalMiForm thermal_mi = ThermalMiForm::kShannon;
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("strategy", strategy,
+             {{"mi", Strategy::kMi}, {"mi_mi", Strategy::kMiMi}, {"cmi_mi", Strategy::kCmiMi}},
+             "gain: ToF CSQMI only (mi), + naive thermal MI (mi_mi), + CMI terms (cmi_mi)");
+    v.field("view_stride", view_stride,
+            "score every n-th camera frame along a candidate (each stands for n frames)",
+            Range::atLeast(1));
+    v.field("beam_stride", beam_stride,
+            "score every n-th pixel per image axis (each stands for n^2 pixels)",
+            Range::atLeast(1));
+    v.choice("overlap", overlap,
+             {{"sum", OverlapPolicy::kSum}, {"count_once", OverlapPolicy::kCountOnce}},
+             "views of one candidate seeing the same cells: summed (paper) or counted once");
+    v.field("replan_period", replan_period, "replanning period (s)", Range::positive());
+    v.field("truncation_sigmas", truncation_sigmas,
+            "CSQMI: keep event pairs within this many sigmas (0: exact O(n^2) sums)",
+            Range::nonNegative());
+    v.field("stop_probability", stop_probability,
+            "a predicted beam stops after the first cell with p(o) at least this",
+            Range::open(0.5, 1.0 + 1e-12));
+    v.choice("cmi_reading", cmi_reading,
+             {{"exact", CmiReading::kExact}, {"as_printed", CmiReading::kAsPrinted}},
+             "reading of eqs. 7-13: exact Bernoulli-Gaussian derivation or as printed with "
+             "eq. 10 reconstructed (MODEL.md)");
+    v.field("clamp_negative", clamp_negative,
+            "as_printed: count negative per-event values of eqs. 7 and 11 as 0");
+    v.choice(
+        "thermal_mi", thermal_mi,
+        {{"shannon", ThermalMiForm::kShannon}, {"cauchy_schwarz", ThermalMiForm::kCauchySchwarz}},
+        "mi_mi thermal term of a Gaussian cell: Shannon or Cauchy-Schwarz (MODEL.md)");
+  }
+};
+
+/// Candidates reduced to what scoring needs: a tree of edges, each with its sensor poses.
+struct CandidateViews {
+  std::vector<int> edge_parent;            // parent edge, -1 = from the start; parent < child
+  std::vector<int> view_begin;             // edge e's views: [view_begin[e], view_begin[e + 1])
+  std::vector<Isometry3> views;            // T_world_body of each view, time order per edge
+  std::vector<int> candidate_end_edge;     // last edge of each candidate's chain
+  std::vector<double> candidate_duration;  // D(u) (s)
+  std::vector<std::uint8_t> feasible;      // 1 = in U_feasible
+  int view_weight = 1;                     // frames each view stands for (the view stride)
+
+  int numEdges() const { return static_cast<int>(edge_parent.size()); }
+  int numCandidates() const { return static_cast<int>(candidate_end_edge.size()); }
+};
+
+/// Score of one candidate.
+struct CandidateScore {
+  GainTerms gain;     // summed over the candidate's views (bits)
+  double rate = 0.0;  // gain.total(strategy) / duration (bits/s); 0 if infeasible
+  bool feasible = false;
+};
+
+/// Outcome of a selection.
+struct Selection {
+  int chosen = -1;  // candidate index, -1 if none feasible
+  GainTerms gain;
+  double duration = 0.0;
+  double rate = 0.0;
+  int num_candidates = 0;
+  int num_feasible = 0;
+  std::int64_t views_scored = 0;
+  std::vector<CandidateScore> candidates;
+};
+
+/// Thread-safety: immutable after construction; select() is const and may run concurrently
+/// (it allocates its own scratch).
+class Planner {
+ public:
+  /// `thermal_noise` is the map's thermal noise model (so the prediction matches the update);
+  /// its reading fields are overwritten from `config`.
+  Planner(const PlannerConfig& config, const CameraConfig& tof, const CameraConfig& thermal,
+          const ThermalModel& thermal_noise);
+
+  const PlannerConfig& config() const { return config_; }
+  const ViewGain& viewGain() const { return view_gain_; }
+
+  /// Score every feasible candidate and take argmax gain / duration (ties: lowest index).
+  Selection select(const MapView& map, const CandidateViews& candidates) const;
+
+ private:
+  PlannerConfig config_;
+  ViewGain view_gain_;
+};
+
+/// The ViewGainConfig a PlannerConfig implies.
+ViewGainConfig viewGainConfig(const PlannerConfig& config, const ThermalModel& thermal_noise);
+
+}  // namespace mmx

@@ -1,0 +1,185 @@
+#include "mmx/info/view_gain.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace mmx {
+namespace {
+
+// p(o) of a cell as the prediction uses it: eq. (2), or 0 for a saturated free cell.
+inline double probability(const MapView& map, std::size_t i) {
+  const float l = map.log_odds[i];
+  if (l <= map.saturated_free_log_odds && (map.flags[i] & map.known_flag)) return 0.0;
+  return 1.0 - 1.0 / (1.0 + std::exp(static_cast<double>(l)));
+}
+
+// Camera-frame unit rays of every stride-th pixel per axis, centred in each stride block.
+std::vector<Vec3> stridedRays(const PinholeModel& m, int stride) {
+  std::vector<Vec3> rays;
+  const int off = (stride - 1) / 2;
+  for (int v = std::min(off, m.height - 1); v < m.height; v += stride)
+    for (int u = std::min(off, m.width - 1); u < m.width; u += stride) rays.push_back(m.ray(u, v));
+  return rays;
+}
+
+}  // namespace
+
+void ViewMarks::reset(std::int64_t num_cells) {
+  const std::size_t n = static_cast<std::size_t>(num_cells);
+  if (occupancy.size() != n || current == std::numeric_limits<std::uint32_t>::max()) {
+    occupancy.assign(n, 0);
+    thermal.assign(n, 0);
+    current = 0;
+  }
+  ++current;
+}
+
+ViewGain::ViewGain(const ViewGainConfig& config, const CameraConfig& tof,
+                   const CameraConfig& thermal)
+    : config_(config),
+      tof_(tof),
+      thermal_(thermal),
+      tof_model_(pinholeFromConfig(tof)),
+      thermal_model_(pinholeFromConfig(thermal)),
+      T_body_tof_(bodyToCamera(tof)),
+      T_body_thermal_(bodyToCamera(thermal)) {
+  const int stride = std::max(1, config.beam_stride);
+  tof_rays_ = stridedRays(tof_model_, stride);
+  thermal_rays_ = stridedRays(thermal_model_, stride);
+  tof_scale_ = static_cast<double>(tof_model_.numPixels()) / tof_rays_.size();
+  thermal_scale_ = static_cast<double>(thermal_model_.numPixels()) / thermal_rays_.size();
+}
+
+double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewScratch& s,
+                         ViewMarks* marks) const {
+  s.p.clear();
+  s.mu.clear();
+  s.sigma.clear();
+  const double r0 = tof_.min_range;
+  const double stop = config_.stop_probability;
+  // Gather the cells up to max range, stopping after the first near-certain one (the cells
+  // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2).
+  traverseSegment(map.geometry, o + r0 * d, o + tof_.max_range * d,
+                  [&](std::int64_t i, double t0, double t1) {
+                    double p = probability(map, static_cast<std::size_t>(i));
+                    // Count-once: a cell seen by an earlier view of the candidate is predicted
+                    // known: free unless it was likely occupied.
+                    if (marks && marks->occupancy[static_cast<std::size_t>(i)] == marks->current)
+                      p = p > 0.5 ? 1.0 : 0.0;
+                    const double mu = r0 + 0.5 * (t0 + t1);
+                    s.p.push_back(p);
+                    s.mu.push_back(mu);
+                    s.sigma.push_back(tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu);
+                    if (marks) s.seen_occupancy.push_back(i);
+                    return p < stop;
+                  });
+  if (s.p.empty()) return 0.0;
+  CsqmiBeam beam;
+  beam.p = s.p.data();
+  beam.mu = s.mu.data();
+  beam.sigma = s.sigma.data();
+  beam.n = static_cast<int>(s.p.size());
+  beam.mu_nohit = std::max(tof_.max_range, s.mu.back());
+  beam.sigma_nohit = tof_.noise_sigma0 + tof_.noise_sigma_per_m * beam.mu_nohit;
+  return csqmiBeam(beam, config_.truncation_sigmas, s.csqmi);
+}
+
+void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d,
+                           const Isometry3& T_cam_world_tof, ViewScratch& s, ViewMarks* marks,
+                           GainTerms& out) const {
+  s.p.clear();
+  s.var.clear();
+  s.range.clear();
+  s.flags.clear();
+  s.cells.clear();
+  const bool cmi = config_.strategy == Strategy::kCmiMi;
+  const double r0 = thermal_.min_range;
+  const double stop = config_.stop_probability;
+  traverseSegment(
+      map.geometry, o + r0 * d, o + thermal_.max_range * d,
+      [&](std::int64_t i, double t0, double t1) {
+        const std::size_t ui = static_cast<std::size_t>(i);
+        const float l = map.log_odds[ui];
+        double p = probability(map, ui);
+        const bool known_occupied = (map.flags[ui] & map.known_flag) && l > map.occupied_log_odds;
+        if (marks && marks->occupancy[ui] == marks->current) p = p > 0.5 ? 1.0 : 0.0;
+        double var = map.thermal_var[ui];
+        if (marks && marks->thermal[ui] == marks->current) var = 0.0;  // already credited
+        const double range = r0 + 0.5 * (t0 + t1);
+        std::uint8_t f = known_occupied ? kCellKnownOccupied : 0;
+        if (cmi) {
+          // Case 1 needs the ToF camera of the same view to see this point (Sect. III-B (1)).
+          const Vec3 p_tof = T_cam_world_tof * (o + range * d);
+          int u, v;
+          const double r_tof = p_tof.norm();
+          if (tof_model_.project(p_tof, u, v) && r_tof >= tof_.min_range && r_tof <= tof_.max_range)
+            f |= kCellTofCovered;
+        }
+        s.p.push_back(p);
+        s.var.push_back(var);
+        s.range.push_back(range);
+        s.flags.push_back(f);
+        s.cells.push_back(i);
+        // mi_mi only ever uses the first known-occupied cell.
+        return cmi ? p < stop : !known_occupied;
+      });
+  if (s.p.empty()) return;
+  ThermalBeam beam;
+  beam.p = s.p.data();
+  beam.var = s.var.data();
+  beam.range = s.range.data();
+  beam.flags = s.flags.data();
+  beam.n = static_cast<int>(s.p.size());
+  if (cmi) {
+    const CmiTerms t = cmiBeam(beam, config_.thermal);
+    out.m_z_given_o += t.m_z_given_o;
+    out.m_o_given_z += t.m_o_given_z;
+  } else {
+    out.thermal_mi += thermalMiBeam(beam, config_.thermal);
+  }
+  if (marks) {
+    // Count-once, thermal: mi_mi credits the one cell it scores, cmi_mi every event's cell.
+    if (cmi) {
+      s.seen_thermal.insert(s.seen_thermal.end(), s.cells.begin(), s.cells.end());
+    } else if (s.flags.back() & kCellKnownOccupied) {
+      s.seen_thermal.push_back(s.cells.back());
+    }
+  }
+}
+
+GainTerms ViewGain::score(const MapView& map, const Isometry3& T_world_body, ViewScratch& s,
+                          ViewMarks* marks) const {
+  GainTerms g;
+  if (marks) {
+    s.seen_occupancy.clear();
+    s.seen_thermal.clear();
+  }
+  const Isometry3 T_world_tof = T_world_body * T_body_tof_;
+  const Vec3 o_tof = T_world_tof.translation();
+  const Mat3 R_tof = T_world_tof.linear();
+  double occupancy = 0.0;
+  for (const Vec3& ray : tof_rays_) occupancy += tofBeam(map, o_tof, R_tof * ray, s, marks);
+  g.occupancy = occupancy * tof_scale_;
+
+  if (config_.strategy != Strategy::kMi) {
+    const Isometry3 T_world_thermal = T_world_body * T_body_thermal_;
+    const Isometry3 T_cam_world_tof = T_world_tof.inverse();
+    const Vec3 o_th = T_world_thermal.translation();
+    const Mat3 R_th = T_world_thermal.linear();
+    GainTerms th;
+    for (const Vec3& ray : thermal_rays_)
+      thermalBeam(map, o_th, R_th * ray, T_cam_world_tof, s, marks, th);
+    g.thermal_mi = th.thermal_mi * thermal_scale_;
+    g.m_z_given_o = th.m_z_given_o * thermal_scale_;
+    g.m_o_given_z = th.m_o_given_z * thermal_scale_;
+  }
+  if (marks) {
+    for (std::int64_t i : s.seen_occupancy)
+      marks->occupancy[static_cast<std::size_t>(i)] = marks->current;
+    for (std::int64_t i : s.seen_thermal)
+      marks->thermal[static_cast<std::size_t>(i)] = marks->current;
+  }
+  return g;
+}
+
+}  // namespace mmx
