@@ -14,6 +14,9 @@
 #include "mmx/common/fields.hpp"
 #include "mmx/common/types.hpp"
 #include "mmx/info/view_gain.hpp"
+#include "mmx/map/voxel_map.hpp"
+#include "mmx/planning/lattice.hpp"
+#include "mmx/planning/trajectory.hpp"
 #include "mmx/sensors/camera.hpp"
 
 namespace mmx {
@@ -36,6 +39,7 @@ struct PlannerConfig {
   CmiReading cmi_reading = CmiReading::kExact;
   bool clamp_negative = true;
   ThermalMiForm thermal_mi = ThermalMiForm::kShannon;
+  bool saturated_free_certain = true;  // cells at the map's lower clamp predicted free (p = 0)
 
   template <class V>
   void visit(V& v) {
@@ -104,14 +108,24 @@ struct Selection {
   std::vector<CandidateScore> candidates;
 };
 
-/// Thread-safety: immutable after construction; select() is const and may run concurrently
-/// (it allocates its own scratch).
+/// Outcome of one planning step, for the runner (and its plans.csv).
+struct PlanResult {
+  Selection selection;    // chosen index (into CandidateSet::candidates), gains, rate, counts
+  Trajectory trajectory;  // the chosen candidate's path (world frame); empty if none
+  bool hover = false;     // the stop-and-hover candidate was chosen
+};
+
+/// Thread-safety: immutable after construction; select() and plan() are const and may run
+/// concurrently (they allocate their own scratch).
 class Planner {
  public:
   /// `thermal_noise` is the map's thermal noise model (so the prediction matches the update);
   /// its reading fields are overwritten from `config`.
   Planner(const PlannerConfig& config, const CameraConfig& tof, const CameraConfig& thermal,
           const ThermalModel& thermal_noise);
+  /// The same with the thermal noise model taken from the map's config.
+  Planner(const PlannerConfig& config, const CameraConfig& tof, const CameraConfig& thermal,
+          const MapConfig& map_config);
 
   const PlannerConfig& config() const { return config_; }
   const ViewGain& viewGain() const { return view_gain_; }
@@ -119,10 +133,29 @@ class Planner {
   /// Score every feasible candidate and take argmax gain / duration (ties: lowest index).
   Selection select(const MapView& map, const CandidateViews& candidates) const;
 
+  /// Sensor poses along the candidates of `set` at the ToF frame times times view_stride
+  /// (candidate-relative times k * stride / rate_hz in (t_start, t_start + duration] of each
+  /// edge), with `candidate_ok` (FeasibilityChecker::check's) as the feasible set.
+  CandidateViews candidateViews(const CandidateSet& set,
+                                const std::vector<std::uint8_t>& candidate_ok) const;
+
+  /// One planning step given the expanded, feasibility-checked candidates:
+  ///   set = lattice.expand(state); ok = checker.check(map, set).candidate_ok;
+  ///   result = planner.plan(map, set, ok);
+  PlanResult plan(const VoxelMap& map, const CandidateSet& set,
+                  const std::vector<std::uint8_t>& candidate_ok) const;
+
+  /// The map's channels as the view scorer reads them, under this config.
+  MapView mapView(const VoxelMap& map) const;
+
  private:
   PlannerConfig config_;
   ViewGain view_gain_;
+  double frame_rate_hz_ = 5.0;
 };
+
+/// The thermal noise model and hit update (delta_o, clamp) a map config implies.
+ThermalModel thermalModelFromMap(const MapConfig& map_config);
 
 /// The ViewGainConfig a PlannerConfig implies.
 ViewGainConfig viewGainConfig(const PlannerConfig& config, const ThermalModel& thermal_noise);
