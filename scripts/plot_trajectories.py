@@ -147,12 +147,29 @@ def _view_geometry(scene, view, clip):
         shade = (depth[faces].mean(axis=1) - dlo) / span
         value = None if scene.temperature is None else scene.temperature[faces].mean(axis=1)
         return "mesh", polys, np.clip(shade, 0, 1), value
-    keep = depth <= cut
-    order = np.argsort(depth[keep], kind="stable")
-    pts = scene.vertices[keep][order][:, [h, v]]
-    shade = (depth[keep][order] - dlo) / span
-    value = None if scene.temperature is None else scene.temperature[keep][order]
+    keep = np.flatnonzero(depth <= cut)
+    # Only the nearest point of each projected cell is visible: keep that one alone, so
+    # that a translucent overlay is one layer deep.
+    q = np.round(scene.vertices[keep][:, [h, v]] / max(cell_size(scene.vertices), 1e-6))
+    order = np.lexsort((-depth[keep], q[:, 1], q[:, 0]))
+    qs = q[order]
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = np.any(qs[1:] != qs[:-1], axis=1)
+    keep = keep[order[first]]
+    keep = keep[np.argsort(depth[keep], kind="stable")]
+    pts = scene.vertices[keep][:, [h, v]]
+    shade = (depth[keep] - dlo) / span
+    value = None if scene.temperature is None else scene.temperature[keep]
     return "points", pts, np.clip(shade, 0, 1), value
+
+
+def cell_size(points):
+    """The map resolution: the most common spacing between distinct x coordinates."""
+    xs = np.unique(np.round(points[:, 0], 5))
+    if xs.size < 2:
+        return 0.1
+    d = np.diff(xs)
+    return float(np.percentile(d, 10))
 
 
 def _draw_scene(ax, geom, color_mode, cmap, norm, point_size=1.5):
@@ -217,16 +234,22 @@ def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=
                              squeeze=False, gridspec_kw={"height_ratios": heights},
                              constrained_layout=True)
     geoms = {view: _view_geometry(scene, view, clip) for view in VIEWS}
+    # Map cells drawn as squares about one cell wide (72 points an inch, axes ~85% of a column).
+    points_per_m = 72.0 * col_w * 0.85 / float((hi[0] - lo[0]) + 2 * pad)
+    def cell_marker(points):
+        return max(0.3, (cell_size(points) * points_per_m) ** 2)
+    scene_marker = cell_marker(scene.vertices) if scene.faces is None else 1.0
     sources = mmx_runs.summary_sources(runs[0][1], os.path.join(runs[0][0], "summary.json"))
     letters = "abcdefgh"
     for row, view in enumerate(VIEWS):
         h, v, _d, _sign = VIEWS[view]
         for col, column in enumerate(columns):
             ax = axes[row][col]
-            _draw_scene(ax, geoms[view], color_mode, cmap, norm)
+            _draw_scene(ax, geoms[view], color_mode, cmap, norm, scene_marker)
             if column in overlays:
                 og = _view_geometry(overlays[column], view, clip)
-                ax.scatter(og[1][:, 0], og[1][:, 1], s=1.2, color=COLORS[column], alpha=0.25,
+                ax.scatter(og[1][:, 0], og[1][:, 1], s=cell_marker(overlays[column].vertices),
+                           color=COLORS[column], alpha=0.3,
                            marker="s", linewidths=0, rasterized=True, zorder=2)
             # In the overlay, runs interleave by seed so that no strategy hides the others.
             ordered = (sorted(runs, key=lambda r: (r[1]["seed"], STRATEGIES.index(r[1]["strategy"])))
