@@ -5,11 +5,14 @@
 # tests/golden/PROVENANCE. Review and commit the result yourself; the procedure is in
 # tests/golden/README.md.
 #   scripts/bless_golden.sh [BUILD_DIR]       (default: build)
+# MMX_GOLDEN_DIR=DIR blesses another golden folder (it must hold a regression.env).
 set -euo pipefail
 build=${1:-build}
 case "$build" in /*) ;; *) build="$(pwd)/$build" ;; esac
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
+GOLDEN=${MMX_GOLDEN_DIR:-$ROOT/tests/golden}
+[ -f "$GOLDEN/regression.env" ] || { echo "bless_golden.sh: $GOLDEN/regression.env not found" >&2; exit 2; }
 # shellcheck source=tests/scripts/regression_runs.sh
 . tests/scripts/regression_runs.sh
 exe="$build/apps/mmexplore"
@@ -26,17 +29,17 @@ echo "bless: short runs into $work"
 mmx_regression_runs "$exe" "$work"
 
 shopt -s nullglob
-old=(tests/golden/*.csv)
+old=("$GOLDEN"/*.csv)
 if [ ${#old[@]} -gt 0 ]; then
   echo "bless: the fresh curves against the current golden ones (FAIL = what changes):"
-  /usr/bin/python3 scripts/check_regression.py --golden tests/golden --runs "$work" || true
+  /usr/bin/python3 scripts/check_regression.py --golden "$GOLDEN" --runs "$work" || true
 fi
 
 # shellcheck source=tests/golden/regression.env
-. tests/golden/regression.env
-rm -f tests/golden/*.csv
+. "$GOLDEN/regression.env"
+rm -f "$GOLDEN"/*.csv
 for s in $MMX_REG_STRATEGIES; do
-  cp "$work/$s/entropy.csv" "tests/golden/$s.csv"
+  cp "$work/$s/entropy.csv" "$GOLDEN/$s.csv"
 done
 {
   echo "# Written by scripts/bless_golden.sh; the golden curves come from these runs."
@@ -49,6 +52,6 @@ done
   echo "duration_s: $MMX_REG_DURATION"
   echo "config: ${MMX_REG_CONFIG:-<runner default>}"
   echo "sets: ${MMX_REG_SETS[*]+"${MMX_REG_SETS[*]}"}"
-} >tests/golden/PROVENANCE
-echo "bless: wrote $(for s in $MMX_REG_STRATEGIES; do printf 'tests/golden/%s.csv ' "$s"; done)and tests/golden/PROVENANCE"
-echo "bless: now review (git diff --stat tests/golden) and commit them with the reason for the change"
+} >"$GOLDEN/PROVENANCE"
+echo "bless: wrote $(for s in $MMX_REG_STRATEGIES; do printf '%s.csv ' "$s"; done)and PROVENANCE in $GOLDEN"
+echo "bless: now review (git diff tests/golden) and commit them with the reason for the change"

@@ -5,11 +5,13 @@
 #   tests/scripts/check_regression.sh [BUILD_DIR]       (default: build)
 # Exits 0 with a line saying SKIPPED while the runner has no `run` subcommand or there are no
 # golden curves yet; keeps the run folders of a failed check and prints where they are.
+# MMX_GOLDEN_DIR=DIR checks against another golden folder (the script tests use it).
 set -euo pipefail
 build=${1:-build}
 case "$build" in /*) ;; *) build="$(pwd)/$build" ;; esac
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$ROOT"
+GOLDEN=${MMX_GOLDEN_DIR:-$ROOT/tests/golden}
 # shellcheck source=tests/scripts/regression_runs.sh
 . tests/scripts/regression_runs.sh
 exe="$build/apps/mmexplore"
@@ -19,9 +21,9 @@ if ! mmx_has_run "$exe"; then
   exit 0
 fi
 shopt -s nullglob
-golden=(tests/golden/*.csv)
+golden=("$GOLDEN"/*.csv)
 if [ ${#golden[@]} -eq 0 ]; then
-  echo "regression: SKIPPED: no golden curves in tests/golden/ (make them with scripts/bless_golden.sh)"
+  echo "regression: SKIPPED: no golden curves in $GOLDEN (make them with scripts/bless_golden.sh)"
   exit 0
 fi
 
@@ -31,11 +33,11 @@ if ! mmx_regression_runs "$exe" "$work"; then
   echo "regression: FAILED: a run failed; run folders kept in $work"
   exit 1
 fi
-if /usr/bin/python3 scripts/check_regression.py --golden tests/golden --runs "$work"; then
+if /usr/bin/python3 scripts/check_regression.py --golden "$GOLDEN" --runs "$work"; then
   rm -rf "$work"
   echo "regression: ok"
 else
-  echo "regression: FAILED: curves depart from tests/golden; run folders kept in $work"
+  echo "regression: FAILED: curves depart from $GOLDEN; run folders kept in $work"
   echo "  if the change is intended, re-bless: scripts/bless_golden.sh $build (see tests/golden/README.md)"
   exit 1
 fi

@@ -1,5 +1,6 @@
 # Sourced by tests/scripts/check_regression.sh and scripts/bless_golden.sh: the short runs of
-# tests/golden/regression.env. Expects ROOT (the repository root) to be set.
+# GOLDEN/regression.env. Expects ROOT (the repository root) and GOLDEN (the golden folder,
+# tests/golden unless MMX_GOLDEN_DIR says otherwise) to be set.
 # shellcheck shell=bash
 
 # mmx_has_run EXE: true when EXE has the `run` subcommand (its help names --strategy).
@@ -13,7 +14,7 @@ mmx_has_run() {
 mmx_regression_runs() {
   local exe=$1 out=$2 s args rc
   # shellcheck source=tests/golden/regression.env
-  . "$ROOT/tests/golden/regression.env"
+  . "$GOLDEN/regression.env"
   mkdir -p "$out"
   for s in $MMX_REG_STRATEGIES; do
     args=(run --strategy "$s" --seed "$MMX_REG_SEED" --duration "$MMX_REG_DURATION"
