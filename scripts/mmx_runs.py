@@ -232,12 +232,13 @@ class Run:
         self.complete = summary["complete"]
 
 
-def load_runs(root, include_incomplete=False, need_entropy=True, log=sys.stderr):
+def load_runs(root, include_incomplete=False, need_entropy=True, log=None):
     """Loads every run under `root`; notes skipped unfinished runs on `log`.
 
     Raises InputError(exit 2) when there is no usable run at all and InputError(exit 3) for a
     malformed file of a run that would be used.
     """
+    log = log or sys.stderr
     dirs = find_run_dirs(root)
     if not dirs:
         raise InputError(f"{root}: no run folders (no entropy.csv or summary.json below it)",

@@ -60,7 +60,8 @@ def common_grid(curves, step=None):
         diffs = np.concatenate([np.diff(t) for t, _y, _ok in cleaned])
         step = float(np.median(diffs)) if diffs.size else 1.0
     n = int(np.floor((end - start) / step + 1e-9)) + 1
-    grid = start + step * np.arange(n)
+    # Clamped so that float rounding never puts the last point past a curve's end.
+    grid = np.minimum(start + step * np.arange(n), end)
     values = np.full((len(cleaned), n), np.nan)
     for i, (t, y, ok) in enumerate(cleaned):
         if ok.any():
@@ -104,12 +105,13 @@ def _style():
     return plt
 
 
-def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=sys.stderr):
+def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=None):
     """Runs + bold mean for one column; returns {strategy: (grid_s, mean)}.
 
     Runs are dotted lines; a step plot (counts) shows the mean alone, since thirty
     overlapping staircases are unreadable.
     """
+    log = log or sys.stderr
     means = {}
     drawstyle = "steps-post" if step_plot else "default"
     t_max = 0.0
@@ -160,8 +162,9 @@ def _save(fig, out_dir, stem, written):
         written.append(path)
 
 
-def plot_group(by_strategy, out_dir, log=sys.stderr):
+def plot_group(by_strategy, out_dir, log=None):
     """Writes the figures and mean_curves.csv of one group into out_dir; returns the paths."""
+    log = log or sys.stderr
     plt = _style()
     os.makedirs(out_dir, exist_ok=True)
     written, all_means = [], {}

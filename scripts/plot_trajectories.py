@@ -191,7 +191,8 @@ def _draw_scene(ax, geom, color_mode, cmap, norm, point_size=1.5):
                    rasterized=True, zorder=1)
 
 
-def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=sys.stderr):
+def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=None):
+    log = log or sys.stderr
     import matplotlib
 
     matplotlib.use("Agg")
