@@ -1,0 +1,106 @@
+"""scripts/plot_trajectories.py: scene sources, projection, figure, documented errors."""
+
+import io
+import json
+import os
+import sys
+import tempfile
+import unittest
+from contextlib import redirect_stderr, redirect_stdout
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+sys.path.insert(0, HERE)
+
+import numpy as np  # noqa: E402
+
+import plot_trajectories  # noqa: E402
+import synth_runs  # noqa: E402
+
+
+def run_main(*args):
+    out, err = io.StringIO(), io.StringIO()
+    with redirect_stdout(out), redirect_stderr(err):
+        code = plot_trajectories.main(list(args))
+    return code, out.getvalue(), err.getvalue()
+
+
+class ProjectionTest(unittest.TestCase):
+    def test_top_view_drops_the_ceiling_and_orders_far_to_near(self):
+        # Floor (z=0), a table (z=1) and a ceiling (z=3) as points 1 m apart.
+        pts = np.array([[x, y, z] for z in (0.0, 1.0, 3.0) for x in (0.0, 1.0)
+                        for y in (0.0, 1.0)])
+        scene = plot_trajectories.Scene("s", pts)
+        kind, xy, shade, _ = plot_trajectories._view_geometry(scene, "top", clip=0.1)
+        self.assertEqual(kind, "points")
+        # Only the table is left: the ceiling is clipped, the floor hidden under the table.
+        self.assertEqual(xy.shape, (4, 2))
+        np.testing.assert_allclose(sorted(map(tuple, xy)), [(0, 0), (0, 1), (1, 0), (1, 1)])
+        self.assertTrue(np.all(shade == shade[0]))
+
+    def test_side_view_drops_the_near_wall(self):
+        tri = np.array([[0, 0, 0], [1, 0, 0], [0, 0, 1],        # near wall at y=0
+                        [0, 5, 0], [1, 5, 0], [0, 5, 1]], float)  # far wall at y=5
+        scene = plot_trajectories.Scene("m", tri, faces=np.array([[0, 1, 2], [3, 4, 5]]))
+        kind, polys, _shade, _ = plot_trajectories._view_geometry(scene, "side", clip=0.1)
+        self.assertEqual(kind, "mesh")
+        self.assertEqual(polys.shape, (1, 3, 2))   # the far wall only, in x-z
+        np.testing.assert_allclose(polys[0], [[0, 0], [1, 0], [0, 1]])
+
+
+class FigureTest(unittest.TestCase):
+    def setUp(self):
+        self._tmp = tempfile.TemporaryDirectory()
+        self.tmp = self._tmp.name
+        self.sweep = os.path.join(self.tmp, "sweep")
+
+    def tearDown(self):
+        self._tmp.cleanup()
+
+    def test_sweep_with_map_background(self):
+        synth_runs.write_sweep(self.sweep, seeds=(1, 2), duration=20.0)
+        code, out, err = run_main(self.sweep)
+        self.assertEqual(code, 0, err)
+        self.assertIn("drawing the scene from", err)   # scenes/none.ply does not exist
+        for ext in ("png", "pdf"):
+            path = os.path.join(self.sweep, "plots", f"fig4_trajectories.{ext}")
+            self.assertGreater(os.path.getsize(path), 10000)
+
+    def test_single_run_with_mesh_from_summary_coloured_by_temperature(self):
+        run = os.path.join(self.tmp, "run")
+        synth_runs.write_run(run, "cmi_mi", 1, 10.0, with_map=False)
+        mesh = os.path.join(self.tmp, "scene.ply")
+        synth_runs.write_mesh_ply(mesh, binary=True)
+        with open(os.path.join(run, "summary.json")) as f:
+            summary = json.load(f)
+        summary["scene"]["mesh"] = mesh
+        with open(os.path.join(run, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        code, _out, err = run_main(run, "--color", "temperature")
+        self.assertEqual(code, 0, err)
+        self.assertTrue(os.path.exists(os.path.join(run, "fig4_trajectories.png")))
+        scene = plot_trajectories.load_mesh(mesh)
+        self.assertEqual(scene.faces.shape, (3, 3))
+        np.testing.assert_array_equal(scene.temperature, [20, 20, 37, 20, 37])
+
+    def test_errors(self):
+        code, _out, err = run_main(os.path.join(self.tmp, "nothing"))
+        self.assertEqual(code, 2)
+        run = os.path.join(self.sweep, "mi", "seed_001")
+        synth_runs.write_run(run, "mi", 1, 5.0, with_map=False)
+        code, _out, err = run_main(self.sweep)
+        self.assertEqual(code, 2)
+        self.assertIn("no scene to draw", err)
+        code, _out, err = run_main(self.sweep, "--mesh", os.path.join(self.tmp, "missing.ply"))
+        self.assertEqual(code, 3)
+        self.assertIn("missing.ply", err)
+        with open(os.path.join(run, "trajectory.csv"), "w") as f:
+            f.write("t,x,y\n0,1,2\n")
+        code, _out, err = run_main(self.sweep)
+        self.assertEqual(code, 3)
+        self.assertIn("trajectory.csv:1: missing column(s) z, yaw", err)
+
+
+if __name__ == "__main__":
+    unittest.main()
