@@ -13,9 +13,9 @@ runs' trajectories, a dot at each start); an overlay of every strategy's traject
 there is more than one (Fig. 4e). Rows: top view (x-y) and side view (x-z).
 
 The scene: the mesh named by --mesh, else the run's summary.json scene.mesh when it is a
-readable PLY (ascii or binary; a relative path is tried from the current folder and from the
-repository root), else the occupied cells (p_occ >= --occupied) of the first run's map.ply.
-The top --clip fraction of the scene's height (its ceiling) is left out of the top view, and
+readable PLY (ascii or binary; a relative path is tried from the current folder, the
+repository root, its configs/ folder and the run folder), else the occupied cells
+(p_occ >= --occupied) of the first run's map.ply. The top --clip fraction of the scene's height (its ceiling) is left out of the top view, and
 the nearest --clip fraction of its depth (the near wall) out of the side view.
 
 Exit codes: 0 written, 1 cannot write, 2 usage / no finished run, 3 a malformed or
@@ -99,7 +99,7 @@ def resolve_mesh_path(mesh, run_dir):
         return None
     for cand in ([mesh] if os.path.isabs(mesh) else
                  [os.path.join(os.getcwd(), mesh), os.path.join(REPO, mesh),
-                  os.path.join(run_dir, mesh)]):
+                  os.path.join(REPO, "configs", mesh), os.path.join(run_dir, mesh)]):
         if os.path.isfile(cand) and os.access(cand, os.R_OK):
             return cand
     return None
