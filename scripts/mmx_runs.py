@@ -733,7 +733,15 @@ def cmd_summarize(a):
     for i in todo:
         name = runs[i - 1][0]
         if i not in by_index:
-            not_run.append(name)
+            # GNU parallel leaves the jobs it kills on an interrupt out of the joblog: the
+            # folder says whether the run had started.
+            status = run_status(os.path.join(sweep_dir, name))
+            if status == "complete":
+                done.append(name)
+            elif status == "incomplete":
+                interrupted.append(name)
+            else:
+                not_run.append(name)
             continue
         exitval, sig = by_index[i]
         if exitval == 0 and sig == 0:
@@ -749,7 +757,7 @@ def cmd_summarize(a):
         how = f"signal {sig}" if sig else f"exit {exitval}"
         print(f"  failed: {name} ({how}); log: {os.path.join(sweep_dir, 'logs', name + '.log')}")
     for name in interrupted:
-        print(f"  interrupted: {name}")
+        print(f"  interrupted (unfinished): {name}")
     if not_run:
         print(f"  not run: {', '.join(not_run[:10])}{' ...' if len(not_run) > 10 else ''}")
     print(f"joblog: {a.joblog}")

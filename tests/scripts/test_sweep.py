@@ -3,9 +3,11 @@
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -102,6 +104,35 @@ class SweepTest(unittest.TestCase):
         r = self.run_sweep("--strategies", "mi", "--seeds", "1-2", FAKE_INTERRUPT_SEED=1)
         self.assertEqual(r.returncode, 130, r.stdout + r.stderr)
         self.assertIn("1 interrupted", r.stdout)
+
+    def test_ctrl_c_terminates_runs_which_resume_on_the_next_sweep(self):
+        # A runner that waits for a signal, then writes "complete": false and exits 130.
+        fake = os.path.join(self.tmp, "slow.sh")
+        with open(fake, "w") as f:
+            f.write("#!/usr/bin/env bash\nwhile [ $# -gt 0 ]; do [ \"$1\" = --out ] && out=$2; "
+                    "shift; done\nmkdir -p \"$out\"\ngot=\"\"\ntrap got=1 INT TERM\n"
+                    "for i in $(seq 100); do sleep 0.1; [ -n \"$got\" ] && break; done\n"
+                    "echo '{\"complete\": false}' > \"$out/summary.json\"\nexit 130\n")
+        os.chmod(fake, 0o755)
+        p = subprocess.Popen(["bash", SWEEP, "--out", self.sweep, "--strategies", "mi",
+                              "--seeds", "1-3", "-j", "2", "--runner", fake],
+                             start_new_session=True, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True, cwd=self.tmp)
+        deadline = time.time() + 20
+        while time.time() < deadline and not all(
+                os.path.isdir(os.path.join(self.sweep, "mi", f"seed_00{i}")) for i in (1, 2)):
+            time.sleep(0.1)
+        time.sleep(0.3)
+        os.killpg(p.pid, signal.SIGINT)   # what Ctrl-C does to the foreground group
+        out, _ = p.communicate(timeout=30)
+        self.assertEqual(p.returncode, 130, out)
+        self.assertIn("2 interrupted, 1 not run", out)
+        self.assertIn("interrupted (unfinished): mi/seed_001", out)
+        r = self.run_sweep("--strategies", "mi", "--seeds", "1-3")
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        calls = self.calls()
+        self.assertEqual(len(calls), 3)
+        self.assertEqual(sum("--force" in c for c in calls), 2)
 
     def test_runner_exit_0_without_complete_summary_is_a_failure(self):
         fake = os.path.join(self.tmp, "liar.sh")
