@@ -9,7 +9,7 @@ Two uses:
 
       mmx_runs.py plan    --out SWEEP_DIR [--strategies ..] [--seeds ..] [--grid K=V1,V2 ..]
                           [--set K=V ..] [--duration S] [--config FILE] [--runner EXE]
-                          [--threads N] [--dry-run]
+                          [--threads N] [--dry-run] [--list] [--validate]
       mmx_runs.py run-one SWEEP_DIR INDEX
       mmx_runs.py summarize SWEEP_DIR --joblog FILE --skipped N [--interrupted]
       mmx_runs.py status  SWEEP_DIR
@@ -613,6 +613,10 @@ def cmd_plan(a):
               f"to re-run with --force (unfinished), {counts['complete']} to skip (complete)",
               file=sys.stderr)
         return EXIT_OK
+    if a.validate:
+        code = validate_configs(a.runner, runs, config)
+        if code != EXIT_OK:
+            return code
     os.makedirs(os.path.join(sweep_dir, "logs"), exist_ok=True)
     write_run_list(sweep_dir, runs)
     write_sweep_env(sweep_dir, a.scripts, a.runner, os.path.abspath(a.cwd), a.threads)
@@ -624,6 +628,34 @@ def cmd_plan(a):
             print(shlex.join([name] + args))
     print(f"{len(runs)} runs in {os.path.join(sweep_dir, RUN_LIST)}: {len(todo)} to run, "
           f"{len(runs) - len(todo)} complete (skipped)", file=sys.stderr)
+    return EXIT_OK
+
+
+def validate_configs(runner, runs, config):
+    """`runner validate` once per distinct --config/--set combination of the run list.
+
+    A misspelled --set or --grid key is then one clear error before anything starts, not the
+    same failure in every run. Returns 0, or the runner's exit code after printing its errors.
+    """
+    seen = set()
+    for name, args in runs:
+        sets = tuple(args[i + 1] for i, a in enumerate(args) if a == "--set")
+        if sets in seen:
+            continue
+        seen.add(sets)
+        cmd = [runner, "validate"] + (["--config", config] if config else [])
+        for kv in sets:
+            cmd += ["--set", kv]
+        try:
+            r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                               stdin=subprocess.DEVNULL, text=True, timeout=120)
+        except (OSError, subprocess.TimeoutExpired) as e:
+            print(f"error: cannot validate the config with {runner}: {e}", file=sys.stderr)
+            return EXIT_FAILED
+        if r.returncode != 0:
+            print(f"error: the config of {name} (and of every run with the same --set) does "
+                  f"not validate:\n  {shlex.join(cmd)}\n{r.stderr.rstrip()}", file=sys.stderr)
+            return r.returncode if r.returncode in (EXIT_USAGE, EXIT_INPUT) else EXIT_FAILED
     return EXIT_OK
 
 
@@ -802,6 +834,8 @@ def main(argv=None):
     pl.add_argument("--threads", type=int, default=1)
     pl.add_argument("--dry-run", action="store_true")
     pl.add_argument("--list", action="store_true", help="also print the run list")
+    pl.add_argument("--validate", action="store_true",
+                    help="check each distinct config with `RUNNER validate` first")
     ro = sub.add_parser("run-one", help="run line INDEX (1-based) of SWEEP_DIR/runs.tsv")
     ro.add_argument("sweep_dir")
     ro.add_argument("index", type=int)

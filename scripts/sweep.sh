@@ -26,13 +26,17 @@ what to run:
   --duration SECONDS    simulated seconds per run (default: the config's)
   --config FILE         the config file for every run (default: the runner's default)
 how to run:
-  -j, --jobs N          runs at once per machine (default: parallel's, one per CPU core)
+  -j, --jobs N          runs at once per machine (default: parallel's, one per CPU core;
+                        also N% of the cores, +N or -N cores)
   --threads N           OMP_NUM_THREADS of each run (default: 1)
   --sshloginfile FILE   GNU parallel's --sshloginfile: run on several machines (the build,
                         these scripts and SWEEP_DIR must be at the same paths on each)
   --joblog FILE         GNU parallel's joblog (default: SWEEP_DIR/joblog.tsv)
   --runner EXE          the mmexplore executable (default: \$MMX_RUNNER, else
                         <repo>/build/apps/mmexplore)
+  --no-validate         do not check the config first (by default each distinct
+                        --config/--set/--grid combination goes through \`mmexplore validate\`
+                        before any run starts)
 other modes:
   --dry-run             print the run list (run / rerun / skip, and each command); run nothing
   --list                write SWEEP_DIR/runs.tsv for scripts/sweep_slurm.sh, print it, run nothing
@@ -44,7 +48,7 @@ die() { echo "sweep.sh: $*" >&2; exit 2; }
 
 out="" strategies="mi,mi_mi,cmi_mi" seeds="1-10" duration="" config="" jobs=""
 threads=1 sshloginfile="" joblog="" runner="${MMX_RUNNER:-$SCRIPTS/../build/apps/mmexplore}"
-mode=run
+mode=run validate=1
 grid=() sets=()
 need() { if [ $# -lt 2 ] || [ -z "$2" ]; then die "$1 needs a value (see --help)"; fi; }
 while [ $# -gt 0 ]; do
@@ -61,6 +65,7 @@ while [ $# -gt 0 ]; do
     --sshloginfile) need "$@"; sshloginfile=$2; shift 2 ;;
     --joblog) need "$@"; joblog=$2; shift 2 ;;
     --runner) need "$@"; runner=$2; shift 2 ;;
+    --no-validate) validate=0; shift ;;
     --dry-run) mode=dry; shift ;;
     --list) mode=list; shift ;;
     --status) mode=status; shift ;;
@@ -70,7 +75,7 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$out" ] || die "--out SWEEP_DIR is required (see --help)"
 [[ "$threads" =~ ^[1-9][0-9]*$ ]] || die "--threads: expected a positive integer, got '$threads'"
-if [ -n "$jobs" ] && ! [[ "$jobs" =~ ^[0-9]+%?$ ]]; then
+if [ -n "$jobs" ] && ! [[ "$jobs" =~ ^[+-]?[0-9]+%?$ ]]; then
   die "-j: expected a number of jobs (or N% of the cores), got '$jobs'"
 fi
 if [ -n "$sshloginfile" ] && [ ! -r "$sshloginfile" ]; then
@@ -93,9 +98,12 @@ plan=(plan --out "$out" --strategies "$strategies" --seeds "$seeds" --runner "$r
 [ -n "$config" ] && plan+=(--config "$config")
 plan+=("${grid[@]+"${grid[@]}"}" "${sets[@]+"${sets[@]}"}")
 
+[ "$validate" -eq 1 ] && [ "$mode" != dry ] && plan+=(--validate)
+
 case "$mode" in
   dry) exec "$PY" "$HELPER" "${plan[@]}" --dry-run ;;
   list)
+    [ -x "$runner" ] || die "runner $runner is not an executable file (build it with scripts/setup.sh, or pass --runner / MMX_RUNNER)"
     "$PY" "$HELPER" "${plan[@]}" --list
     echo "submit with: scripts/sweep_slurm.sh $out   (or sbatch --array=1-N scripts/sweep_slurm.sh $out)" >&2
     exit 0 ;;

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""A stand-in for `mmexplore run` in the script tests: same arguments, exit codes and output
+"""A stand-in for `mmexplore run` (and `validate`) in the script tests: same arguments, exit codes and output
 folder layout, synthetic curves (tests/scripts/synth_runs.py). Knobs, from the environment:
   FAKE_LOG=FILE            append each command line (one JSON list a line)
   FAKE_FAIL_SEED=N         seed N exits 1 after creating its folder (summary.json missing)
@@ -22,6 +22,14 @@ def main():
     if sys.argv[1:] == ["--version"]:
         print("mmexplore 0.0.0-fake (fake)")
         return 0
+    if sys.argv[1:2] == ["validate"]:
+        # Like `mmexplore validate`: a --set key starting with "bogus" is an unknown key.
+        args = sys.argv[2:]
+        bad = [args[i + 1] for i, a in enumerate(args[:-1])
+               if a == "--set" and args[i + 1].startswith("bogus")]
+        for kv in bad:
+            print(f"mmexplore: --set {kv}: unknown key '{kv.split('=')[0]}'", file=sys.stderr)
+        return 2 if bad else 0
     if not sys.argv[1:] or sys.argv[1] != "run":
         print("usage: mmexplore run ...", file=sys.stderr)
         return 2

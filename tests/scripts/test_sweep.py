@@ -34,13 +34,14 @@ class SweepTest(unittest.TestCase):
         return subprocess.run(["bash", SWEEP, "--out", self.sweep, *args], env=e, cwd=self.tmp,
                               capture_output=True, text=True, timeout=120)
 
-    def calls(self):
+    def calls(self, only_runs=True):
+        """The runner's command lines since the last call (`run` ones alone by default)."""
         if not os.path.exists(self.log):
             return []
         with open(self.log) as f:
             calls = [json.loads(line) for line in f]
         os.remove(self.log)
-        return calls
+        return [c for c in calls if c[0] == "run"] if only_runs else calls
 
     @staticmethod
     def out_of(call):
@@ -115,7 +116,7 @@ class SweepTest(unittest.TestCase):
                     "echo '{\"complete\": false}' > \"$out/summary.json\"\nexit 130\n")
         os.chmod(fake, 0o755)
         p = subprocess.Popen(["bash", SWEEP, "--out", self.sweep, "--strategies", "mi",
-                              "--seeds", "1-3", "-j", "2", "--runner", fake],
+                              "--seeds", "1-3", "-j", "2", "--runner", fake, "--no-validate"],
                              start_new_session=True, stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True, cwd=self.tmp)
         deadline = time.time() + 20
@@ -168,6 +169,27 @@ class SweepTest(unittest.TestCase):
         r = self.run_sweep("--seeds", "1", "--runner", os.path.join(self.tmp, "missing"))
         self.assertEqual(r.returncode, 2)
         self.assertIn("not an executable", r.stderr)
+
+    def test_a_config_that_does_not_validate_stops_before_any_run(self):
+        r = self.run_sweep("--strategies", "mi", "--seeds", "1-3", "--grid",
+                           "bogus.key=1,2")
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("unknown key 'bogus.key'", r.stderr)
+        self.assertIn("mi/seed_001__bogus.key=1", r.stderr)
+        calls = self.calls(only_runs=False)
+        self.assertEqual([c[0] for c in calls], ["validate"])
+        self.assertFalse(os.path.exists(os.path.join(self.sweep, "runs.tsv")))
+        # Each distinct --set combination is validated once, with the --config given.
+        cfg = os.path.join(self.tmp, "c.yaml")
+        open(cfg, "w").close()
+        r = self.run_sweep("--strategies", "mi,cmi_mi", "--seeds", "1-2", "--grid", "a=1,2",
+                           "--config", cfg, "--list")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        calls = self.calls(only_runs=False)
+        self.assertEqual(calls, [["validate", "--config", cfg, "--set", "a=1"],
+                                 ["validate", "--config", cfg, "--set", "a=2"]])
+        r = self.run_sweep("--seeds", "1", "--set", "bogus=1", "--no-validate", "--list")
+        self.assertEqual(r.returncode, 0, r.stderr)
 
     def test_status(self):
         self.run_sweep("--strategies", "mi", "--seeds", "1-2", "--list")
