@@ -81,8 +81,7 @@ fi
 if [ -n "$sshloginfile" ] && [ ! -r "$sshloginfile" ]; then
   die "--sshloginfile $sshloginfile: cannot read it"
 fi
-mkdir -p "$(dirname "$out")"
-out=$(cd "$(dirname "$out")" && pwd)/$(basename "$out")
+out=$(realpath -m -- "$out")
 
 if [ "$mode" = status ]; then
   exec "$PY" "$HELPER" status "$out"
