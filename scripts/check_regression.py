@@ -133,6 +133,10 @@ def compare(golden_path, run_dir, tolerances):
             return False, [str(e)]
         if not summary["complete"]:
             return False, [f"{run_dir}/summary.json says \"complete\": false (unfinished run)"]
+        name = os.path.splitext(os.path.basename(golden_path))[0]
+        if name in mmx_runs.STRATEGIES and summary["strategy"] != name:
+            return False, [f"{run_dir}/summary.json: strategy {summary['strategy']!r}, but the "
+                           f"golden curve is {name!r}'s"]
     try:
         run = mmx_runs.read_csv(entropy_path, ALIGN_COLUMNS)
         mmx_runs.check_time_column(entropy_path, run)

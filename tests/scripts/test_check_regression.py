@@ -121,6 +121,13 @@ class CheckRegressionTest(unittest.TestCase):
         self.assertIn("\"complete\": false", out)
         self.assertIn("3 of 3 curves depart", out)
 
+    def test_run_of_another_strategy_fails(self):
+        synth_runs.write_run(os.path.join(self.runs, "mi"), "cmi_mi", 1, 20.0, with_map=False)
+        shutil.copy(self.entropy("cmi_mi"), self.entropy("mi"))
+        code, out, _ = run_main("--golden", self.golden, "--runs", self.runs)
+        self.assertEqual(code, 1, out)
+        self.assertIn("strategy 'cmi_mi', but the golden curve is 'mi'", out)
+
     def test_malformed_run_output_fails_naming_the_file(self):
         edit_column(self.entropy("mi"), "spatial_gain", lambda v: "oops", from_row=3)
         code, out, _ = run_main("--golden", self.golden, "--runs", self.runs)

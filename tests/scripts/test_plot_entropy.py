@@ -90,6 +90,9 @@ class FiguresTest(unittest.TestCase):
                 self.assertGreater(os.path.getsize(path), 5000, path)
             with open(os.path.join(plots, f"{stem}.png"), "rb") as f:
                 self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+            with open(os.path.join(plots, f"{stem}.pdf"), "rb") as f:
+                data = f.read()
+            self.assertTrue(data.startswith(b"%PDF-") and b"%%EOF" in data[-32:], stem)
         with open(os.path.join(plots, "mean_curves.csv")) as f:
             rows = list(csv.DictReader(f))
         final = [r for r in rows if r["strategy"] == "mi" and r["column"] == "spatial_gain"][-1]
