@@ -1,10 +1,19 @@
 #include "mmx/experiment/cli.hpp"
 
+#include <sstream>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <ctime>
 #include <filesystem>
 
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/render.hpp"
+#include "mmx/experiment/runner.hpp"
+#include "mmx/map/voxel_map.hpp"
 
 namespace mmx {
 
@@ -80,9 +89,88 @@ int runRender(const CommonOptions& common, const RenderRequest& req, std::ostrea
   return kExitOk;
 }
 
-int runExperimentCommand(const CommonOptions&, const RunRequest&, std::ostream& err) {
-  err << "mmexplore: run: not available in this build yet\n";
-  return kExitFailure;
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+
+extern "C" void onSignal(int) { g_interrupt.store(true); }
+
+// A fresh folder under results/runs/ named by time, strategy and seed.
+std::string defaultRunFolder(const ExperimentConfig& c) {
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", std::localtime(&now));
+  std::string strategy = "cmi_mi";
+  if (c.planner.strategy == Strategy::kMi) strategy = "mi";
+  if (c.planner.strategy == Strategy::kMiMi) strategy = "mi_mi";
+  const std::string base = "results/runs/" + std::string(stamp) + "_" + strategy + "_seed" +
+                           std::to_string(c.run.seed);
+  std::string dir = base;
+  std::error_code ec;
+  for (int k = 2; std::filesystem::exists(dir, ec); ++k) dir = base + "_" + std::to_string(k);
+  return dir;
+}
+
+}  // namespace
+
+int runExperimentCommand(const CommonOptions& common, const RunRequest& req, std::ostream& err) {
+  // The dedicated flags are the most specific settings: they come after the --set overrides.
+  CommonOptions all = common;
+  if (!req.strategy.empty()) all.overrides.push_back("planner.strategy=" + req.strategy);
+  if (req.seed) all.overrides.push_back("run.seed=" + std::to_string(*req.seed));
+  if (req.duration) {
+    std::ostringstream d;
+    d.precision(17);
+    d << *req.duration;
+    all.overrides.push_back("run.duration=" + d.str());
+  }
+  int code = kExitOk;
+  const auto config = loadOrReport(all, {}, err, code);
+  if (!config) return code;
+
+  RunOptions options;
+  options.out_dir = req.out_dir.empty() ? defaultRunFolder(*config) : req.out_dir;
+  options.force = req.force;
+  options.quiet = req.quiet;
+  options.progress = &err;
+  options.progress_in_place = ::isatty(STDERR_FILENO) != 0;
+  options.interrupt = &g_interrupt;
+  g_interrupt.store(false);
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  try {
+    const RunResult r = runExperiment(*config, options);
+    if (!req.quiet) {
+      err << "mmexplore: " << options.out_dir << ": " << r.sim_seconds << " s simulated in "
+          << r.wall_seconds << " s (" << (r.wall_seconds > 0 ? r.sim_seconds / r.wall_seconds : 0)
+          << "x realtime), " << r.frames << " frames, " << r.plans << " plans"
+          << (r.complete ? "" : ", incomplete") << "\n";
+    }
+    if (r.interrupted) {
+      err << "mmexplore: interrupted; partial results in " << options.out_dir << "\n";
+      return kExitInterrupted;
+    }
+    if (!r.complete) {
+      err << "mmexplore: the run ended early (crash); see " << options.out_dir << "/summary.json\n";
+      return kExitFailure;
+    }
+    return kExitOk;
+  } catch (const SceneError& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const RunFolderExists& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const ConfigError& e) {
+    for (const std::string& p : e.problems()) err << "mmexplore: " << p << "\n";
+    return kExitUsage;
+  } catch (const MapBudgetError& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitFailure;
+  }
 }
 
 }  // namespace mmx

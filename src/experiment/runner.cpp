@@ -78,7 +78,7 @@ void prepareRunFolder(const std::string& dir, bool force) {
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw OutputError(dir + ": exists and is not a folder");
     if (!fs::is_empty(dir, ec) && !force)
-      throw OutputError(dir + ": the run folder exists (use --force to overwrite it)");
+      throw RunFolderExists(dir + ": the run folder exists and is not empty (use --force to overwrite it)");
     if (force) {
       // Drop the files of the earlier run, so that nothing stale looks like this run's.
       for (const char* f : {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv", "map.ply"})
@@ -149,7 +149,9 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   std::int64_t frame = 0;
   std::string crash_reason;
   double t = 0.0;
-  const std::int64_t progress_every = std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz * 5.0));
+  // Progress: every simulated second on a terminal, every simulated minute in a log.
+  const std::int64_t progress_every = std::max<std::int64_t>(
+      1, std::llround(vc.physics_rate_hz * (options.progress_in_place ? 1.0 : 60.0)));
 
   for (std::int64_t k = 0; k <= total_steps; ++k) {
     t = k * dt;
@@ -215,8 +217,8 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
                                 << fmt(s.omega_body.z()) << ',' << fmt(rpy.z()) << ','
                                 << fmt(rpy.y()) << '\n';
       }
-      const double clearance = scene.distanceToSurface(s.p, vc.collision_radius);
-      if (clearance < vc.collision_radius && !result.crashed) {
+      const Vec3 semi_axes(vc.collision_radius, vc.collision_radius, vc.collision_half_height);
+      if (!result.crashed && scene.touchesEllipsoid(s.p, semi_axes)) {
         result.crashed = true;
         crash_reason = "contact with the mesh at t = " + fmt(t + dt, 3) + " s, position (" +
                        fmt(s.p.x(), 3) + ", " + fmt(s.p.y(), 3) + ", " + fmt(s.p.z(), 3) + ")";

@@ -169,8 +169,8 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
       has_material_colour = mat->Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS &&
                             std::string(mat_name.C_Str()) != AI_DEFAULT_MATERIAL_NAME;
     }
-    const bool coloured = has_vertex_colour || texture || has_material_colour;
-    if (!coloured) any_uncoloured = true;
+    const bool coloured = enc.use_colour && (has_vertex_colour || texture || has_material_colour);
+    if (!coloured && enc.use_colour) any_uncoloured = true;
 
     const auto base = static_cast<std::uint32_t>(out.vertices.size());
     for (unsigned i = 0; i < mesh->mNumVertices; ++i) {

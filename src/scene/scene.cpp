@@ -63,6 +63,32 @@ bool pointQueryCallback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+struct EllipsoidQueryData {
+  const TriangleMesh* mesh;
+  Eigen::Vector3f center;
+  Eigen::Vector3f inv_axes;  // 1 / semi-axes: maps the ellipsoid onto the unit sphere
+  bool touched;
+};
+
+bool ellipsoidQueryCallback(RTCPointQueryFunctionArguments* args) {
+  auto* data = static_cast<EllipsoidQueryData*>(args->userPtr);
+  if (data->touched) return false;
+  const TriangleMesh& m = *data->mesh;
+  const std::uint32_t* tri = &m.indices[3 * static_cast<std::size_t>(args->primID)];
+  // In the scaled space the ellipsoid is the unit sphere at the origin.
+  const auto scaled = [&](std::uint32_t i) {
+    return Eigen::Vector3f((m.vertices[i] - data->center).cwiseProduct(data->inv_axes));
+  };
+  const Eigen::Vector3f q = closestPointOnTriangle(Eigen::Vector3f::Zero(), scaled(tri[0]),
+                                                   scaled(tri[1]), scaled(tri[2]));
+  if (q.squaredNorm() < 1.0f) {
+    data->touched = true;
+    args->query->radius = 0.0f;  // stop the search
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 /// RAII owner of the Embree device and scene.
@@ -206,6 +232,21 @@ double Scene::distanceToSurface(const Vec3& p, double max_distance) const {
   PointQueryData data{&mesh_, static_cast<float>(max_distance)};
   rtcPointQuery(embree_->scene, &query, &context, pointQueryCallback, &data);
   return std::min<double>(data.best, max_distance);
+}
+
+bool Scene::touchesEllipsoid(const Vec3& center, const Vec3& semi_axes) const {
+  RTCPointQuery query;
+  query.x = static_cast<float>(center.x());
+  query.y = static_cast<float>(center.y());
+  query.z = static_cast<float>(center.z());
+  query.time = 0.0f;
+  query.radius = static_cast<float>(semi_axes.maxCoeff());  // the ellipsoid's bounding sphere
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  EllipsoidQueryData data{&mesh_, center.cast<float>(),
+                          semi_axes.cast<float>().cwiseInverse(), false};
+  rtcPointQuery(embree_->scene, &query, &context, ellipsoidQueryCallback, &data);
+  return data.touched;
 }
 
 }  // namespace mmx

@@ -310,3 +310,27 @@ TEST(Office, BundledSceneFileMatchesTheGenerator) {
 
 }  // namespace
 }  // namespace mmx
+
+namespace mmx {
+namespace {
+
+TEST(Scene, EllipsoidContactIsExact) {
+  MeshBuilder b(0.25);
+  b.box(poseFromXyzYaw(Vec3(2.0, 1.5, 1.25), 0.0), Vec3(4.0, 3.0, 2.5),
+        constantTemperature(20.0f), 0x3F, true);
+  const Scene s(b.take());
+  const Vec3 axes(0.34, 0.34, 0.1);
+  // 0.11 m above the floor: clear vertically; 0.09 m: touching.
+  EXPECT_FALSE(s.touchesEllipsoid(Vec3(2.0, 1.5, 0.11), axes));
+  EXPECT_TRUE(s.touchesEllipsoid(Vec3(2.0, 1.5, 0.09), axes));
+  // 0.35 m from the wall x = 0: clear; 0.33 m: touching.
+  EXPECT_FALSE(s.touchesEllipsoid(Vec3(0.35, 1.5, 1.0), axes));
+  EXPECT_TRUE(s.touchesEllipsoid(Vec3(0.33, 1.5, 1.0), axes));
+  // Between the axes: 0.1 m above the floor and 0.2 m tilted out, the ellipsoid's own shape
+  // decides (a point of the floor at horizontal distance r is inside iff r^2/a^2 + h^2/b^2 < 1).
+  EXPECT_FALSE(s.touchesEllipsoid(Vec3(2.0, 1.5, 0.1001), axes));
+  EXPECT_TRUE(s.touchesEllipsoid(Vec3(2.0, 1.5, 0.0999), axes));
+}
+
+}  // namespace
+}  // namespace mmx

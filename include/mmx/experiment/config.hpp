@@ -12,6 +12,7 @@
 #include "mmx/map/voxel_map.hpp"
 #include "mmx/planning/feasibility.hpp"
 #include "mmx/planning/lattice.hpp"
+#include "mmx/planning/planner.hpp"
 #include "mmx/scene/scene.hpp"
 #include "mmx/sensors/simulator.hpp"
 
@@ -50,6 +51,7 @@ struct ExperimentConfig {
   ControllerConfig controller;
   LatticeConfig lattice;
   FeasibilityConfig feasibility;
+  PlannerConfig planner;
   RunConfig run;
 
   template <class V>
@@ -62,6 +64,7 @@ struct ExperimentConfig {
     v.section("controller", controller, "SE(3) tracking controller");
     v.section("lattice", lattice, "state-lattice motion primitives (Table I)");
     v.section("feasibility", feasibility, "plan-time feasibility of candidates");
+    v.section("planner", planner, "information-gain planner (Sect. III-D)");
     v.section("run", run, "the experiment");
     v.check(std::abs(sensors.tof.rate_hz - sensors.thermal.rate_hz) < 1e-9, "sensors",
             "tof.rate_hz and thermal.rate_hz must be equal (frames are integrated in pairs)");

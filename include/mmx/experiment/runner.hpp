@@ -4,6 +4,7 @@
 // replanning at the end of each executed primitive; simulated time only, no sleeping.
 #include <atomic>
 #include <ostream>
+#include <stdexcept>
 #include <string>
 
 #include "mmx/experiment/config.hpp"
@@ -33,6 +34,12 @@ struct RunResult {
 /// summary.json into options.out_dir. Throws SceneError (input), OutputError (the folder),
 /// ConfigError (inconsistent settings found at start-up), MapBudgetError.
 RunResult runExperiment(const ExperimentConfig& config, const RunOptions& options);
+
+/// The run folder already holds files and --force was not given (a usage error, exit 2).
+class RunFolderExists : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// Refuses a folder that exists and is not empty (unless force); creates it otherwise.
 void prepareRunFolder(const std::string& dir, bool force);

@@ -53,9 +53,13 @@ struct TemperatureEncodingConfig {
   double scale = 1.0;
   double offset = 0.0;
   double ambient = 20.0;  // degC given to a mesh without colour
+  bool use_colour = true;  // false: ignore the colours (an RGB scan), ambient everywhere
 
   template <class V>
   void visit(V& v) {
+    v.field("use_colour", use_colour,
+            "read temperature from the red channel; false for RGB scans (ambient everywhere, "
+            "then heat sources)");
     v.field("scale", scale, "degC per unit of the red byte (0-255)", Range::positive());
     v.field("offset", offset, "degC at red = 0");
     v.field("ambient", ambient, "temperature of a mesh without colour (degC)");
@@ -166,6 +170,9 @@ class Scene {
                      float* distance, float* temperature) const;
   /// Distance from p to the nearest surface, or max_distance if none is closer.
   double distanceToSurface(const Vec3& p, double max_distance) const;
+  /// Whether any triangle meets the axis-aligned ellipsoid with this centre and semi-axes
+  /// (the vehicle's contact volume), exactly: a sphere test in the ellipsoid's unit space.
+  bool touchesEllipsoid(const Vec3& center, const Vec3& semi_axes) const;
 
  private:
   struct Embree;
