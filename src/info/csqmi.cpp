@@ -75,12 +75,18 @@ double csqmiBeam(const CsqmiBeam& b, double truncation_sigmas, CsqmiScratch& s) 
     const double sigma_max = *std::max_element(sg, sg + m);
     radius = truncation_sigmas * std::sqrt(2.0) * sigma_max;
   }
+  const double k2 = truncation_sigmas * truncation_sigmas;
+  const bool truncate = truncation_sigmas > 0.0;
   for (int j = 0; j < m; ++j) {
     const double vj = sg[j] * sg[j];
     for (int l = j + 1; l < m; ++l) {
       const double d = mu[l] - mu[j];
       if (d > radius) break;
-      const double g = overlap(d, vj + sg[l] * sg[l]);
+      const double var_sum = vj + sg[l] * sg[l];
+      // Within the window, also drop the pairs beyond k of their own sigma (no exp needed);
+      // the bound of csqmiTruncationBound covers exactly these.
+      if (truncate && d * d > k2 * var_sum) continue;
+      const double g = overlap(d, var_sum);
       bb += 2.0 * pe[j] * pe[l] * g;
       c += (w[j] * pe[l] + w[l] * pe[j]) * g;
     }
@@ -96,7 +102,8 @@ double csqmiTruncationBound(const CsqmiBeam& b, double truncation_sigmas, CsqmiS
   const int m = b.n + 1;
   const double sigma_max = *std::max_element(s.sigma.begin(), s.sigma.begin() + m);
   const double sigma_min = *std::min_element(s.sigma.begin(), s.sigma.begin() + m);
-  // A dropped pair has |d mu| > k sqrt(2) sigma_max >= k * s_jl, so its overlap is below
+  // A dropped pair has |d mu| > k s_jl (s_jl^2 = sigma_j^2 + sigma_l^2, directly or through
+  // the window k sqrt(2) sigma_max >= k s_jl), so its overlap is below
   // e^{-k^2/2} / (2 sqrt(pi) sigma_min), while each diagonal overlap is at least
   // 1 / (2 sqrt(pi) sigma_max). Bound the dropped mass of B and C relative to their diagonals.
   const double e = std::exp(-0.5 * truncation_sigmas * truncation_sigmas) * sigma_max / sigma_min;

@@ -6,11 +6,9 @@
 namespace mmx {
 namespace {
 
-// p(o) of a cell as the prediction uses it: eq. (2), or 0 for a saturated free cell.
-inline double probability(const MapView& map, std::size_t i) {
-  const float l = map.log_odds[i];
-  if (l <= map.saturated_free_log_odds && (map.flags[i] & map.known_flag)) return 0.0;
-  return 1.0 - 1.0 / (1.0 + std::exp(static_cast<double>(l)));
+inline double probabilityOf(const MapView& map, std::size_t i) {
+  if (map.probability) return map.probability[i];
+  return predictedProbability(map, static_cast<std::int64_t>(i));
 }
 
 // Camera-frame unit rays of every stride-th pixel per axis, centred in each stride block.
@@ -23,6 +21,21 @@ std::vector<Vec3> stridedRays(const PinholeModel& m, int stride) {
 }
 
 }  // namespace
+
+double predictedProbability(const MapView& map, std::int64_t i) {
+  const std::size_t u = static_cast<std::size_t>(i);
+  const float l = map.log_odds[u];
+  if (l <= map.saturated_free_log_odds && (map.flags[u] & map.known_flag)) return 0.0;
+  return 1.0 - 1.0 / (1.0 + std::exp(static_cast<double>(l)));  // eq. (2)
+}
+
+void predictProbabilities(const MapView& map, std::vector<double>& out) {
+  const std::int64_t n = map.geometry.numCells();
+  out.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (std::int64_t i = 0; i < n; ++i)
+    out[static_cast<std::size_t>(i)] = predictedProbability(map, i);
+}
 
 void ViewMarks::reset(std::int64_t num_cells) {
   const std::size_t n = static_cast<std::size_t>(num_cells);
@@ -61,7 +74,7 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2).
   traverseSegment(map.geometry, o + r0 * d, o + tof_.max_range * d,
                   [&](std::int64_t i, double t0, double t1) {
-                    double p = probability(map, static_cast<std::size_t>(i));
+                    double p = probabilityOf(map, static_cast<std::size_t>(i));
                     // Count-once: a cell seen by an earlier view of the candidate is predicted
                     // known: free unless it was likely occupied.
                     if (marks && marks->occupancy[static_cast<std::size_t>(i)] == marks->current)
@@ -100,7 +113,7 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d,
       [&](std::int64_t i, double t0, double t1) {
         const std::size_t ui = static_cast<std::size_t>(i);
         const float l = map.log_odds[ui];
-        double p = probability(map, ui);
+        double p = probabilityOf(map, ui);
         const bool known_occupied = (map.flags[ui] & map.known_flag) && l > map.occupied_log_odds;
         if (marks && marks->occupancy[ui] == marks->current) p = p > 0.5 ? 1.0 : 0.0;
         double var = map.thermal_var[ui];

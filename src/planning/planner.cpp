@@ -20,12 +20,97 @@ ViewGainConfig viewGainConfig(const PlannerConfig& c, const ThermalModel& therma
   return v;
 }
 
+ThermalModel thermalModelFromMap(const MapConfig& mc) {
+  ThermalModel m;
+  switch (mc.thermal_noise) {
+    case ThermalNoise::kOccupancy:
+      m.noise = ThermalNoiseKind::kOccupancy;
+      break;
+    case ThermalNoise::kOccupancyPlusSensor:
+      m.noise = ThermalNoiseKind::kOccupancyPlusSensor;
+      break;
+    case ThermalNoise::kSensor:
+      m.noise = ThermalNoiseKind::kSensor;
+      break;
+  }
+  m.noise_sigma0 = mc.thermal_noise_sigma0;
+  m.noise_sigma_per_m = mc.thermal_noise_sigma_per_m;
+  m.min_noise_variance = mc.thermal_min_variance;
+  // The map's hit update l + hit - l0 is eq. (8) with delta_o = sigmoid(hit - l0).
+  m.delta_occupied = 1.0 / (1.0 + std::exp(-(mc.log_odds_hit - mc.log_odds_prior)));
+  m.p_max = probabilityFromLogOdds(mc.log_odds_max);
+  return m;
+}
+
 Planner::Planner(const PlannerConfig& config, const CameraConfig& tof, const CameraConfig& thermal,
                  const ThermalModel& thermal_noise)
-    : config_(config), view_gain_(viewGainConfig(config, thermal_noise), tof, thermal) {}
+    : config_(config),
+      view_gain_(viewGainConfig(config, thermal_noise), tof, thermal),
+      frame_rate_hz_(tof.rate_hz) {}
 
-Selection Planner::select(const MapView& map, const CandidateViews& c) const {
+Planner::Planner(const PlannerConfig& config, const CameraConfig& tof, const CameraConfig& thermal,
+                 const MapConfig& map_config)
+    : Planner(config, tof, thermal, thermalModelFromMap(map_config)) {}
+
+MapView Planner::mapView(const VoxelMap& map) const {
+  MapView v;
+  v.geometry = map.geometry();
+  v.log_odds = map.logOddsData();
+  v.flags = map.flagsData();
+  v.thermal_var = map.thermalVarianceData();
+  v.known_flag = VoxelMap::kKnown;
+  v.occupied_log_odds = map.occupiedLogOdds();
+  if (config_.saturated_free_certain)
+    v.saturated_free_log_odds = static_cast<float>(map.config().log_odds_min) + 1e-4f;
+  return v;
+}
+
+CandidateViews Planner::candidateViews(const CandidateSet& set,
+                                       const std::vector<std::uint8_t>& candidate_ok) const {
+  CandidateViews c;
+  const double dt = std::max(1, config_.view_stride) / frame_rate_hz_;
+  c.view_weight = std::max(1, config_.view_stride);
+  c.view_begin.push_back(0);
+  for (const LatticeEdge& e : set.edges) {
+    c.edge_parent.push_back(e.parent);
+    // Frames at candidate times k dt in (t_start, t_start + duration]: an edge's frames are
+    // the same for every path through it (its t_start is fixed by the tree).
+    const double t_end = e.t_start + e.duration;
+    for (long k = static_cast<long>(std::floor(e.t_start / dt + 1e-9)) + 1; k * dt <= t_end + 1e-9;
+         ++k) {
+      const FlatState s = e.piece.sample(k * dt - e.t_start);
+      c.views.push_back(poseFromXyzYaw(s.p, s.yaw));
+    }
+    c.view_begin.push_back(static_cast<int>(c.views.size()));
+  }
+  for (std::size_t k = 0; k < set.candidates.size(); ++k) {
+    c.candidate_end_edge.push_back(set.candidates[k].end_edge);
+    c.candidate_duration.push_back(set.candidates[k].duration);
+    c.feasible.push_back(k < candidate_ok.size() ? candidate_ok[k] : 0);
+  }
+  return c;
+}
+
+PlanResult Planner::plan(const VoxelMap& map, const CandidateSet& set,
+                         const std::vector<std::uint8_t>& candidate_ok) const {
+  PlanResult r;
+  r.selection = select(mapView(map), candidateViews(set, candidate_ok));
+  if (r.selection.chosen >= 0) {
+    r.trajectory = set.trajectory(r.selection.chosen);
+    r.hover = set.candidates[static_cast<std::size_t>(r.selection.chosen)].hover;
+  }
+  return r;
+}
+
+Selection Planner::select(const MapView& map_in, const CandidateViews& c) const {
   Selection out;
+  // Eq. (2) once per cell for the whole step, instead of once per cell visit.
+  MapView map = map_in;
+  std::vector<double> probability;
+  if (!map.probability) {
+    predictProbabilities(map, probability);
+    map.probability = probability.data();
+  }
   const int n_edges = c.numEdges();
   const int n_cand = c.numCandidates();
   out.num_candidates = n_cand;

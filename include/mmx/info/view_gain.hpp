@@ -36,7 +36,17 @@ struct MapView {
   // Known cells at or below this log-odds (the map's lower clamp, log_odds_min) are predicted
   // certainly free (p = 0); -inf keeps their clamped p. See MODEL.md sect. 5.
   float saturated_free_log_odds = -std::numeric_limits<float>::infinity();
+  // Optional: p(o) of every cell as predicted (predictedProbability), computed once per
+  // planning step so that beams do not evaluate eq. (2) per cell visit. nullptr: on the fly.
+  const double* probability = nullptr;
 };
+
+/// p(o) of cell i as the gains use it: eq. (2) of its log-odds, or 0 for a known cell at or
+/// below saturated_free_log_odds. Ignores map.probability.
+double predictedProbability(const MapView& map, std::int64_t i);
+
+/// predictedProbability of every cell into `out` (resized), in parallel with OpenMP.
+void predictProbabilities(const MapView& map, std::vector<double>& out);
 
 /// Information terms of a view or a sum of views (bits).
 struct GainTerms {

@@ -1,0 +1,124 @@
+// The planner on the real pipeline: lattice candidates, views sampled along them, a VoxelMap
+// built from simulated frames of the office.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "../info/explored_office.hpp"
+#include "mmx/planning/lattice.hpp"
+#include "mmx/planning/planner.hpp"
+
+namespace mmx {
+namespace {
+
+using testing_maps::ExploredOffice;
+
+const ExploredOffice& office() {
+  static const ExploredOffice o = testing_maps::exploredOffice();
+  return o;
+}
+
+const Lattice& lattice() {
+  static const Lattice l{LatticeConfig{}};
+  return l;
+}
+
+// Coarse strides keep the test fast; the defaults are measured in bench_planner.
+Planner makePlanner(Strategy s, int view_stride = 5, int beam_stride = 8) {
+  PlannerConfig pc;
+  pc.strategy = s;
+  pc.view_stride = view_stride;
+  pc.beam_stride = beam_stride;
+  const ExploredOffice& o = office();
+  return Planner(pc, o.sensors.tof, o.sensors.thermal, o.map->config());
+}
+
+class ViewSampling : public ::testing::TestWithParam<int> {};
+
+TEST_P(ViewSampling, ViewsLieOnTheirEdgesAtTheFrameTimes) {
+  const int stride = GetParam();
+  const CandidateSet set = lattice().expand(office().start);
+  const Planner planner = makePlanner(Strategy::kMi, stride);
+  const std::vector<std::uint8_t> ok(set.candidates.size(), 1);
+  const CandidateViews c = planner.candidateViews(set, ok);
+  ASSERT_EQ(c.numEdges(), static_cast<int>(set.edges.size()));
+  ASSERT_EQ(c.numCandidates(), static_cast<int>(set.candidates.size()));
+  EXPECT_EQ(c.view_weight, stride);
+  const double dt = stride / office().sensors.tof.rate_hz;
+  for (int e = 0; e < c.numEdges(); ++e) {
+    const LatticeEdge& edge = set.edges[static_cast<std::size_t>(e)];
+    // Frames k dt in (t_start, t_start + duration].
+    const long first = static_cast<long>(std::floor(edge.t_start / dt + 1e-9)) + 1;
+    const long last = static_cast<long>(std::floor((edge.t_start + edge.duration) / dt + 1e-9));
+    ASSERT_EQ(c.view_begin[e + 1] - c.view_begin[e], std::max(0L, last - first + 1)) << e;
+    for (int v = c.view_begin[e]; v < c.view_begin[e + 1]; ++v) {
+      const double t = (first + (v - c.view_begin[e])) * dt - edge.t_start;
+      const FlatState s = edge.piece.sample(t);
+      EXPECT_LT((c.views[v].translation() - s.p).norm(), 1e-12);
+      EXPECT_NEAR(std::atan2(c.views[v].linear()(1, 0), c.views[v].linear()(0, 0)),
+                  std::atan2(std::sin(s.yaw), std::cos(s.yaw)), 1e-9);
+    }
+  }
+  // Every candidate's path is covered by frames over its whole duration.
+  for (int k = 0; k < c.numCandidates(); ++k) {
+    int n = 0;
+    for (int e : set.chain(k)) n += c.view_begin[e + 1] - c.view_begin[e];
+    EXPECT_EQ(n, static_cast<int>(std::floor(c.candidate_duration[k] / dt + 1e-9))) << k;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Strides, ViewSampling, ::testing::Values(1, 2, 3));
+
+TEST(PlannerOffice, PlansAFeasibleCandidateIdenticallyOnOneAndTwoThreads) {
+  const ExploredOffice& o = office();
+  const CandidateSet set = lattice().expand(o.start);
+  // Feasibility is the lattice module's (FeasibilityChecker); here: everything but one
+  // candidate allowed, to see that the mask is honoured.
+  std::vector<std::uint8_t> ok(set.candidates.size(), 1);
+  for (auto s : {Strategy::kMi, Strategy::kMiMi, Strategy::kCmiMi}) {
+    const Planner planner = makePlanner(s);
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    const PlanResult one = planner.plan(*o.map, set, ok);
+    omp_set_num_threads(2);
+    const PlanResult two = planner.plan(*o.map, set, ok);
+    omp_set_num_threads(saved);
+    ASSERT_GE(one.selection.chosen, 0);
+    EXPECT_EQ(one.selection.chosen, two.selection.chosen);
+    EXPECT_EQ(one.selection.rate, two.selection.rate);
+    for (std::size_t k = 0; k < set.candidates.size(); ++k) {
+      EXPECT_EQ(one.selection.candidates[k].gain.occupancy,
+                two.selection.candidates[k].gain.occupancy);
+      EXPECT_EQ(one.selection.candidates[k].gain.total(s),
+                two.selection.candidates[k].gain.total(s));
+    }
+    EXPECT_GT(one.selection.gain.total(s), 0.0);
+    EXPECT_TRUE(std::isfinite(one.selection.rate));
+    EXPECT_NEAR(one.trajectory.duration(),
+                set.candidates[static_cast<std::size_t>(one.selection.chosen)].duration, 1e-9);
+    EXPECT_EQ(one.selection.num_candidates, static_cast<int>(set.candidates.size()));
+    // Blocking the chosen candidate makes the planner choose another one.
+    std::vector<std::uint8_t> blocked = ok;
+    blocked[static_cast<std::size_t>(one.selection.chosen)] = 0;
+    const PlanResult other = planner.plan(*o.map, set, blocked);
+    EXPECT_NE(other.selection.chosen, one.selection.chosen);
+    EXPECT_EQ(other.selection.num_feasible, one.selection.num_feasible - 1);
+    EXPECT_LE(other.selection.rate, one.selection.rate);
+  }
+}
+
+TEST(PlannerOffice, ThermalStrategiesGainThermalTermsMiDoesNot) {
+  const ExploredOffice& o = office();
+  const CandidateSet set = lattice().expand(o.start);
+  const std::vector<std::uint8_t> ok(set.candidates.size(), 1);
+  const PlanResult mi = makePlanner(Strategy::kMi).plan(*o.map, set, ok);
+  const PlanResult mimi = makePlanner(Strategy::kMiMi).plan(*o.map, set, ok);
+  const PlanResult cmi = makePlanner(Strategy::kCmiMi).plan(*o.map, set, ok);
+  EXPECT_EQ(mi.selection.gain.thermal_mi + mi.selection.gain.m_o_given_z, 0.0);
+  EXPECT_GT(mimi.selection.gain.thermal_mi, 0.0);
+  EXPECT_GT(cmi.selection.gain.m_o_given_z + cmi.selection.gain.m_z_given_o, 0.0);
+}
+
+}  // namespace
+}  // namespace mmx
