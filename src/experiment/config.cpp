@@ -105,6 +105,40 @@ struct HeatSourceList {
   }
 };
 
+// Deep merge: keys of `over` replace those of `base`, mappings merge key by key.
+YAML::Node merged(const YAML::Node& base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+  YAML::Node out = YAML::Clone(base);
+  for (const auto& kv : over) {
+    const std::string key = kv.first.as<std::string>("");
+    out[key] = out[key] ? merged(out[key], kv.second) : YAML::Clone(kv.second);
+  }
+  return out;
+}
+
+// Reads a config file and the files it includes (`include: other.yaml`, relative to it);
+// the including file's keys win. Paths in an included file are resolved against the
+// including file's folder, so keep path keys in the top file.
+YAML::Node loadWithIncludes(const std::string& file, std::vector<std::string>& problems,
+                            int depth = 0) {
+  YAML::Node root = loadYamlFile(file, problems);
+  if (!problems.empty() || !root.IsMap() || !root["include"]) return root;
+  const YAML::Node inc = root["include"];
+  if (!inc.IsScalar()) {
+    problems.push_back(file + ":" + std::to_string(inc.Mark().line + 1) +
+                       ": key 'include': expected the path of another config file");
+    return root;
+  }
+  if (depth > 8) {
+    problems.push_back(file + ": key 'include': more than 8 nested includes (a cycle?)");
+    return root;
+  }
+  const std::string path = resolvePath(inc.Scalar(), fs::path(file).parent_path());
+  YAML::Node base = loadWithIncludes(path, problems, depth + 1);
+  root.remove("include");
+  return base.IsMap() ? merged(base, root) : root;
+}
+
 }  // namespace
 
 ConfigError::ConfigError(std::vector<std::string> problems)
@@ -125,7 +159,7 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
   ctx.file = file;
   YAML::Node root(YAML::NodeType::Map);
   if (!file.empty()) {
-    root = loadYamlFile(file, ctx.problems);
+    root = loadWithIncludes(file, ctx.problems);
     if (!ctx.problems.empty()) throw ConfigError(ctx.problems);
     if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   }
@@ -157,7 +191,7 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
 
   // Relative paths: against the config's folder if they came from the file, against the
   // working directory if from --set, against the bundled data folder for the defaults.
-  const fs::path file_dir = file.empty() ? fs::path(".") : fs::path(file).parent_path();
+  const fs::path file_dir = file.empty() ? fs::path(".") : fs::absolute(file).parent_path();
   const fs::path data_dir = dataDir();
   const fs::path cwd = ".";
   config.scene.mesh =
