@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "mmx/experiment/cli.hpp"
+#include "mmx/experiment/config.hpp"
 #include "mmx/version.hpp"
 
 int main(int argc, char** argv) {
@@ -27,6 +28,9 @@ int main(int argc, char** argv) {
   CLI::App* validate =
       app.add_subcommand("validate", "print the fully resolved config, or every problem");
   add_common(validate);
+  bool reference = false;
+  validate->add_flag("--reference", reference,
+                     "print the markdown reference of every key instead (configs/README.md)");
 
   RenderRequest render_req;
   CLI::App* render = app.add_subcommand("render", "write what both cameras see from one pose");
@@ -64,6 +68,10 @@ int main(int argc, char** argv) {
   }
   if (version) {
     std::cout << "mmexplore " << versionString() << " (" << gitRevision() << ")\n";
+    return 0;
+  }
+  if (*validate && reference) {
+    std::cout << configReference();
     return 0;
   }
   if (*validate) return runValidate(common, std::cout, std::cerr);

@@ -103,8 +103,8 @@ std::string defaultRunFolder(const ExperimentConfig& c) {
   std::string strategy = "cmi_mi";
   if (c.planner.strategy == Strategy::kMi) strategy = "mi";
   if (c.planner.strategy == Strategy::kMiMi) strategy = "mi_mi";
-  const std::string base = "results/runs/" + std::string(stamp) + "_" + strategy + "_seed" +
-                           std::to_string(c.run.seed);
+  const std::string base =
+      "results/runs/" + std::string(stamp) + "_" + strategy + "_seed" + std::to_string(c.run.seed);
   std::string dir = base;
   std::error_code ec;
   for (int k = 2; std::filesystem::exists(dir, ec); ++k) dir = base + "_" + std::to_string(k);

@@ -78,10 +78,12 @@ void prepareRunFolder(const std::string& dir, bool force) {
   if (fs::exists(dir, ec)) {
     if (!fs::is_directory(dir, ec)) throw OutputError(dir + ": exists and is not a folder");
     if (!fs::is_empty(dir, ec) && !force)
-      throw RunFolderExists(dir + ": the run folder exists and is not empty (use --force to overwrite it)");
+      throw RunFolderExists(
+          dir + ": the run folder exists and is not empty (use --force to overwrite it)");
     if (force) {
       // Drop the files of the earlier run, so that nothing stale looks like this run's.
-      for (const char* f : {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv", "map.ply"})
+      for (const char* f :
+           {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv", "map.ply"})
         fs::remove(fs::path(dir) / f, ec);
     }
   }
@@ -115,15 +117,20 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
 
   const QuadrotorConfig& vc = config.vehicle;
   const double dt = 1.0 / vc.physics_rate_hz;
-  const auto steps_per_frame = static_cast<std::int64_t>(std::llround(vc.physics_rate_hz / config.sensors.tof.rate_hz));
-  const auto steps_per_row = std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / config.run.trajectory_rate_hz));
-  const auto total_steps = static_cast<std::int64_t>(std::llround(config.run.duration * vc.physics_rate_hz));
-  if (std::abs(steps_per_frame * config.sensors.tof.rate_hz - vc.physics_rate_hz) > 1e-6 * vc.physics_rate_hz) {
-    throw ConfigError({"vehicle.physics_rate_hz: must be a whole multiple of sensors.tof.rate_hz (" +
-                       fmt(config.sensors.tof.rate_hz, 3) + " Hz)"});
+  const auto steps_per_frame =
+      static_cast<std::int64_t>(std::llround(vc.physics_rate_hz / config.sensors.tof.rate_hz));
+  const auto steps_per_row =
+      std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / config.run.trajectory_rate_hz));
+  const auto total_steps =
+      static_cast<std::int64_t>(std::llround(config.run.duration * vc.physics_rate_hz));
+  if (std::abs(steps_per_frame * config.sensors.tof.rate_hz - vc.physics_rate_hz) >
+      1e-6 * vc.physics_rate_hz) {
+    throw ConfigError(
+        {"vehicle.physics_rate_hz: must be a whole multiple of sensors.tof.rate_hz (" +
+         fmt(config.sensors.tof.rate_hz, 3) + " Hz)"});
   }
   Quadrotor quad(vc, Quadrotor(vc).hoverState(config.run.start_position,
-                                               config.run.start_yaw_deg * kDegToRad));
+                                              config.run.start_yaw_deg * kDegToRad));
   const SE3Controller controller(vc, config.controller);
   const auto seed = static_cast<std::uint64_t>(config.run.seed);
   const bool noise = config.sensors.noise;
@@ -212,8 +219,8 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       if (k % steps_per_row == 0) {
         const Vec3 rpy = s.R_world_body().eulerAngles(2, 1, 0);
         trajectory_csv.stream() << fmt(t, 3) << ',' << fmt(s.p.x()) << ',' << fmt(s.p.y()) << ','
-                                << fmt(s.p.z()) << ',' << fmt(s.yaw()) << ',' << fmt(s.v.x())
-                                << ',' << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ','
+                                << fmt(s.p.z()) << ',' << fmt(s.yaw()) << ',' << fmt(s.v.x()) << ','
+                                << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ','
                                 << fmt(s.omega_body.z()) << ',' << fmt(rpy.z()) << ','
                                 << fmt(rpy.y()) << '\n';
       }
@@ -248,7 +255,8 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
 
   result.sim_seconds = t;
   result.frames = frame;
-  result.complete = !result.interrupted && !(result.crashed && config.run.on_crash == RunConfig::OnCrash::kEnd);
+  result.complete =
+      !result.interrupted && !(result.crashed && config.run.on_crash == RunConfig::OnCrash::kEnd);
 
   // Files: the CSVs, the map, then the summary that marks the run as finished.
   {
@@ -287,22 +295,26 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
                 {"thermal_gain", h0_thermal - map.thermalEntropy()},
                 {"surface_coverage", m.surface_coverage},
                 {"thermal_coverage", m.thermal_coverage},
-                {"thermal_rmse", std::isnan(m.thermal_rmse) ? nlohmann::json() : nlohmann::json(m.thermal_rmse)}};
+                {"thermal_rmse",
+                 std::isnan(m.thermal_rmse) ? nlohmann::json() : nlohmann::json(m.thermal_rmse)}};
   nlohmann::json sources = nlohmann::json::array();
   for (std::size_t i = 0; i < scene.sources().size(); ++i) {
     const SourceInfo& s = scene.sources()[i];
     const double first = i < m.source_first_observed.size() ? m.source_first_observed[i] : NAN;
-    sources.push_back({{"name", s.name},
-                       {"kind", s.kind},
-                       {"position", {s.position.x(), s.position.y(), s.position.z()}},
-                       {"cells", i < tracker.truth().source_cells.size() ? tracker.truth().source_cells[i].size() : 0},
-                       {"first_found_t", std::isnan(first) ? nlohmann::json() : nlohmann::json(first)}});
+    sources.push_back(
+        {{"name", s.name},
+         {"kind", s.kind},
+         {"position", {s.position.x(), s.position.y(), s.position.z()}},
+         {"cells",
+          i < tracker.truth().source_cells.size() ? tracker.truth().source_cells[i].size() : 0},
+         {"first_found_t", std::isnan(first) ? nlohmann::json() : nlohmann::json(first)}});
   }
   j["sources"] = sources;
-  j["scene"] = {{"mesh", config.scene.mesh},
-                {"triangles", scene.mesh().numTriangles()},
-                {"bounds_min", {scene.boundsMin().x(), scene.boundsMin().y(), scene.boundsMin().z()}},
-                {"bounds_max", {scene.boundsMax().x(), scene.boundsMax().y(), scene.boundsMax().z()}}};
+  j["scene"] = {
+      {"mesh", config.scene.mesh},
+      {"triangles", scene.mesh().numTriangles()},
+      {"bounds_min", {scene.boundsMin().x(), scene.boundsMin().y(), scene.boundsMin().z()}},
+      {"bounds_max", {scene.boundsMax().x(), scene.boundsMax().y(), scene.boundsMax().z()}}};
   j["warnings"] = warnings;
   j["config"] = nlohmann::json::parse(configToJson(config));
   writeFileAtomic(dir + "summary.json", j.dump(2) + "\n");

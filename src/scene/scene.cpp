@@ -243,8 +243,8 @@ bool Scene::touchesEllipsoid(const Vec3& center, const Vec3& semi_axes) const {
   query.radius = static_cast<float>(semi_axes.maxCoeff());  // the ellipsoid's bounding sphere
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
-  EllipsoidQueryData data{&mesh_, center.cast<float>(),
-                          semi_axes.cast<float>().cwiseInverse(), false};
+  EllipsoidQueryData data{&mesh_, center.cast<float>(), semi_axes.cast<float>().cwiseInverse(),
+                          false};
   rtcPointQuery(embree_->scene, &query, &context, ellipsoidQueryCallback, &data);
   return data.touched;
 }

@@ -96,7 +96,8 @@ TEST(Cli, RenderWritesImagesAndRawValues) {
   const fs::path out = fresh("render");
   const Result r = run("render --pose 4.0,2.2,1.0,180 --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"depth.png", "thermal.png", "depth.pfm", "thermal.pfm", "depth.csv", "thermal.csv"})
+  for (const char* f :
+       {"depth.png", "thermal.png", "depth.pfm", "thermal.pfm", "depth.csv", "thermal.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   EXPECT_EQ(slurp(out / "depth.png").substr(1, 3), "PNG");
   EXPECT_EQ(lines(slurp(out / "depth.csv")), 64);

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "mmx/experiment/config.hpp"
 
@@ -153,6 +154,31 @@ TEST(Config, ReferenceDocumentsEveryKey) {
   for (const char* key : {"`scene.mesh`", "`scene.transform.up_axis`", "`sensors.tof.fov_x_deg`",
                           "`run.duration`", "`scene.heat_sources[].shape`"})
     EXPECT_NE(doc.find(key), std::string::npos) << key;
+}
+
+}  // namespace
+}  // namespace mmx
+
+namespace mmx {
+namespace {
+
+TEST(Config, ConfigsReadmeHoldsTheCurrentReference) {
+  std::ifstream in(std::string(MMX_SOURCE_DIR) + "/configs/README.md");
+  std::stringstream s;
+  s << in.rdbuf();
+  EXPECT_NE(s.str().find(configReference()), std::string::npos)
+      << "configs/README.md is stale: regenerate its table with `mmexplore validate --reference`";
+}
+
+TEST(Config, BundledConfigsAreValid) {
+  for (const char* f : {"default.yaml", "mi.yaml", "mi_mi.yaml", "cmi_mi.yaml"}) {
+    const ExperimentConfig c = loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/" + f, {});
+    EXPECT_TRUE(std::filesystem::exists(c.scene.mesh)) << f;
+  }
+  EXPECT_EQ(loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/mi.yaml", {}).planner.strategy,
+            Strategy::kMi);
+  EXPECT_EQ(loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/mi_mi.yaml", {}).planner.strategy,
+            Strategy::kMiMi);
 }
 
 }  // namespace

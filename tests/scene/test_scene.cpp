@@ -316,8 +316,8 @@ namespace {
 
 TEST(Scene, EllipsoidContactIsExact) {
   MeshBuilder b(0.25);
-  b.box(poseFromXyzYaw(Vec3(2.0, 1.5, 1.25), 0.0), Vec3(4.0, 3.0, 2.5),
-        constantTemperature(20.0f), 0x3F, true);
+  b.box(poseFromXyzYaw(Vec3(2.0, 1.5, 1.25), 0.0), Vec3(4.0, 3.0, 2.5), constantTemperature(20.0f),
+        0x3F, true);
   const Scene s(b.take());
   const Vec3 axes(0.34, 0.34, 0.1);
   // 0.11 m above the floor: clear vertically; 0.09 m: touching.

@@ -12,12 +12,12 @@
 namespace mmx {
 
 struct RunOptions {
-  std::string out_dir;                            // created; must not hold a run unless force
-  bool force = false;                             // overwrite an existing run folder
-  bool quiet = false;                             // no progress line
-  const std::atomic<bool>* interrupt = nullptr;   // set by SIGINT/SIGTERM: stop after this frame
-  std::ostream* progress = nullptr;               // progress line (stderr), null = none
-  bool progress_in_place = false;                 // a terminal: rewrite the line with \r
+  std::string out_dir;                           // created; must not hold a run unless force
+  bool force = false;                            // overwrite an existing run folder
+  bool quiet = false;                            // no progress line
+  const std::atomic<bool>* interrupt = nullptr;  // set by SIGINT/SIGTERM: stop after this frame
+  std::ostream* progress = nullptr;              // progress line (stderr), null = none
+  bool progress_in_place = false;                // a terminal: rewrite the line with \r
 };
 
 struct RunResult {

@@ -52,7 +52,7 @@ struct SceneTransformConfig {
 struct TemperatureEncodingConfig {
   double scale = 1.0;
   double offset = 0.0;
-  double ambient = 20.0;  // degC given to a mesh without colour
+  double ambient = 20.0;   // degC given to a mesh without colour
   bool use_colour = true;  // false: ignore the colours (an RGB scan), ambient everywhere
 
   template <class V>
