@@ -1,6 +1,9 @@
 #include "mmx/map/voxel_map.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <cstring>
 #include <sstream>
 
 namespace mmx {
@@ -76,6 +79,10 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
   stamp_.reset(new std::atomic<std::uint32_t>[n]);
   for (std::size_t i = 0; i < n; ++i) stamp_[i].store(0, std::memory_order_relaxed);
 
+  entropy_memo_.reset(new std::atomic<std::uint64_t>[kMemoSize]);
+  for (std::size_t k = 0; k < kMemoSize; ++k)
+    entropy_memo_[k].store(kMemoEmpty, std::memory_order_relaxed);
+
   spatial_entropy_q_ = static_cast<std::int64_t>(n) * spatialQuanta(l0_);
   thermal_entropy_q_ = static_cast<std::int64_t>(n) * thermalQuanta(thermal_var_[0]);
 }
@@ -111,10 +118,14 @@ double VoxelMap::thermalMeasurementVariance(double p_occupied, double r_m) const
 }
 
 void VoxelMap::nextStamp() {
-  // Two tags per frame; on wrap-around every stamp is reset so no old tag can match.
+  // Two tags per frame, hit even and miss = hit + 1. Stamp 0 marks a cell never observed, 1 one
+  // observed before the last wrap-around of the tags, when every other stamp is folded to 1 so no
+  // old tag can match.
   if (miss_tag_ >= 0xFFFFFFF0u) {
     const std::size_t n = static_cast<std::size_t>(geometry_.numCells());
-    for (std::size_t i = 0; i < n; ++i) stamp_[i].store(0, std::memory_order_relaxed);
+    for (std::size_t i = 0; i < n; ++i)
+      if (stamp_[i].load(std::memory_order_relaxed) != 0)
+        stamp_[i].store(1, std::memory_order_relaxed);
     miss_tag_ = 1;
   }
   hit_tag_ = miss_tag_ + 1;
@@ -227,13 +238,14 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     const std::int64_t i = tof_hit_cell_[static_cast<std::size_t>(k)];
     if (i < 0) continue;
     std::atomic<std::uint32_t>& st = stamp_[idx(i)];
-    if (st.load(std::memory_order_relaxed) == hit_tag) continue;
+    const std::uint32_t seen = st.load(std::memory_order_relaxed);
+    if (seen == hit_tag) continue;
     st.store(hit_tag, std::memory_order_relaxed);
+    if (seen == 0) flags_[idx(i)] |= kKnown;
     float& l = log_odds_[idx(i)];
-    const std::int64_t before = spatialQuanta(l);
+    const std::int64_t before = spatialQuantaMemo(l);
     l = std::clamp(l + hit_ - l0_, lmin_, lmax_);
-    flags_[idx(i)] |= kKnown;
-    spatial_delta += spatialQuanta(l) - before;
+    spatial_delta += spatialQuantaMemo(l) - before;
     ++stats.hit_cells;
   }
 
@@ -245,33 +257,61 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const bool clear_no_return = config_.no_return == NoReturn::kClear;
   const double max_range = tof.max_range;
   const double min_range = tof.min_range;
+  const float miss_step = miss_ - l0_;
   std::int64_t misses = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : spatial_delta, misses) \
-    if (n_tof >= 512)
-  for (int k = 0; k < n_tof; ++k) {
+  // The beam's segment, false for a beam that clears nothing.
+  auto beamEnd = [&](int k, Vec3& end) {
     const float r = tof.values[static_cast<std::size_t>(k)];
     double length;
     if (r >= min_range && r <= max_range) {
       length = r;
     } else if (r < min_range || !clear_no_return) {
-      continue;
+      return false;
     } else {
       length = max_range;  // NaN (no return) or beyond max_range
     }
-    const Vec3 end = o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
-    traverseSegment(geometry_, o_world, end, [&](std::int64_t i, double, double) {
-      std::atomic<std::uint32_t>& st = stamp_[idx(i)];
-      std::uint32_t seen = st.load(std::memory_order_relaxed);
-      if (seen == hit_tag || seen == miss_tag) return true;
-      if (!st.compare_exchange_strong(seen, miss_tag, std::memory_order_relaxed)) return true;
-      float& l = log_odds_[idx(i)];
-      const std::int64_t before = spatialQuanta(l);
-      l = std::clamp(l + miss_ - l0_, lmin_, lmax_);
-      flags_[idx(i)] |= kKnown;
-      spatial_delta += spatialQuanta(l) - before;
-      ++misses;
-      return true;
-    });
+    end = o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
+    return true;
+  };
+  // The miss update of a claimed cell whose stamp was `seen`, eq. (3); returns its entropy
+  // change.
+  auto miss = [&](std::int64_t i, std::uint32_t seen) {
+    if (seen == 0) flags_[idx(i)] |= kKnown;
+    float& l = log_odds_[idx(i)];
+    const std::int64_t before = spatialQuantaMemo(l);
+    l = std::clamp(l + miss_step, lmin_, lmax_);
+    return spatialQuantaMemo(l) - before;
+  };
+  if (omp_get_max_threads() > 1 && n_tof >= 512) {
+#pragma omp parallel for schedule(static) reduction(+ : spatial_delta, misses)
+    for (int k = 0; k < n_tof; ++k) {
+      Vec3 end;
+      if (!beamEnd(k, end)) continue;
+      traverseSegment(geometry_, o_world, end, [&](std::int64_t i, double, double) {
+        std::atomic<std::uint32_t>& st = stamp_[idx(i)];
+        std::uint32_t seen = st.load(std::memory_order_relaxed);
+        if ((seen | 1u) == miss_tag) return true;  // holds a return, or already cleared
+        if (!st.compare_exchange_strong(seen, miss_tag, std::memory_order_relaxed)) return true;
+        spatial_delta += miss(i, seen);
+        ++misses;
+        return true;
+      });
+    }
+  } else {
+    // One thread: the same claims without the atomic read-modify-write.
+    for (int k = 0; k < n_tof; ++k) {
+      Vec3 end;
+      if (!beamEnd(k, end)) continue;
+      traverseSegment(geometry_, o_world, end, [&](std::int64_t i, double, double) {
+        std::atomic<std::uint32_t>& st = stamp_[idx(i)];
+        const std::uint32_t seen = st.load(std::memory_order_relaxed);
+        if ((seen | 1u) == miss_tag) return true;  // holds a return, or already cleared
+        st.store(miss_tag, std::memory_order_relaxed);
+        spatial_delta += miss(i, seen);
+        ++misses;
+        return true;
+      });
+    }
   }
   stats.miss_cells = misses;
   spatial_entropy_q_ += spatial_delta;

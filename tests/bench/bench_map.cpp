@@ -95,14 +95,14 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
                          benchmark::Counter::kIsRate);
   state.counters["spatial_entropy_bits"] = entropy;
 }
+// One thread: rates from CPU time, robust on a shared machine (OctoMap's the same way);
+// several threads: wall-clock time.
+BENCHMARK_CAPTURE(BM_VoxelMap, tof, false)->Args({100, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_VoxelMap, tof, false)
-    ->ArgsProduct({{100}, {1, 2}})
+    ->Args({100, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)
-    ->ArgsProduct({{100}, {1}})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)->Args({100, 1})->Unit(benchmark::kMillisecond);
 
 #ifdef MMX_HAVE_OCTOMAP
 // The same frames as world-frame point clouds (converted once, not timed: OctoMap's input).
@@ -162,7 +162,7 @@ void BM_OctoMap(benchmark::State& state) {
                          benchmark::Counter::kIsRate);
   state.counters["leaves"] = static_cast<double>(leaves);
 }
-BENCHMARK(BM_OctoMap)->ArgsProduct({{100}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OctoMap)->ArgsProduct({{100}, {0, 1}})->Unit(benchmark::kMillisecond);
 #endif
 
 // Console output plus the ratio of beams/s, from the runs of this process.
@@ -185,7 +185,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
         rec.tof.size(), static_cast<long long>(rec.beams), rec.max_range);
     for (const auto& kv : rates_)
       std::printf("  %-42s %12.0f beams/s\n", kv.first.c_str(), kv.second);
-    const char* octo = "BM_OctoMap/100/0/real_time";
+    const char* octo = "BM_OctoMap/100/0";
     const auto o = rates_.find(octo);
     if (o == rates_.end()) return;
     for (const auto& kv : rates_) {
@@ -193,8 +193,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("  ratio %-36s / OctoMap insertPointCloud: %6.1fx\n", kv.first.c_str(),
                   kv.second / o->second);
     }
-    const auto lazy = rates_.find("BM_OctoMap/100/1/real_time");
-    const auto one = rates_.find("BM_VoxelMap/tof/100/1/real_time");
+    const auto lazy = rates_.find("BM_OctoMap/100/1");
+    const auto one = rates_.find("BM_VoxelMap/tof/100/1");
     if (lazy != rates_.end() && one != rates_.end())
       std::printf("  ratio %-36s / OctoMap (lazy_eval):        %6.1fx\n", one->first.c_str(),
                   one->second / lazy->second);

@@ -72,26 +72,32 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
     if (g.inside(c)) fn(g.index(c), 0.0, 0.0);
     return;
   }
-  // Clip the parameter range [0, 1] to the grid box (slab method).
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Metres along the segment per unit of each coordinate (1 / dir): three divisions serve
+  // the clipping, the first crossings and the crossing intervals.
+  double m_per_unit[3];
+  for (int i = 0; i < 3; ++i) m_per_unit[i] = d[i] == 0.0 ? kInf : length / d[i];
+
+  // Clip [0, length] to the grid box (slab method).
   const Vec3 lo = g.origin;
   const Vec3 hi = g.maxCorner();
-  double s0 = 0.0, s1 = 1.0;
+  double t_enter = 0.0, t_exit = length;
   for (int i = 0; i < 3; ++i) {
     if (d[i] == 0.0) {
       if (a[i] < lo[i] || a[i] >= hi[i]) return;
       continue;
     }
-    double u0 = (lo[i] - a[i]) / d[i];
-    double u1 = (hi[i] - a[i]) / d[i];
+    double u0 = (lo[i] - a[i]) * m_per_unit[i];
+    double u1 = (hi[i] - a[i]) * m_per_unit[i];
     if (u0 > u1) std::swap(u0, u1);
-    s0 = std::max(s0, u0);
-    s1 = std::min(s1, u1);
+    t_enter = std::max(t_enter, u0);
+    t_exit = std::min(t_exit, u1);
   }
-  if (s0 > s1) return;
+  if (t_enter > t_exit) return;
 
   // Unclipped ends are used as given, so the last cell is exactly cellOf(b).
-  const Vec3 p0 = s0 == 0.0 ? a : Vec3(a + s0 * d);
-  const Vec3 p1 = s1 == 1.0 ? b : Vec3(a + s1 * d);
+  const Vec3 p0 = t_enter == 0.0 ? a : Vec3(a + (t_enter / length) * d);
+  const Vec3 p1 = t_exit == length ? b : Vec3(a + (t_exit / length) * d);
   Vec3i c = g.cellOf(p0);
   Vec3i c_end = g.cellOf(p1);
   // Points on the far faces of the box belong to the last cell inside.
@@ -100,44 +106,62 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
     c_end[i] = std::clamp(c_end[i], 0, g.dims[i] - 1);
   }
 
-  int step[3];
+  // Per axis: flat-index stride of one step, steps left, distance (from a) of the next
+  // boundary crossing, distance between crossings. An axis with no steps left has its next
+  // crossing at +inf, so the smallest crossing is always a step still to make.
+  const std::int64_t axis_stride[3] = {1, g.dims.x(),
+                                       static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
+  std::int64_t stride[3];
   int remaining[3];
-  double t_max[3];    // distance from a at which the segment crosses the next boundary
-  double t_delta[3];  // distance between boundaries along the segment
-  const Vec3 dir = d / length;
+  double t_max[3];
+  double t_delta[3];
+  int steps = 0;
   for (int i = 0; i < 3; ++i) {
-    step[i] = dir[i] > 0.0 ? 1 : (dir[i] < 0.0 ? -1 : 0);
+    const int step = d[i] > 0.0 ? 1 : (d[i] < 0.0 ? -1 : 0);
     // Rounding is monotone, so c_end lies on the side of c that step points to; the max()
     // keeps a count of zero (never a step backwards) should it not.
-    remaining[i] = std::max(0, step[i] * (c_end[i] - c[i]));
-    if (step[i] == 0) {
-      t_max[i] = std::numeric_limits<double>::infinity();
-      t_delta[i] = std::numeric_limits<double>::infinity();
-      remaining[i] = 0;
-      continue;
+    remaining[i] = step == 0 ? 0 : std::max(0, step * (c_end[i] - c[i]));
+    stride[i] = step * axis_stride[i];
+    t_delta[i] = step == 0 ? kInf : g.resolution * std::abs(m_per_unit[i]);
+    if (remaining[i] == 0) {
+      t_max[i] = kInf;
+    } else {
+      const double boundary = g.origin[i] + (c[i] + (step > 0 ? 1 : 0)) * g.resolution;
+      t_max[i] = (boundary - a[i]) * m_per_unit[i];
     }
-    const double boundary = g.origin[i] + (c[i] + (step[i] > 0 ? 1 : 0)) * g.resolution;
-    t_max[i] = (boundary - a[i]) / dir[i];
-    t_delta[i] = g.resolution / std::abs(dir[i]);
+    steps += remaining[i];
   }
 
-  double t = s0 * length;
-  const double t_last = s1 * length;
-  while (true) {
-    // Next axis to step: smallest crossing among axes that still have steps to make.
-    int axis = -1;
-    double t_next = t_last;
-    for (int i = 0; i < 3; ++i) {
-      if (remaining[i] > 0 && (axis < 0 || t_max[i] < t_max[axis])) axis = i;
+  // The loop keeps its per-axis state in scalars (registers), not arrays.
+  std::int64_t index = g.index(c);
+  double t = t_enter;
+  const double t_last = t_exit;
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  int rx = remaining[0], ry = remaining[1], rz = remaining[2];
+  // Exactly `steps` steps: the total is fixed by the end cell, not by the float crossings.
+  for (; steps > 0; --steps) {
+    // Smallest crossing; ties go to the lowest axis.
+    double t_cross;
+    std::int64_t next;
+    if (tx <= ty && tx <= tz) {
+      t_cross = tx;
+      next = index + stride[0];
+      tx = --rx == 0 ? kInf : tx + t_delta[0];
+    } else if (ty <= tz) {
+      t_cross = ty;
+      next = index + stride[1];
+      ty = --ry == 0 ? kInf : ty + t_delta[1];
+    } else {
+      t_cross = tz;
+      next = index + stride[2];
+      tz = --rz == 0 ? kInf : tz + t_delta[2];
     }
-    if (axis >= 0) t_next = std::clamp(t_max[axis], t, t_last);
-    if (!fn(g.index(c), t, t_next)) return;
-    if (axis < 0) return;
-    c[axis] += step[axis];
-    --remaining[axis];
+    const double t_next = std::min(std::max(t_cross, t), t_last);
+    if (!fn(index, t, t_next)) return;
+    index = next;
     t = t_next;
-    t_max[axis] += t_delta[axis];
   }
+  fn(index, t, t_last);
 }
 
 }  // namespace mmx

@@ -11,6 +11,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -190,7 +191,7 @@ class VoxelMap {
   /// Sum over all cells of 1/2 log2(2 pi e sigma_m^2) in bits, unobserved cells at the prior.
   double thermalEntropy() const { return fromQuanta(thermal_entropy_q_); }
   /// The same sums recomputed over the whole grid, O(cells); equal to the incremental values
-  /// exactly (both add the same per-cell terms, rounded to 2^-32 bit, as integers).
+  /// exactly (both add the same per-cell terms, rounded to 2^-30 bit, as integers).
   double spatialEntropyFull() const;
   double thermalEntropyFull() const;
 
@@ -225,10 +226,29 @@ class VoxelMap {
     assert(i >= 0);
     return static_cast<std::size_t>(i);
   }
-  static constexpr double kQuantum = 4294967296.0;  // entropy quanta per bit (2^32)
+  static constexpr double kQuantum = 1073741824.0;  // entropy quanta per bit (2^30)
   static std::int64_t toQuanta(double bits) { return std::llround(bits * kQuantum); }
   static double fromQuanta(std::int64_t q) { return static_cast<double>(q) / kQuantum; }
   std::int64_t spatialQuanta(float l) const { return toQuanta(binaryEntropyBitsFromLogOdds(l)); }
+  // The same value through a direct-mapped memo keyed by the float's bits: log-odds take few
+  // distinct values (sums of the hit and miss steps, clamped), so exp/log1p run rarely. An
+  // entry packs key and value in one atomic word; any thread may (re)write it with the same
+  // pure value, so the result never depends on the interleaving.
+  std::int64_t spatialQuantaMemo(float l) const {
+    std::uint32_t bits;
+    std::memcpy(&bits, &l, sizeof bits);
+    const std::size_t slot = (bits * 2654435761u) >> (32 - kMemoBits);
+    const std::uint64_t entry = entropy_memo_[slot].load(std::memory_order_relaxed);
+    if (static_cast<std::uint32_t>(entry >> 32) == bits && entry != kMemoEmpty)
+      return static_cast<std::int64_t>(entry & 0xFFFFFFFFu);
+    const std::int64_t q = spatialQuanta(l);
+    entropy_memo_[slot].store((std::uint64_t(bits) << 32) | std::uint64_t(q),
+                              std::memory_order_relaxed);
+    return q;
+  }
+  static constexpr int kMemoBits = 10;
+  static constexpr std::size_t kMemoSize = std::size_t(1) << kMemoBits;
+  static constexpr std::uint64_t kMemoEmpty = ~std::uint64_t(0);  // key 0xFFFFFFFF is a NaN
   std::int64_t thermalQuanta(float var) const { return toQuanta(gaussianEntropyBits(var)); }
 
   void nextStamp();
@@ -248,6 +268,8 @@ class VoxelMap {
   // one already cleared by it. Atomic so that parallel beams claim each cell exactly once.
   std::unique_ptr<std::atomic<std::uint32_t>[]> stamp_;
   std::uint32_t hit_tag_ = 0, miss_tag_ = 1;
+
+  std::unique_ptr<std::atomic<std::uint64_t>[]> entropy_memo_;  // kMemoSize entries
 
   std::int64_t spatial_entropy_q_ = 0;
   std::int64_t thermal_entropy_q_ = 0;
