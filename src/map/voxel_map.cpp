@@ -19,6 +19,82 @@ bool sameModel(const PinholeModel& a, const PinholeModel& b) {
 
 }  // namespace
 
+namespace {
+
+// Direct-mapped memo of the spatial entropy quanta keyed by the float's bits: log-odds take
+// few distinct values (sums of the hit and miss steps, clamped), so exp/log1p run rarely. An
+// entry packs key and value in one atomic word; any thread may (re)write it with the same
+// pure value, so the result never depends on the interleaving.
+template <class Compute>
+inline std::int64_t memoQuanta(std::atomic<std::uint64_t>* memo, int memo_bits, std::uint64_t empty,
+                               float l, Compute&& compute) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &l, sizeof bits);
+  const std::size_t slot = (bits * 2654435761u) >> (32 - memo_bits);
+  const std::uint64_t entry = memo[slot].load(std::memory_order_relaxed);
+  if (static_cast<std::uint32_t>(entry >> 32) == bits && entry != empty)
+    return static_cast<std::int64_t>(entry & 0xFFFFFFFFu);
+  const std::int64_t q = compute(l);
+  memo[slot].store((std::uint64_t(bits) << 32) | std::uint64_t(q), std::memory_order_relaxed);
+  return q;
+}
+
+}  // namespace
+
+// The free-space (miss) update of a range of beams, kept out of integrate() so that the
+// traversal loop gets the registers to itself: raw channel pointers copied into locals,
+// nothing that a store to the flags could alias.
+struct VoxelMap::MissKernel {
+  GridGeometry geometry;
+  float* log_odds;
+  std::uint8_t* flags;
+  std::atomic<std::uint32_t>* stamp;
+  std::atomic<std::uint64_t>* memo;
+  std::uint32_t miss_tag;  // hit tag = miss_tag - 1
+  float step, lmin, lmax;
+
+  // Beams [begin, end) from o to ends[k] where clears[k]; kAtomic claims cells with a
+  // compare-and-swap (several threads), else with a plain store.
+  template <bool kAtomic>
+  void run(const Vec3& o, const Vec3* ends, const std::uint8_t* clears, int begin, int end,
+           std::int64_t& entropy_delta, std::int64_t& count) const {
+    float* const lo = log_odds;
+    std::uint8_t* const fl = flags;
+    std::atomic<std::uint32_t>* const st = stamp;
+    const std::uint32_t tag = miss_tag;
+    const float s = step, a = lmin, b = lmax;
+    std::int64_t delta = 0, n = 0;
+    auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
+    for (int k = begin; k < end; ++k) {
+      if (!clears[k]) continue;
+      traverseSegment(geometry, o, ends[k], [&](std::int64_t i, double, double) {
+        std::uint32_t seen = st[i].load(std::memory_order_relaxed);
+        if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
+        if (kAtomic) {
+          if (!st[i].compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
+        } else {
+          st[i].store(tag, std::memory_order_relaxed);
+        }
+        if (seen == 0) fl[i] |= kKnown;
+        const float before = lo[i];
+        const float after = std::clamp(before + s, a, b);  // eq. (3)
+        lo[i] = after;
+        delta += memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
+                 memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
+        ++n;
+        return true;
+      });
+    }
+    entropy_delta += delta;
+    count += n;
+  }
+};
+
+std::int64_t VoxelMap::spatialQuantaMemo(float l) const {
+  return memoQuanta(entropy_memo_.get(), kMemoBits, kMemoEmpty, l,
+                    [this](float x) { return spatialQuanta(x); });
+}
+
 VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& bounds_max)
     : config_(config) {
   const MapConfig& c = config_;
@@ -257,61 +333,44 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const bool clear_no_return = config_.no_return == NoReturn::kClear;
   const double max_range = tof.max_range;
   const double min_range = tof.min_range;
-  const float miss_step = miss_ - l0_;
-  std::int64_t misses = 0;
-  // The beam's segment, false for a beam that clears nothing.
-  auto beamEnd = [&](int k, Vec3& end) {
+  // Segment ends of the beams that clear free space.
+  tof_clear_end_.resize(static_cast<std::size_t>(n_tof));
+  tof_clears_.resize(static_cast<std::size_t>(n_tof));
+  for (int k = 0; k < n_tof; ++k) {
     const float r = tof.values[static_cast<std::size_t>(k)];
-    double length;
+    double length = 0.0;
+    bool clears = true;
     if (r >= min_range && r <= max_range) {
       length = r;
     } else if (r < min_range || !clear_no_return) {
-      return false;
+      clears = false;
     } else {
       length = max_range;  // NaN (no return) or beyond max_range
     }
-    end = o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
-    return true;
-  };
-  // The miss update of a claimed cell whose stamp was `seen`, eq. (3); returns its entropy
-  // change.
-  auto miss = [&](std::int64_t i, std::uint32_t seen) {
-    if (seen == 0) flags_[idx(i)] |= kKnown;
-    float& l = log_odds_[idx(i)];
-    const std::int64_t before = spatialQuantaMemo(l);
-    l = std::clamp(l + miss_step, lmin_, lmax_);
-    return spatialQuantaMemo(l) - before;
-  };
-  if (omp_get_max_threads() > 1 && n_tof >= 512) {
-#pragma omp parallel for schedule(static) reduction(+ : spatial_delta, misses)
-    for (int k = 0; k < n_tof; ++k) {
-      Vec3 end;
-      if (!beamEnd(k, end)) continue;
-      traverseSegment(geometry_, o_world, end, [&](std::int64_t i, double, double) {
-        std::atomic<std::uint32_t>& st = stamp_[idx(i)];
-        std::uint32_t seen = st.load(std::memory_order_relaxed);
-        if ((seen | 1u) == miss_tag) return true;  // holds a return, or already cleared
-        if (!st.compare_exchange_strong(seen, miss_tag, std::memory_order_relaxed)) return true;
-        spatial_delta += miss(i, seen);
-        ++misses;
-        return true;
-      });
+    tof_clears_[static_cast<std::size_t>(k)] = clears;
+    if (clears)
+      tof_clear_end_[static_cast<std::size_t>(k)] =
+          o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
+  }
+  const MissKernel kernel{
+      geometry_, log_odds_.data(), flags_.data(), stamp_.get(), entropy_memo_.get(),
+      miss_tag,  miss_ - l0_,      lmin_,         lmax_};
+  std::int64_t misses = 0;
+  const Vec3* ends = tof_clear_end_.data();
+  const std::uint8_t* clears = tof_clears_.data();
+  const int threads = n_tof >= 512 ? omp_get_max_threads() : 1;
+  if (threads > 1) {
+    // Contiguous blocks of image rows per thread: neighbouring beams share most cells, so
+    // threads rarely meet on a cell (except right at the camera).
+#pragma omp parallel reduction(+ : spatial_delta, misses)
+    {
+      const int nt = omp_get_num_threads(), t = omp_get_thread_num();
+      const int begin = static_cast<int>(static_cast<std::int64_t>(n_tof) * t / nt);
+      const int end = static_cast<int>(static_cast<std::int64_t>(n_tof) * (t + 1) / nt);
+      kernel.run<true>(o_world, ends, clears, begin, end, spatial_delta, misses);
     }
   } else {
-    // One thread: the same claims without the atomic read-modify-write.
-    for (int k = 0; k < n_tof; ++k) {
-      Vec3 end;
-      if (!beamEnd(k, end)) continue;
-      traverseSegment(geometry_, o_world, end, [&](std::int64_t i, double, double) {
-        std::atomic<std::uint32_t>& st = stamp_[idx(i)];
-        const std::uint32_t seen = st.load(std::memory_order_relaxed);
-        if ((seen | 1u) == miss_tag) return true;  // holds a return, or already cleared
-        st.store(miss_tag, std::memory_order_relaxed);
-        spatial_delta += miss(i, seen);
-        ++misses;
-        return true;
-      });
-    }
+    kernel.run<false>(o_world, ends, clears, 0, n_tof, spatial_delta, misses);
   }
   stats.miss_cells = misses;
   spatial_entropy_q_ += spatial_delta;

@@ -230,27 +230,14 @@ class VoxelMap {
   static std::int64_t toQuanta(double bits) { return std::llround(bits * kQuantum); }
   static double fromQuanta(std::int64_t q) { return static_cast<double>(q) / kQuantum; }
   std::int64_t spatialQuanta(float l) const { return toQuanta(binaryEntropyBitsFromLogOdds(l)); }
-  // The same value through a direct-mapped memo keyed by the float's bits: log-odds take few
-  // distinct values (sums of the hit and miss steps, clamped), so exp/log1p run rarely. An
-  // entry packs key and value in one atomic word; any thread may (re)write it with the same
-  // pure value, so the result never depends on the interleaving.
-  std::int64_t spatialQuantaMemo(float l) const {
-    std::uint32_t bits;
-    std::memcpy(&bits, &l, sizeof bits);
-    const std::size_t slot = (bits * 2654435761u) >> (32 - kMemoBits);
-    const std::uint64_t entry = entropy_memo_[slot].load(std::memory_order_relaxed);
-    if (static_cast<std::uint32_t>(entry >> 32) == bits && entry != kMemoEmpty)
-      return static_cast<std::int64_t>(entry & 0xFFFFFFFFu);
-    const std::int64_t q = spatialQuanta(l);
-    entropy_memo_[slot].store((std::uint64_t(bits) << 32) | std::uint64_t(q),
-                              std::memory_order_relaxed);
-    return q;
-  }
+  // The same value through the memo of entropy_memo_ (see MissKernel in the .cpp).
+  std::int64_t spatialQuantaMemo(float l) const;
   static constexpr int kMemoBits = 10;
   static constexpr std::size_t kMemoSize = std::size_t(1) << kMemoBits;
   static constexpr std::uint64_t kMemoEmpty = ~std::uint64_t(0);  // key 0xFFFFFFFF is a NaN
   std::int64_t thermalQuanta(float var) const { return toQuanta(gaussianEntropyBits(var)); }
 
+  struct MissKernel;  // the per-beam free-space update, in the .cpp
   void nextStamp();
   static void cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays);
   void updateThermal(const ThermalObservation* obs, std::size_t n);
@@ -279,6 +266,8 @@ class VoxelMap {
   PinholeModel tof_model_, thermal_model_;
   std::vector<Vec3> tof_rays_cam_, thermal_rays_cam_;
   std::vector<Vec3> tof_points_world_;      // return point per ToF pixel
+  std::vector<Vec3> tof_clear_end_;         // end of the free-space segment per ToF pixel
+  std::vector<std::uint8_t> tof_clears_;    // 1 if that pixel's beam clears free space
   std::vector<std::int64_t> tof_hit_cell_;  // its cell, -1 for none
   std::vector<int> thermal_best_tof_;       // nearest associated ToF pixel per thermal pixel
   std::vector<float> thermal_best_range_;
