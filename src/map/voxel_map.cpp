@@ -54,20 +54,19 @@ struct VoxelMap::MissKernel {
   float step, lmin, lmax;
 
   // Beams [begin, end) from o to ends[k] where clears[k]; kAtomic claims cells with a
-  // compare-and-swap (several threads), else with a plain store.
+  // compare-and-swap (several threads), else with a plain store. Two loops: the traversal
+  // only claims cells (stamp test, tag, index into `claimed`), then the claimed cells are
+  // updated, which keeps the traversal loop small enough for the registers.
   template <bool kAtomic>
   void run(const Vec3& o, const Vec3* ends, const std::uint8_t* clears, int begin, int end,
-           std::int64_t& entropy_delta, std::int64_t& count) const {
-    float* const lo = log_odds;
-    std::uint8_t* const fl = flags;
+           std::vector<std::int64_t>& claimed, std::int64_t& entropy_delta,
+           std::int64_t& count) const {
+    claimed.clear();
     std::atomic<std::uint32_t>* const st = stamp;
     const std::uint32_t tag = miss_tag;
-    const float s = step, a = lmin, b = lmax;
-    std::int64_t delta = 0, n = 0;
-    auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
     for (int k = begin; k < end; ++k) {
       if (!clears[k]) continue;
-      traverseSegment(geometry, o, ends[k], [&](std::int64_t i, double, double) {
+      traverseSegment(geometry, o, ends[k], [st, tag, &claimed](std::int64_t i, double, double) {
         std::uint32_t seen = st[i].load(std::memory_order_relaxed);
         if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
         if (kAtomic) {
@@ -75,18 +74,25 @@ struct VoxelMap::MissKernel {
         } else {
           st[i].store(tag, std::memory_order_relaxed);
         }
-        if (seen == 0) fl[i] |= kKnown;
-        const float before = lo[i];
-        const float after = std::clamp(before + s, a, b);  // eq. (3)
-        lo[i] = after;
-        delta += memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
-                 memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
-        ++n;
+        claimed.push_back(i);
         return true;
       });
     }
+    // The miss update of each claimed cell, eq. (3).
+    float* const lo = log_odds;
+    std::uint8_t* const fl = flags;
+    auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
+    std::int64_t delta = 0;
+    for (const std::int64_t i : claimed) {
+      fl[i] |= kKnown;
+      const float before = lo[i];
+      const float after = std::clamp(before + step, lmin, lmax);
+      lo[i] = after;
+      delta += memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
+               memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
+    }
     entropy_delta += delta;
-    count += n;
+    count += static_cast<std::int64_t>(claimed.size());
   }
 };
 
@@ -359,18 +365,21 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const Vec3* ends = tof_clear_end_.data();
   const std::uint8_t* clears = tof_clears_.data();
   const int threads = n_tof >= 512 ? omp_get_max_threads() : 1;
+  if (claimed_.size() < static_cast<std::size_t>(threads))
+    claimed_.resize(static_cast<std::size_t>(threads));
   if (threads > 1) {
     // Contiguous blocks of image rows per thread: neighbouring beams share most cells, so
     // threads rarely meet on a cell (except right at the camera).
-#pragma omp parallel reduction(+ : spatial_delta, misses)
+#pragma omp parallel num_threads(threads) reduction(+ : spatial_delta, misses)
     {
       const int nt = omp_get_num_threads(), t = omp_get_thread_num();
       const int begin = static_cast<int>(static_cast<std::int64_t>(n_tof) * t / nt);
       const int end = static_cast<int>(static_cast<std::int64_t>(n_tof) * (t + 1) / nt);
-      kernel.run<true>(o_world, ends, clears, begin, end, spatial_delta, misses);
+      kernel.run<true>(o_world, ends, clears, begin, end, claimed_[static_cast<std::size_t>(t)],
+                       spatial_delta, misses);
     }
   } else {
-    kernel.run<false>(o_world, ends, clears, 0, n_tof, spatial_delta, misses);
+    kernel.run<false>(o_world, ends, clears, 0, n_tof, claimed_[0], spatial_delta, misses);
   }
   stats.miss_cells = misses;
   spatial_entropy_q_ += spatial_delta;

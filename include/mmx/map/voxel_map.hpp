@@ -265,11 +265,12 @@ class VoxelMap {
   // Per-frame scratch, kept to avoid allocating per frame.
   PinholeModel tof_model_, thermal_model_;
   std::vector<Vec3> tof_rays_cam_, thermal_rays_cam_;
-  std::vector<Vec3> tof_points_world_;      // return point per ToF pixel
-  std::vector<Vec3> tof_clear_end_;         // end of the free-space segment per ToF pixel
-  std::vector<std::uint8_t> tof_clears_;    // 1 if that pixel's beam clears free space
-  std::vector<std::int64_t> tof_hit_cell_;  // its cell, -1 for none
-  std::vector<int> thermal_best_tof_;       // nearest associated ToF pixel per thermal pixel
+  std::vector<Vec3> tof_points_world_;              // return point per ToF pixel
+  std::vector<Vec3> tof_clear_end_;                 // end of the free-space segment per ToF pixel
+  std::vector<std::uint8_t> tof_clears_;            // 1 if that pixel's beam clears free space
+  std::vector<std::vector<std::int64_t>> claimed_;  // per thread: cells claimed as misses
+  std::vector<std::int64_t> tof_hit_cell_;          // its cell, -1 for none
+  std::vector<int> thermal_best_tof_;  // nearest associated ToF pixel per thermal pixel
   std::vector<float> thermal_best_range_;
   std::vector<ThermalObservation> thermal_obs_;
 };
