@@ -104,6 +104,43 @@ BENCHMARK_CAPTURE(BM_VoxelMap, tof, false)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)->Args({100, 1})->Unit(benchmark::kMillisecond);
 
+// The shared traversal alone over the same beams, up to the return or max range: what the
+// gains and collision checks pay per beam, and the cells a beam crosses.
+void BM_Traverse(benchmark::State& state) {
+  const Recording& rec = recording();
+  const VoxelMap map(mapConfig(state.range(0) * 1e-3), rec.bounds_min, rec.bounds_max);
+  const GridGeometry& g = map.geometry();
+  std::vector<Vec3> origins, ends;
+  for (const CameraFrame& f : rec.tof) {
+    const Vec3 o = f.T_world_cam.translation();
+    for (int v = 0; v < f.model.height; ++v) {
+      for (int u = 0; u < f.model.width; ++u) {
+        const float r = f.values[static_cast<std::size_t>(v * f.model.width + u)];
+        const double range = std::isnan(r) ? f.max_range : static_cast<double>(r);
+        origins.push_back(o);
+        ends.push_back(o + range * (f.T_world_cam.linear() * f.model.ray(u, v)));
+      }
+    }
+  }
+  std::int64_t cells = 0, index_sum = 0;
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < ends.size(); ++k) {
+      traverseSegment(g, origins[k], ends[k], [&](std::int64_t i, double, double) {
+        index_sum += i;  // keeps the loop from being folded away
+        ++cells;
+        return true;
+      });
+    }
+    benchmark::DoNotOptimize(index_sum);
+  }
+  const double beams = static_cast<double>(ends.size()) * static_cast<double>(state.iterations());
+  state.counters["beams_per_s"] = benchmark::Counter(beams, benchmark::Counter::kIsRate);
+  state.counters["cells_per_s"] =
+      benchmark::Counter(static_cast<double>(cells), benchmark::Counter::kIsRate);
+  state.counters["cells_per_beam"] = static_cast<double>(cells) / beams;
+}
+BENCHMARK(BM_Traverse)->Arg(100)->Unit(benchmark::kMillisecond);
+
 #ifdef MMX_HAVE_OCTOMAP
 // The same frames as world-frame point clouds (converted once, not timed: OctoMap's input).
 // Beams without return become points at twice max range, which insertPointCloud integrates
