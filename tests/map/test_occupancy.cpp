@@ -140,6 +140,20 @@ TEST(Occupancy, NoReturnClearsOrIsIgnored) {
   }
 }
 
+TEST(Occupancy, RangesOutsideTheSensorLimits) {
+  MapConfig c = smallConfig();
+  VoxelMap m(c, Vec3(0, 0, 0), Vec3(1.0, 0.1, 0.1));
+  const GridGeometry& g = m.geometry();
+  // Below min_range: dropped entirely.
+  IntegrateStats s = m.integrate(singleBeam(Vec3::Zero(), 0.01f), nullptr);
+  EXPECT_EQ(s.hit_cells + s.miss_cells, 0);
+  // Beyond max_range: no return, cleared up to max_range (0.5 m: cells 0..5), no hit.
+  s = m.integrate(singleBeam(Vec3::Zero(), 0.8f, 0.5), nullptr);
+  EXPECT_EQ(s.hit_cells, 0);
+  EXPECT_EQ(s.miss_cells, 6);
+  EXPECT_FALSE(m.known(g.index(8, 0, 0)));
+}
+
 TEST(Occupancy, OneUpdatePerCellPerFrameAndReturnsWin) {
   // Two pixels: one beam ends in cell 5 while the other passes through it to cell 9.
   MapConfig c = smallConfig();

@@ -184,6 +184,20 @@ class VoxelMap {
   /// occupancy by eqs. (1)-(3), then temperature by eqs. (4)-(6) with the two association
   /// cases of Sect. III-B. Each cell gets at most one occupancy and one thermal update per
   /// call; a cell holding a return is never cleared by another beam of the same frame.
+  ///
+  /// Occupancy: a ToF value in [min_range, max_range] is a return: hit on its cell, misses on
+  /// the cells the DDA crosses from the camera up to it; NaN or a value beyond max_range is
+  /// no return (config.no_return); a value below min_range is dropped.
+  /// Temperature (only on cells the depth camera has seen; thermal beams never create
+  /// occupancy):
+  ///  - case 1: every ToF return of this frame is projected into the thermal image; a thermal
+  ///    pixel with a reading takes the nearest return that falls into it (within the thermal
+  ///    range) and updates that return's cell, sigma_r^2 from p(o|z) after this frame's hit;
+  ///  - case 2: a thermal pixel with a reading and no such return updates the first cell
+  ///    known occupied in the map of frames up to t-1 along its ray within the thermal range,
+  ///    sigma_r^2 from that p(o).
+  /// Several pixels on one cell make one update with their mean temperature and mean
+  /// sigma_r^2; a cell with case-1 pixels ignores its case-2 pixels of the same frame.
   IntegrateStats integrate(const CameraFrame& tof, const CameraFrame* thermal);
 
   /// Sum over all cells of H_b(p(o)) in bits (unknown cell: 1 bit for l0 = 0). O(1).
