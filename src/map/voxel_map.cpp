@@ -368,15 +368,19 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   if (claimed_.size() < static_cast<std::size_t>(threads))
     claimed_.resize(static_cast<std::size_t>(threads));
   if (threads > 1) {
-    // Contiguous blocks of image rows per thread: neighbouring beams share most cells, so
-    // threads rarely meet on a cell (except right at the camera).
+    // Chunks of contiguous beams (neighbouring beams share most cells, so threads rarely
+    // meet on a cell), handed out dynamically so that a thread slowed down by a busy machine
+    // does not hold the others back. A thread updates the cells it claimed right after each
+    // chunk; no other thread can touch them in this frame.
+    const int chunk = 256;
+    const int n_chunks = (n_tof + chunk - 1) / chunk;
 #pragma omp parallel num_threads(threads) reduction(+ : spatial_delta, misses)
     {
-      const int nt = omp_get_num_threads(), t = omp_get_thread_num();
-      const int begin = static_cast<int>(static_cast<std::int64_t>(n_tof) * t / nt);
-      const int end = static_cast<int>(static_cast<std::int64_t>(n_tof) * (t + 1) / nt);
-      kernel.run<true>(o_world, ends, clears, begin, end, claimed_[static_cast<std::size_t>(t)],
-                       spatial_delta, misses);
+      std::vector<std::int64_t>& claimed = claimed_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(dynamic, 1)
+      for (int q = 0; q < n_chunks; ++q)
+        kernel.run<true>(o_world, ends, clears, q * chunk, std::min(n_tof, (q + 1) * chunk),
+                         claimed, spatial_delta, misses);
     }
   } else {
     kernel.run<false>(o_world, ends, clears, 0, n_tof, claimed_[0], spatial_delta, misses);
