@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -206,10 +207,18 @@ BENCHMARK(BM_OctoMap)->ArgsProduct({{100}, {0, 1}})->Unit(benchmark::kMillisecon
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
+    // One rate per benchmark: the median over --benchmark_repetitions if there are several,
+    // else the single run's.
     for (const Run& r : runs) {
       const auto it = r.counters.find("beams_per_s");
-      if (it != r.counters.end() && r.run_type == Run::RT_Iteration)
-        rates_[r.benchmark_name()] = it->second.value;
+      if (it == r.counters.end()) continue;
+      const std::string name = r.run_name.str();
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+        rates_[name] = it->second.value;
+        medians_.insert(name);
+      } else if (r.run_type == Run::RT_Iteration && !medians_.count(name)) {
+        rates_[name] = it->second.value;
+      }
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -239,6 +248,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
  private:
   std::map<std::string, double> rates_;
+  std::set<std::string> medians_;
 };
 
 }  // namespace
