@@ -148,7 +148,9 @@ inline double gaussianEntropyBits(double var) {
 ///
 /// Thread-safety: const members may be called concurrently from any number of threads;
 /// integrate() must not run concurrently with any other member (it parallelises itself with
-/// OpenMP). Results are bit-identical whatever the number of OpenMP threads.
+/// OpenMP over the ToF beams). Results are bit-identical whatever the number of OpenMP
+/// threads. Movable, not copyable. The entropies sum over every cell of the grid, margin
+/// included, so only their differences (information gained) are meaningful.
 class VoxelMap {
  public:
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
