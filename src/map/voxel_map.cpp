@@ -1,6 +1,9 @@
 #include "mmx/map/voxel_map.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <cstring>
 #include <sstream>
 
 namespace mmx {
@@ -15,6 +18,88 @@ bool sameModel(const PinholeModel& a, const PinholeModel& b) {
 }
 
 }  // namespace
+
+namespace {
+
+// Direct-mapped memo of the spatial entropy quanta keyed by the float's bits: log-odds take
+// few distinct values (sums of the hit and miss steps, clamped), so exp/log1p run rarely. An
+// entry packs key and value in one atomic word; any thread may (re)write it with the same
+// pure value, so the result never depends on the interleaving.
+template <class Compute>
+inline std::int64_t memoQuanta(std::atomic<std::uint64_t>* memo, int memo_bits, std::uint64_t empty,
+                               float l, Compute&& compute) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &l, sizeof bits);
+  const std::size_t slot = (bits * 2654435761u) >> (32 - memo_bits);
+  const std::uint64_t entry = memo[slot].load(std::memory_order_relaxed);
+  if (static_cast<std::uint32_t>(entry >> 32) == bits && entry != empty)
+    return static_cast<std::int64_t>(entry & 0xFFFFFFFFu);
+  const std::int64_t q = compute(l);
+  memo[slot].store((std::uint64_t(bits) << 32) | std::uint64_t(q), std::memory_order_relaxed);
+  return q;
+}
+
+}  // namespace
+
+// The free-space (miss) update of a range of beams, kept out of integrate() so that the
+// traversal loop gets the registers to itself: raw channel pointers copied into locals,
+// nothing that a store to the flags could alias.
+struct VoxelMap::MissKernel {
+  GridGeometry geometry;
+  float* log_odds;
+  std::uint8_t* flags;
+  std::atomic<std::uint32_t>* stamp;
+  std::atomic<std::uint64_t>* memo;
+  std::uint32_t miss_tag;  // hit tag = miss_tag - 1
+  float step, lmin, lmax;
+
+  // Beams [begin, end) from o to ends[k] where clears[k]; kAtomic claims cells with a
+  // compare-and-swap (several threads), else with a plain store. Two loops: the traversal
+  // only claims cells (stamp test, tag, index into `claimed`), then the claimed cells are
+  // updated, which keeps the traversal loop small enough for the registers.
+  template <bool kAtomic>
+  void run(const Vec3& o, const Vec3* ends, const std::uint8_t* clears, int begin, int end,
+           std::vector<std::int64_t>& claimed, std::int64_t& entropy_delta,
+           std::int64_t& count) const {
+    claimed.clear();
+    std::atomic<std::uint32_t>* const st = stamp;
+    const std::uint32_t tag = miss_tag;
+    for (int k = begin; k < end; ++k) {
+      if (!clears[k]) continue;
+      traverseSegment(geometry, o, ends[k], [st, tag, &claimed](std::int64_t i, double, double) {
+        std::uint32_t seen = st[i].load(std::memory_order_relaxed);
+        if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
+        if (kAtomic) {
+          if (!st[i].compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
+        } else {
+          st[i].store(tag, std::memory_order_relaxed);
+        }
+        claimed.push_back(i);
+        return true;
+      });
+    }
+    // The miss update of each claimed cell, eq. (3).
+    float* const lo = log_odds;
+    std::uint8_t* const fl = flags;
+    auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
+    std::int64_t delta = 0;
+    for (const std::int64_t i : claimed) {
+      fl[i] |= kKnown;
+      const float before = lo[i];
+      const float after = std::clamp(before + step, lmin, lmax);
+      lo[i] = after;
+      delta += memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
+               memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
+    }
+    entropy_delta += delta;
+    count += static_cast<std::int64_t>(claimed.size());
+  }
+};
+
+std::int64_t VoxelMap::spatialQuantaMemo(float l) const {
+  return memoQuanta(entropy_memo_.get(), kMemoBits, kMemoEmpty, l,
+                    [this](float x) { return spatialQuanta(x); });
+}
 
 VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& bounds_max)
     : config_(config) {
@@ -76,6 +161,10 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
   stamp_.reset(new std::atomic<std::uint32_t>[n]);
   for (std::size_t i = 0; i < n; ++i) stamp_[i].store(0, std::memory_order_relaxed);
 
+  entropy_memo_.reset(new std::atomic<std::uint64_t>[kMemoSize]);
+  for (std::size_t k = 0; k < kMemoSize; ++k)
+    entropy_memo_[k].store(kMemoEmpty, std::memory_order_relaxed);
+
   spatial_entropy_q_ = static_cast<std::int64_t>(n) * spatialQuanta(l0_);
   thermal_entropy_q_ = static_cast<std::int64_t>(n) * thermalQuanta(thermal_var_[0]);
 }
@@ -111,10 +200,14 @@ double VoxelMap::thermalMeasurementVariance(double p_occupied, double r_m) const
 }
 
 void VoxelMap::nextStamp() {
-  // Two tags per frame; on wrap-around every stamp is reset so no old tag can match.
+  // Two tags per frame, hit even and miss = hit + 1. Stamp 0 marks a cell never observed, 1 one
+  // observed before the last wrap-around of the tags, when every other stamp is folded to 1 so no
+  // old tag can match.
   if (miss_tag_ >= 0xFFFFFFF0u) {
     const std::size_t n = static_cast<std::size_t>(geometry_.numCells());
-    for (std::size_t i = 0; i < n; ++i) stamp_[i].store(0, std::memory_order_relaxed);
+    for (std::size_t i = 0; i < n; ++i)
+      if (stamp_[i].load(std::memory_order_relaxed) != 0)
+        stamp_[i].store(1, std::memory_order_relaxed);
     miss_tag_ = 1;
   }
   hit_tag_ = miss_tag_ + 1;
@@ -227,13 +320,14 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     const std::int64_t i = tof_hit_cell_[static_cast<std::size_t>(k)];
     if (i < 0) continue;
     std::atomic<std::uint32_t>& st = stamp_[idx(i)];
-    if (st.load(std::memory_order_relaxed) == hit_tag) continue;
+    const std::uint32_t seen = st.load(std::memory_order_relaxed);
+    if (seen == hit_tag) continue;
     st.store(hit_tag, std::memory_order_relaxed);
+    if (seen == 0) flags_[idx(i)] |= kKnown;
     float& l = log_odds_[idx(i)];
-    const std::int64_t before = spatialQuanta(l);
+    const std::int64_t before = spatialQuantaMemo(l);
     l = std::clamp(l + hit_ - l0_, lmin_, lmax_);
-    flags_[idx(i)] |= kKnown;
-    spatial_delta += spatialQuanta(l) - before;
+    spatial_delta += spatialQuantaMemo(l) - before;
     ++stats.hit_cells;
   }
 
@@ -245,33 +339,51 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const bool clear_no_return = config_.no_return == NoReturn::kClear;
   const double max_range = tof.max_range;
   const double min_range = tof.min_range;
-  std::int64_t misses = 0;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : spatial_delta, misses) \
-    if (n_tof >= 512)
+  // Segment ends of the beams that clear free space.
+  tof_clear_end_.resize(static_cast<std::size_t>(n_tof));
+  tof_clears_.resize(static_cast<std::size_t>(n_tof));
   for (int k = 0; k < n_tof; ++k) {
     const float r = tof.values[static_cast<std::size_t>(k)];
-    double length;
+    double length = 0.0;
+    bool clears = true;
     if (r >= min_range && r <= max_range) {
       length = r;
     } else if (r < min_range || !clear_no_return) {
-      continue;
+      clears = false;
     } else {
       length = max_range;  // NaN (no return) or beyond max_range
     }
-    const Vec3 end = o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
-    traverseSegment(geometry_, o_world, end, [&](std::int64_t i, double, double) {
-      std::atomic<std::uint32_t>& st = stamp_[idx(i)];
-      std::uint32_t seen = st.load(std::memory_order_relaxed);
-      if (seen == hit_tag || seen == miss_tag) return true;
-      if (!st.compare_exchange_strong(seen, miss_tag, std::memory_order_relaxed)) return true;
-      float& l = log_odds_[idx(i)];
-      const std::int64_t before = spatialQuanta(l);
-      l = std::clamp(l + miss_ - l0_, lmin_, lmax_);
-      flags_[idx(i)] |= kKnown;
-      spatial_delta += spatialQuanta(l) - before;
-      ++misses;
-      return true;
-    });
+    tof_clears_[static_cast<std::size_t>(k)] = clears;
+    if (clears)
+      tof_clear_end_[static_cast<std::size_t>(k)] =
+          o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
+  }
+  const MissKernel kernel{
+      geometry_, log_odds_.data(), flags_.data(), stamp_.get(), entropy_memo_.get(),
+      miss_tag,  miss_ - l0_,      lmin_,         lmax_};
+  std::int64_t misses = 0;
+  const Vec3* ends = tof_clear_end_.data();
+  const std::uint8_t* clears = tof_clears_.data();
+  const int threads = n_tof >= 512 ? omp_get_max_threads() : 1;
+  if (claimed_.size() < static_cast<std::size_t>(threads))
+    claimed_.resize(static_cast<std::size_t>(threads));
+  if (threads > 1) {
+    // Chunks of contiguous beams (neighbouring beams share most cells, so threads rarely
+    // meet on a cell), handed out dynamically so that a thread slowed down by a busy machine
+    // does not hold the others back. A thread updates the cells it claimed right after each
+    // chunk; no other thread can touch them in this frame.
+    const int chunk = 256;
+    const int n_chunks = (n_tof + chunk - 1) / chunk;
+#pragma omp parallel num_threads(threads) reduction(+ : spatial_delta, misses)
+    {
+      std::vector<std::int64_t>& claimed = claimed_[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(dynamic, 1)
+      for (int q = 0; q < n_chunks; ++q)
+        kernel.run<true>(o_world, ends, clears, q * chunk, std::min(n_tof, (q + 1) * chunk),
+                         claimed, spatial_delta, misses);
+    }
+  } else {
+    kernel.run<false>(o_world, ends, clears, 0, n_tof, claimed_[0], spatial_delta, misses);
   }
   stats.miss_cells = misses;
   spatial_entropy_q_ += spatial_delta;

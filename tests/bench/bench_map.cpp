@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -95,14 +96,51 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
                          benchmark::Counter::kIsRate);
   state.counters["spatial_entropy_bits"] = entropy;
 }
+// One thread: rates from CPU time, robust on a shared machine (OctoMap's the same way);
+// several threads: wall-clock time.
+BENCHMARK_CAPTURE(BM_VoxelMap, tof, false)->Args({100, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_VoxelMap, tof, false)
-    ->ArgsProduct({{100}, {1, 2}})
+    ->Args({100, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)
-    ->ArgsProduct({{100}, {1}})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)->Args({100, 1})->Unit(benchmark::kMillisecond);
+
+// The shared traversal alone over the same beams, up to the return or max range: what the
+// gains and collision checks pay per beam, and the cells a beam crosses.
+void BM_Traverse(benchmark::State& state) {
+  const Recording& rec = recording();
+  const VoxelMap map(mapConfig(state.range(0) * 1e-3), rec.bounds_min, rec.bounds_max);
+  const GridGeometry& g = map.geometry();
+  std::vector<Vec3> origins, ends;
+  for (const CameraFrame& f : rec.tof) {
+    const Vec3 o = f.T_world_cam.translation();
+    for (int v = 0; v < f.model.height; ++v) {
+      for (int u = 0; u < f.model.width; ++u) {
+        const float r = f.values[static_cast<std::size_t>(v * f.model.width + u)];
+        const double range = std::isnan(r) ? f.max_range : static_cast<double>(r);
+        origins.push_back(o);
+        ends.push_back(o + range * (f.T_world_cam.linear() * f.model.ray(u, v)));
+      }
+    }
+  }
+  std::int64_t cells = 0, index_sum = 0;
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < ends.size(); ++k) {
+      traverseSegment(g, origins[k], ends[k], [&](std::int64_t i, double, double) {
+        index_sum += i;  // keeps the loop from being folded away
+        ++cells;
+        return true;
+      });
+    }
+    benchmark::DoNotOptimize(index_sum);
+  }
+  const double beams = static_cast<double>(ends.size()) * static_cast<double>(state.iterations());
+  state.counters["beams_per_s"] = benchmark::Counter(beams, benchmark::Counter::kIsRate);
+  state.counters["cells_per_s"] =
+      benchmark::Counter(static_cast<double>(cells), benchmark::Counter::kIsRate);
+  state.counters["cells_per_beam"] = static_cast<double>(cells) / beams;
+}
+BENCHMARK(BM_Traverse)->Arg(100)->Unit(benchmark::kMillisecond);
 
 #ifdef MMX_HAVE_OCTOMAP
 // The same frames as world-frame point clouds (converted once, not timed: OctoMap's input).
@@ -162,17 +200,25 @@ void BM_OctoMap(benchmark::State& state) {
                          benchmark::Counter::kIsRate);
   state.counters["leaves"] = static_cast<double>(leaves);
 }
-BENCHMARK(BM_OctoMap)->ArgsProduct({{100}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_OctoMap)->ArgsProduct({{100}, {0, 1}})->Unit(benchmark::kMillisecond);
 #endif
 
 // Console output plus the ratio of beams/s, from the runs of this process.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
+    // One rate per benchmark: the median over --benchmark_repetitions if there are several,
+    // else the single run's.
     for (const Run& r : runs) {
       const auto it = r.counters.find("beams_per_s");
-      if (it != r.counters.end() && r.run_type == Run::RT_Iteration)
-        rates_[r.benchmark_name()] = it->second.value;
+      if (it == r.counters.end()) continue;
+      const std::string name = r.run_name.str();
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name == "median") {
+        rates_[name] = it->second.value;
+        medians_.insert(name);
+      } else if (r.run_type == Run::RT_Iteration && !medians_.count(name)) {
+        rates_[name] = it->second.value;
+      }
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -185,7 +231,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
         rec.tof.size(), static_cast<long long>(rec.beams), rec.max_range);
     for (const auto& kv : rates_)
       std::printf("  %-42s %12.0f beams/s\n", kv.first.c_str(), kv.second);
-    const char* octo = "BM_OctoMap/100/0/real_time";
+    const char* octo = "BM_OctoMap/100/0";
     const auto o = rates_.find(octo);
     if (o == rates_.end()) return;
     for (const auto& kv : rates_) {
@@ -193,8 +239,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("  ratio %-36s / OctoMap insertPointCloud: %6.1fx\n", kv.first.c_str(),
                   kv.second / o->second);
     }
-    const auto lazy = rates_.find("BM_OctoMap/100/1/real_time");
-    const auto one = rates_.find("BM_VoxelMap/tof/100/1/real_time");
+    const auto lazy = rates_.find("BM_OctoMap/100/1");
+    const auto one = rates_.find("BM_VoxelMap/tof/100/1");
     if (lazy != rates_.end() && one != rates_.end())
       std::printf("  ratio %-36s / OctoMap (lazy_eval):        %6.1fx\n", one->first.c_str(),
                   one->second / lazy->second);
@@ -202,6 +248,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
 
  private:
   std::map<std::string, double> rates_;
+  std::set<std::string> medians_;
 };
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -147,7 +148,9 @@ inline double gaussianEntropyBits(double var) {
 ///
 /// Thread-safety: const members may be called concurrently from any number of threads;
 /// integrate() must not run concurrently with any other member (it parallelises itself with
-/// OpenMP). Results are bit-identical whatever the number of OpenMP threads.
+/// OpenMP over the ToF beams). Results are bit-identical whatever the number of OpenMP
+/// threads. Movable, not copyable. The entropies sum over every cell of the grid, margin
+/// included, so only their differences (information gained) are meaningful.
 class VoxelMap {
  public:
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
@@ -183,6 +186,20 @@ class VoxelMap {
   /// occupancy by eqs. (1)-(3), then temperature by eqs. (4)-(6) with the two association
   /// cases of Sect. III-B. Each cell gets at most one occupancy and one thermal update per
   /// call; a cell holding a return is never cleared by another beam of the same frame.
+  ///
+  /// Occupancy: a ToF value in [min_range, max_range] is a return: hit on its cell, misses on
+  /// the cells the DDA crosses from the camera up to it; NaN or a value beyond max_range is
+  /// no return (config.no_return); a value below min_range is dropped.
+  /// Temperature (only on cells the depth camera has seen; thermal beams never create
+  /// occupancy):
+  ///  - case 1: every ToF return of this frame is projected into the thermal image; a thermal
+  ///    pixel with a reading takes the nearest return that falls into it (within the thermal
+  ///    range) and updates that return's cell, sigma_r^2 from p(o|z) after this frame's hit;
+  ///  - case 2: a thermal pixel with a reading and no such return updates the first cell
+  ///    known occupied in the map of frames up to t-1 along its ray within the thermal range,
+  ///    sigma_r^2 from that p(o).
+  /// Several pixels on one cell make one update with their mean temperature and mean
+  /// sigma_r^2; a cell with case-1 pixels ignores its case-2 pixels of the same frame.
   IntegrateStats integrate(const CameraFrame& tof, const CameraFrame* thermal);
 
   /// Sum over all cells of H_b(p(o)) in bits (unknown cell: 1 bit for l0 = 0). O(1).
@@ -190,7 +207,7 @@ class VoxelMap {
   /// Sum over all cells of 1/2 log2(2 pi e sigma_m^2) in bits, unobserved cells at the prior.
   double thermalEntropy() const { return fromQuanta(thermal_entropy_q_); }
   /// The same sums recomputed over the whole grid, O(cells); equal to the incremental values
-  /// exactly (both add the same per-cell terms, rounded to 2^-32 bit, as integers).
+  /// exactly (both add the same per-cell terms, rounded to 2^-30 bit, as integers).
   double spatialEntropyFull() const;
   double thermalEntropyFull() const;
 
@@ -225,12 +242,18 @@ class VoxelMap {
     assert(i >= 0);
     return static_cast<std::size_t>(i);
   }
-  static constexpr double kQuantum = 4294967296.0;  // entropy quanta per bit (2^32)
+  static constexpr double kQuantum = 1073741824.0;  // entropy quanta per bit (2^30)
   static std::int64_t toQuanta(double bits) { return std::llround(bits * kQuantum); }
   static double fromQuanta(std::int64_t q) { return static_cast<double>(q) / kQuantum; }
   std::int64_t spatialQuanta(float l) const { return toQuanta(binaryEntropyBitsFromLogOdds(l)); }
+  // The same value through the memo of entropy_memo_ (see MissKernel in the .cpp).
+  std::int64_t spatialQuantaMemo(float l) const;
+  static constexpr int kMemoBits = 10;
+  static constexpr std::size_t kMemoSize = std::size_t(1) << kMemoBits;
+  static constexpr std::uint64_t kMemoEmpty = ~std::uint64_t(0);  // key 0xFFFFFFFF is a NaN
   std::int64_t thermalQuanta(float var) const { return toQuanta(gaussianEntropyBits(var)); }
 
+  struct MissKernel;  // the per-beam free-space update, in the .cpp
   void nextStamp();
   static void cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays);
   void updateThermal(const ThermalObservation* obs, std::size_t n);
@@ -249,6 +272,8 @@ class VoxelMap {
   std::unique_ptr<std::atomic<std::uint32_t>[]> stamp_;
   std::uint32_t hit_tag_ = 0, miss_tag_ = 1;
 
+  std::unique_ptr<std::atomic<std::uint64_t>[]> entropy_memo_;  // kMemoSize entries
+
   std::int64_t spatial_entropy_q_ = 0;
   std::int64_t thermal_entropy_q_ = 0;
   std::int64_t frames_ = 0;
@@ -256,9 +281,12 @@ class VoxelMap {
   // Per-frame scratch, kept to avoid allocating per frame.
   PinholeModel tof_model_, thermal_model_;
   std::vector<Vec3> tof_rays_cam_, thermal_rays_cam_;
-  std::vector<Vec3> tof_points_world_;      // return point per ToF pixel
-  std::vector<std::int64_t> tof_hit_cell_;  // its cell, -1 for none
-  std::vector<int> thermal_best_tof_;       // nearest associated ToF pixel per thermal pixel
+  std::vector<Vec3> tof_points_world_;              // return point per ToF pixel
+  std::vector<Vec3> tof_clear_end_;                 // end of the free-space segment per ToF pixel
+  std::vector<std::uint8_t> tof_clears_;            // 1 if that pixel's beam clears free space
+  std::vector<std::vector<std::int64_t>> claimed_;  // per thread: cells claimed as misses
+  std::vector<std::int64_t> tof_hit_cell_;          // its cell, -1 for none
+  std::vector<int> thermal_best_tof_;  // nearest associated ToF pixel per thermal pixel
   std::vector<float> thermal_best_range_;
   std::vector<ThermalObservation> thermal_obs_;
 };
