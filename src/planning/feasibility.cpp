@@ -112,60 +112,70 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
     inflate(true, surely);
   }
 
-  // Exact test against the blocked cells of the window around cell c.
-  auto exact = [&](const Vec3& p, const Vec3i& c) {
-    for (int z = std::max(0, c.z() - K[2]); z <= std::min(dims.z() - 1, c.z() + K[2]); ++z)
-      for (int y = std::max(0, c.y() - K[1]); y <= std::min(dims.y() - 1, c.y() + K[1]); ++y)
-        for (int x = std::max(0, c.x() - K[0]); x <= std::min(dims.x() - 1, c.x() + K[0]); ++x) {
-          if (!local.blocked[static_cast<size_t>(g.index(x, y, z))]) continue;
-          const Vec3 lo = g.origin + Vec3(x, y, z) * res;
-          double sum = 0.0;
-          for (int k = 0; k < 3; ++k) {
-            const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + res)});
-            sum += (gap / axes_[k]) * (gap / axes_[k]);
-          }
-          if (sum < 1.0) return true;
+  // Exact test against the blocked cells whose box can be within reach of p: per axis the
+  // cells overlapping [p - a, p + a].
+  auto exact = [&](const Vec3& p) {
+    Vec3i lo_c = g.cellOf(p - axes_), hi_c = g.cellOf(p + axes_);
+    for (int k = 0; k < 3; ++k) {
+      lo_c[k] = std::max(lo_c[k], 0);
+      hi_c[k] = std::min(hi_c[k], dims[k] - 1);
+    }
+    for (int z = lo_c.z(); z <= hi_c.z(); ++z) {
+      const double lz = g.origin.z() + z * res;
+      const double gz = std::max({0.0, lz - p.z(), p.z() - (lz + res)}) / axes_.z();
+      for (int y = lo_c.y(); y <= hi_c.y(); ++y) {
+        const double ly = g.origin.y() + y * res;
+        const double gy = std::max({0.0, ly - p.y(), p.y() - (ly + res)}) / axes_.y();
+        const double yz = gy * gy + gz * gz;
+        if (yz >= 1.0) continue;
+        const std::uint8_t* row = &local.blocked[static_cast<size_t>(g.index(0, y, z))];
+        for (int x = lo_c.x(); x <= hi_c.x(); ++x) {
+          if (!row[x]) continue;
+          const double lx = g.origin.x() + x * res;
+          const double gx = std::max({0.0, lx - p.x(), p.x() - (lx + res)}) / axes_.x();
+          if (gx * gx + yz < 1.0) return true;
         }
+      }
+    }
     return false;
   };
 
-  // Own samples of every edge, independent of each other (parallel, deterministic).
-  const int n_edges = static_cast<int>(set.edges.size());
-  std::vector<std::uint8_t> own(static_cast<size_t>(n_edges), 1);
-  std::vector<std::int64_t> exact_count(static_cast<size_t>(n_edges), 0);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int e = 0; e < n_edges; ++e) {
-    const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
-    std::uint8_t ok = 1;
-    for (int s = edge.sample_begin; s < edge.sample_end && ok; ++s) {
+  // Own samples of an edge.
+  auto ownOk = [&](const LatticeEdge& edge, std::int64_t& n_exact) -> std::uint8_t {
+    if (!edge.within_limits) return 0;
+    for (int s = edge.sample_begin; s < edge.sample_end; ++s) {
       const Vec3& p = set.samples[static_cast<size_t>(s)];
-      if (p.z() < config_.z_min || p.z() > config_.z_max) {
-        ok = 0;
-        break;
-      }
+      if (p.z() < config_.z_min || p.z() > config_.z_max) return 0;
       if (!any_blocked) continue;
       Vec3i c = g.cellOf(p);
       for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k], 0, dims[k] - 1);
       const size_t i = static_cast<size_t>(g.index(c));
       if (maybe[i] >= 1.0f + kMaskEps) continue;
-      if (surely[i] < 1.0f - kMaskEps) {
-        ok = 0;
-        break;
-      }
-      ++exact_count[static_cast<size_t>(e)];
-      if (exact(p, c)) ok = 0;
+      if (surely[i] < 1.0f - kMaskEps) return 0;
+      ++n_exact;
+      if (exact(p)) return 0;
     }
-    own[static_cast<size_t>(e)] = ok;
-  }
+    return 1;
+  };
 
+  // Depth by depth, so that the children of an infeasible edge are never checked; the
+  // edges of one depth are independent (parallel, deterministic: one result per edge).
+  const int n_edges = static_cast<int>(set.edges.size());
   FeasibilityResult r;
-  r.edge_ok.resize(static_cast<size_t>(n_edges));
-  for (int e = 0; e < n_edges; ++e) {
-    const int parent = set.edges[static_cast<size_t>(e)].parent;
-    r.edge_ok[static_cast<size_t>(e)] =
-        own[static_cast<size_t>(e)] && (parent < 0 || r.edge_ok[static_cast<size_t>(parent)]);
-    r.exact_tests += exact_count[static_cast<size_t>(e)];
+  r.edge_ok.assign(static_cast<size_t>(n_edges), 0);
+  std::vector<std::int64_t> exact_count(static_cast<size_t>(n_edges), 0);
+  int max_depth = 0;
+  for (const LatticeEdge& e : set.edges) max_depth = std::max(max_depth, e.depth);
+  for (int depth = 1; depth <= max_depth; ++depth) {
+#pragma omp parallel for schedule(dynamic, 64)
+    for (int e = 0; e < n_edges; ++e) {
+      const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
+      if (edge.depth != depth) continue;
+      if (edge.parent >= 0 && !r.edge_ok[static_cast<size_t>(edge.parent)]) continue;
+      r.edge_ok[static_cast<size_t>(e)] = ownOk(edge, exact_count[static_cast<size_t>(e)]);
+    }
   }
+  for (std::int64_t n : exact_count) r.exact_tests += n;
   r.samples_checked = static_cast<std::int64_t>(set.samples.size());
   r.candidate_ok.resize(set.candidates.size());
   for (size_t c = 0; c < set.candidates.size(); ++c) {

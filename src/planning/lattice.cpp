@@ -246,6 +246,17 @@ CandidateSet Lattice::expand(const FlatState& start_world) const {
     const Vec3& b = tree.samples[i];
     out.samples[i] = out.origin + Vec3(c * b.x() - s * b.y(), s * b.x() + c * b.y(), b.z());
   }
+  // Off the lattice (e.g. a replan in the middle of an edge): refit the root edges from the
+  // actual start so that every candidate starts exactly in the current reference state.
+  const FlatState lattice_start = latticeState(
+      start_world.p, start_world.yaw, config_.speed_values[static_cast<size_t>(out.start_speed)]);
+  constexpr double kTol = 1e-6;
+  out.start_on_lattice = (start_world.v - lattice_start.v).norm() < kTol &&
+                         start_world.a.norm() < kTol && start_world.j.norm() < kTol &&
+                         std::abs(start_world.yaw_rate) < kTol &&
+                         std::abs(start_world.yaw_acc) < kTol;
+  if (!out.start_on_lattice) refitRootEdges(start_world, out);
+
   out.candidates.reserve(tree.candidates.size() + 1);
   for (int end : tree.candidates) {
     const LatticeEdge& e = out.edges[static_cast<size_t>(end)];
@@ -253,8 +264,7 @@ CandidateSet Lattice::expand(const FlatState& start_world) const {
   }
 
   // Stop-and-hover: its own root edge, the last edge and the last candidate.
-  const FlatState start = latticeState(start_world.p, start_world.yaw,
-                                       config_.speed_values[static_cast<size_t>(out.start_speed)]);
+  const FlatState& start = out.start_on_lattice ? lattice_start : start_world;
   LatticeEdge hover;
   hover.piece = stopAndHoverPiece(start, config_.limits, config_.hover_duration);
   hover.duration = hover.piece.duration;
@@ -275,6 +285,55 @@ CandidateSet Lattice::expand(const FlatState& start_world) const {
   out.candidates.push_back(
       {static_cast<int>(out.edges.size()) - 1, hover.duration, hover.cost, true});
   return out;
+}
+
+void Lattice::refitRootEdges(const FlatState& start_world, CandidateSet& out) const {
+  // Root edges: same end state, the actual start, and the shortest duration of a geometric
+  // scan (0.4 to 4 times the lattice duration, 20 % steps) that keeps the limits on 64
+  // samples; if none does, the edge is marked outside the limits (infeasible with its
+  // subtree). Deeper edges keep their pieces (they start in lattice states) and get their
+  // start times and path costs again, parents first.
+  const double ok_ratio = 1.0 - DurationSearch{}.margin;
+  std::vector<Vec3> samples;
+  samples.reserve(out.samples.size());
+  for (LatticeEdge& e : out.edges) {
+    const int begin = static_cast<int>(samples.size());
+    if (e.parent < 0) {
+      BoundaryConditions bc;
+      bc.start = start_world;
+      bc.end =
+          latticeState(e.end_p, e.end_yaw, config_.speed_values[static_cast<size_t>(e.end_speed)]);
+      const double T_lattice = e.duration;
+      double T = 0.4 * T_lattice;
+      PolyPiece piece = solvePiece(bc, T);
+      e.within_limits = false;
+      while (T <= 4.0 * T_lattice) {
+        piece = solvePiece(bc, T);
+        if (limitRatio(piece, config_.limits, 64) <= ok_ratio) {
+          e.within_limits = true;
+          break;
+        }
+        T *= 1.2;
+      }
+      if (!e.within_limits) piece = solvePiece(bc, T_lattice);
+      T = piece.duration;
+      e.piece = piece;
+      e.duration = T;
+      e.length = pieceLength(piece, 32);
+      e.cost = config_.cost == LatticeCost::kTime ? T : pieceEnergy(piece, config_.energy, 32);
+      e.path_cost = e.cost;
+      appendEdgeSamples(piece, pieceMaxSpeed(piece, 64), config_.sample_spacing, true, samples);
+    } else {
+      const LatticeEdge& parent = out.edges[static_cast<size_t>(e.parent)];
+      e.t_start = parent.t_start + parent.duration;
+      e.path_cost = parent.path_cost + e.cost;
+      samples.insert(samples.end(), out.samples.begin() + e.sample_begin,
+                     out.samples.begin() + e.sample_end);
+    }
+    e.sample_begin = begin;
+    e.sample_end = static_cast<int>(samples.size());
+  }
+  out.samples.swap(samples);
 }
 
 std::vector<int> CandidateSet::chain(int candidate) const {

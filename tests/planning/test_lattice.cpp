@@ -2,6 +2,7 @@
 // every path, the tree's invariants, and its placement in the world at a planning step.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <map>
 #include <tuple>
 #include <unordered_map>
@@ -175,6 +176,63 @@ TEST(Lattice, KeysWrapYaw) {
               Lattice::keyOf(Vec3(1, 2, 3), kPi / 4 + 4 * kPi, 0));
   EXPECT_FALSE(Lattice::keyOf(Vec3(1, 2, 3), kPi / 4, 0) ==
                Lattice::keyOf(Vec3(1, 2, 3), kPi / 4, 1));
+}
+
+}  // namespace
+}  // namespace mmx
+
+namespace mmx {
+namespace {
+
+TEST(Lattice, ExpandFromTheMiddleOfAnEdgeStartsInThatState) {
+  LatticeConfig cfg;
+  cfg.depth = 2;
+  const Lattice lattice(cfg);
+  FlatState s0;
+  s0.p = Vec3(0.5, 0.5, 1.5);
+  const CandidateSet first = lattice.expand(s0);
+  EXPECT_TRUE(first.start_on_lattice);
+  for (int pick : {7, 60, 150}) {
+    // A replan 60 % into a root edge: moving, accelerating, yawing.
+    const LatticeEdge& root = first.edges[static_cast<size_t>(first.chain(pick)[0])];
+    const FlatState mid = root.piece.sample(0.6 * root.duration);
+    const CandidateSet set = lattice.expand(mid);
+    EXPECT_FALSE(set.start_on_lattice);
+    for (size_t c = 0; c < set.candidates.size(); ++c) {
+      const FlatState s = set.trajectory(static_cast<int>(c)).sample(0.0);
+      EXPECT_LT((s.p - mid.p).norm(), 1e-9);
+      EXPECT_LT((s.v - mid.v).norm(), 1e-9);
+      EXPECT_LT((s.a - mid.a).norm(), 1e-9);
+      EXPECT_LT((s.j - mid.j).norm(), 1e-9);
+      EXPECT_NEAR(s.yaw, mid.yaw, 1e-9);
+      EXPECT_NEAR(s.yaw_rate, mid.yaw_rate, 1e-9);
+      EXPECT_NEAR(s.yaw_acc, mid.yaw_acc, 1e-9);
+      EXPECT_NEAR(set.candidates[c].duration, set.trajectory(static_cast<int>(c)).duration(), 1e-9);
+    }
+    int within = 0, roots = 0;
+    for (size_t i = 0; i < set.edges.size(); ++i) {
+      const LatticeEdge& e = set.edges[i];
+      // Refitted root edges keep the limits (checked on 64 samples: allow 1 % between them)
+      // or say they cannot; deeper edges are the precomputed ones.
+      if (e.parent < 0) {
+        if (e.within_limits) {
+          EXPECT_LE(limitRatio(e.piece, cfg.limits, 2001), 1.01);
+        }
+        within += e.within_limits;
+        ++roots;
+        continue;
+      }
+      const LatticeEdge& parent = set.edges[static_cast<size_t>(e.parent)];
+      EXPECT_DOUBLE_EQ(e.t_start, parent.t_start + parent.duration);
+      EXPECT_NEAR(e.path_cost, parent.path_cost + e.cost, 1e-12);
+      const FlatState a = parent.piece.sample(parent.duration), b = e.piece.sample(0.0);
+      EXPECT_LT((a.p - b.p).norm(), 1e-9);
+      EXPECT_LT((a.v - b.v).norm(), 1e-9);
+      EXPECT_LT((a.a - b.a).norm(), 1e-9);
+    }
+    std::printf("replan at a moving state: %d of %d root edges within the limits\n", within, roots);
+    EXPECT_GT(within, roots / 2);
+  }
 }
 
 }  // namespace

@@ -105,6 +105,9 @@ struct LatticeEdge {
   // at uniform times, at most sample_spacing apart; t = 0 only on root edges (a child's
   // first point is its parent's last).
   int sample_begin = 0, sample_end = 0;
+  // False only for a root edge refitted to an off-lattice start (Lattice::expand) that found
+  // no duration within the limits; the feasibility check rejects it and its subtree.
+  bool within_limits = true;
   Vec3 end_p = Vec3::Zero();  // end state in the root frame
   double end_yaw = 0.0;       // continuous (not wrapped)
   int end_speed = 0;
@@ -136,6 +139,7 @@ struct CandidateSet {
   Vec3 origin = Vec3::Zero();      // start position (world)
   double yaw = 0.0;                // start yaw (world)
   int start_speed = 0;             // index of the lattice start speed used
+  bool start_on_lattice = true;    // false: the root edges were refitted to the start state
   std::vector<LatticeEdge> edges;  // world frame; parents before children
   std::vector<Candidate> candidates;
   std::vector<Vec3> samples;  // feasibility samples of all edges (world frame)
@@ -164,8 +168,12 @@ class Lattice {
   int startSpeedIndex(const FlatState& start_world) const;
 
   /// Candidates at a planning step, placed at the start's position and yaw (level frame).
-  /// The start is treated as the lattice state (p, yaw, nearest lattice speed along the
-  /// heading, zero acceleration): call it at the end of an edge, where this holds exactly.
+  /// At a lattice state (the end of any edge: speed of the lattice along the heading, zero
+  /// acceleration, jerk, yaw rate and yaw acceleration) this is a pure rigid transform of
+  /// the precomputed tree. Anywhere else (a replan in the middle of an edge) the root edges
+  /// are refitted: same end states, the exact start state, the lattice duration stretched
+  /// until the limits hold; deeper edges are unchanged. Either way every candidate starts
+  /// exactly in `start_world`, so the reference stays C3 across replans.
   CandidateSet expand(const FlatState& start_world) const;
 
   /// Key of a lattice state (position, wrapped yaw, speed) quantised to 1e-6 m / rad.
@@ -180,6 +188,7 @@ class Lattice {
 
  private:
   LatticeTree buildTree(int start_speed) const;
+  void refitRootEdges(const FlatState& start_world, CandidateSet& out) const;
 
   LatticeConfig config_;
   std::vector<Primitive> primitives_;
