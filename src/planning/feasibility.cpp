@@ -60,6 +60,17 @@ LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg,
   return local;
 }
 
+bool FeasibilityChecker::overlapsVehicle(const GridGeometry& g, const Vec3i& c,
+                                         const Vec3& p) const {
+  const Vec3 lo = g.origin + c.cast<double>() * g.resolution;
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
+    sum += (gap / axes_[k]) * (gap / axes_[k]);
+  }
+  return sum < 1.0;
+}
+
 bool FeasibilityChecker::collidesBruteForce(const LocalBlockedGrid& local, const Vec3& p) const {
   const GridGeometry& g = local.geometry;
   for (std::int64_t i = 0; i < g.numCells(); ++i) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "mmx/common/random.hpp"
+#include "mmx/map/voxel_map.hpp"
 #include "mmx/planning/feasibility.hpp"
 
 namespace mmx {
@@ -43,23 +44,39 @@ FlatState startAt(const Vec3& p, double yaw) {
   return s;
 }
 
-// Reference: brute force of every sample against every blocked cell of the whole map.
-std::vector<std::uint8_t> referenceEdges(const TestMap& map, const FeasibilityConfig& cfg,
+// Reference: every sample against every cell whose box meets the sample's bounding box of
+// the ellipsoid (no cell farther away can be within reach), straight from the map's
+// queries; cells outside the map count as unknown. Unknown cells that overlap the
+// vehicle's ellipsoid at the start are free (the vehicle is there).
+template <class Map>
+std::vector<std::uint8_t> referenceEdges(const Map& map, const FeasibilityConfig& cfg,
                                          const Vec3& axes, const CandidateSet& set) {
-  const GridGeometry& g = map.g;
-  std::vector<Vec3> blocked_lo;
-  for (std::int64_t i = 0; i < g.numCells(); ++i)
-    if (map.occupied(i) || (cfg.unknown_is_blocked && !map.known(i)))
-      blocked_lo.push_back(g.origin + g.coords(i).cast<double>() * g.resolution);
-  auto collides = [&](const Vec3& p) {
-    for (const Vec3& lo : blocked_lo) {
-      double sum = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
-        sum += (gap / axes[k]) * (gap / axes[k]);
-      }
-      if (sum < 1.0) return true;
+  const GridGeometry& g = map.geometry();
+  auto gapSum = [&](const Vec3i& c, const Vec3& p) {
+    const Vec3 lo = g.origin + c.cast<double>() * g.resolution;
+    double sum = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
+      sum += (gap / axes[k]) * (gap / axes[k]);
     }
+    return sum;
+  };
+  auto collides = [&](const Vec3& p) {
+    const Vec3i lo = g.cellOf(p - axes), hi = g.cellOf(p + axes);
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x) {
+          const Vec3i c(x, y, z);
+          bool blocked;
+          if (g.inside(c)) {
+            const std::int64_t i = g.index(c);
+            blocked = map.occupied(i) ||
+                      (cfg.unknown_is_blocked && !map.known(i) && gapSum(c, set.origin) >= 1.0);
+          } else {
+            blocked = cfg.unknown_is_blocked && gapSum(c, set.origin) >= 1.0;
+          }
+          if (blocked && gapSum(c, p) < 1.0) return true;
+        }
     return false;
   };
   // Own samples of each edge, inherited from the parent.
@@ -230,9 +247,27 @@ TEST(Feasibility, UnknownSpaceBlocksOnlyWhenConfigured) {
   EXPECT_EQ(open.num_feasible, static_cast<int>(set.candidates.size()));
   cfg.unknown_is_blocked = true;
   const FeasibilityResult closed = FeasibilityChecker(cfg, kAxes).check(map, set);
-  EXPECT_EQ(closed.num_feasible, 1);  // the stop-and-hover candidate only
+  // Only the space the vehicle is in counts as free: what remains are the turns on the spot
+  // that end at rest (yaw -pi/2, -pi/4, pi/4, pi/2) and the stop-and-hover candidate.
+  EXPECT_EQ(closed.num_feasible, 5);
+  for (size_t c = 0; c < set.candidates.size(); ++c) {
+    if (!closed.candidate_ok[c]) continue;
+    for (int e : set.chain(static_cast<int>(c))) {
+      const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
+      for (int s = edge.sample_begin; s < edge.sample_end; ++s)
+        EXPECT_LT((set.samples[static_cast<size_t>(s)] - set.origin).norm(), 1e-9);
+    }
+  }
   EXPECT_EQ(closed.candidate_ok[static_cast<size_t>(set.hover_candidate)], 1);
-  EXPECT_FALSE(closed.hover_clear);
+  EXPECT_TRUE(closed.hover_clear);
+  // Moved a little, the vehicle's volume leaves the free start space: only hover remains
+  // (it is then reported as not clear, but always kept).
+  FlatState moved = startAt(Vec3(0.05, 0.0, 1.5), 0.0);
+  moved.v = Vec3(0.25, 0.0, 0.0);
+  const CandidateSet set2 = lattice(1).expand(moved);
+  const FeasibilityResult r2 = FeasibilityChecker(cfg, kAxes).check(map, set2);
+  EXPECT_EQ(r2.num_feasible, 1);
+  EXPECT_FALSE(r2.hover_clear);
 }
 
 TEST(Feasibility, StopAndHoverAlwaysRemains) {
@@ -263,6 +298,51 @@ TEST(Feasibility, SamplesAreDenseEnough) {
       prev = p;
     }
     EXPECT_LT((prev - e.piece.sample(e.duration).p).norm(), 1e-9);
+  }
+}
+
+// The real map: ToF frames of a wall 2 m ahead integrated into a VoxelMap; the check on it
+// equals brute force over its occupied (and unknown) cells.
+TEST(Feasibility, VoxelMapWallSeenByTheToFCamera) {
+  MapConfig mc;
+  VoxelMap map(mc, Vec3(-1.0, -2.5, 0.0), Vec3(4.0, 2.5, 3.0));
+  const CameraConfig cam = CameraConfig::tofDefaults();
+  const double wall_x = 2.0;
+  // A turn on the spot: eight frames 45 deg apart; beams that miss the wall clear free space
+  // up to the maximum range (NoReturn::kClear).
+  for (int k = 0; k < 8; ++k) {
+    const Isometry3 T_world_body = poseFromXyzYaw(Vec3(0.0, 0.0, 1.5), k * kPi / 4);
+    CameraFrame frame;
+    frame.index = k;
+    frame.T_world_cam = T_world_body * bodyToCamera(cam);
+    frame.model = pinholeFromConfig(cam);
+    frame.min_range = cam.min_range;
+    frame.max_range = cam.max_range;
+    for (const Vec3& ray : pixelRays(frame.model)) {
+      const Vec3 dir = frame.T_world_cam.linear() * ray;
+      const double r = (wall_x - frame.T_world_cam.translation().x()) / dir.x();
+      frame.values.push_back(dir.x() > 0 && r <= cam.max_range ? static_cast<float>(r) : NAN);
+    }
+    map.integrate(frame, nullptr);
+  }
+
+  const FlatState start = startAt(Vec3(0.0, 0.0, 1.5), 0.0);
+  const CandidateSet set = lattice(2).expand(start);
+  int previous = -1;
+  for (bool unknown_blocked : {false, true}) {
+    FeasibilityConfig cfg;
+    cfg.unknown_is_blocked = unknown_blocked;
+    const FeasibilityChecker checker(cfg, kAxes);
+    const FeasibilityResult r = checker.check(map, set);
+    const std::vector<std::uint8_t> ref = referenceEdges(map, cfg, checker.semiAxes(), set);
+    for (size_t e = 0; e < ref.size(); ++e) ASSERT_EQ(r.edge_ok[e], ref[e]) << "edge " << e;
+    // The wall removes candidates; unknown space, when blocked, removes more.
+    EXPECT_LT(r.num_feasible, static_cast<int>(set.candidates.size()));
+    EXPECT_GT(r.num_feasible, 1);
+    if (previous >= 0) {
+      EXPECT_LT(r.num_feasible, previous);
+    }
+    previous = r.num_feasible;
   }
 }
 

@@ -2,7 +2,8 @@
 // Plan-time feasibility of the candidates (Sect. IV-A, III-C): every feasibility sample of a
 // path (lattice.hpp: at most sample_spacing apart) must lie within z in [z_min, z_max] and
 // keep the vehicle's collision ellipsoid (semi-axes r, r, h) clear of every blocked cell:
-// occupied, and by config unknown (cells outside the map count as unknown). A sample p
+// occupied, and by config unknown (cells outside the map count as unknown; unknown cells
+// that overlap the vehicle at the start are free, since the vehicle is there). A sample p
 // collides with cell b (the closed box [lo, hi]) iff
 //     sum_i (gap_i / a_i)^2 < 1,   gap_i = max(0, lo_i - p_i, p_i - hi_i),  a = (r, r, h),
 // i.e. the ellipsoid around p overlaps the box: "cells inflated by the robot radius".
@@ -91,17 +92,21 @@ class FeasibilityChecker {
     const GridGeometry& mg = map.geometry();
     const Vec3i& d = local.geometry.dims;
     const bool unknown_blocked = config_.unknown_is_blocked;
-    // Copy the cells' state once; outside the map counts as unknown.
+    // Copy the cells' state once; outside the map counts as unknown, except where the vehicle
+    // is at the start (that space is free: the vehicle is in it).
+    const Vec3i start_lo = mg.cellOf(set.origin - axes_), start_hi = mg.cellOf(set.origin + axes_);
     for (int z = 0; z < d.z(); ++z)
       for (int y = 0; y < d.y(); ++y)
         for (int x = 0; x < d.x(); ++x) {
           const Vec3i c = local.map_offset + Vec3i(x, y, z);
-          std::uint8_t b;
-          if (mg.inside(c)) {
-            const std::int64_t i = mg.index(c);
-            b = map.occupied(i) || (unknown_blocked && !map.known(i));
-          } else {
-            b = unknown_blocked;
+          const bool inside = mg.inside(c);
+          const std::int64_t i = inside ? mg.index(c) : -1;
+          std::uint8_t b = inside && map.occupied(i);
+          if (!b && unknown_blocked && !(inside && map.known(i))) {
+            const bool near_start = (c.array() >= start_lo.array()).all() &&
+                                    (c.array() <= start_hi.array()).all() &&
+                                    overlapsVehicle(mg, c, set.origin);
+            b = !near_start;
           }
           local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = b;
         }
@@ -111,6 +116,10 @@ class FeasibilityChecker {
   /// The box of map cells that covers every sample of `set` with a margin of the semi-axes
   /// plus one cell, blocked mask still empty (all 0).
   LocalBlockedGrid localBox(const GridGeometry& map_geometry, const CandidateSet& set) const;
+
+  /// Whether cell c of grid g overlaps the vehicle's ellipsoid centred at p (the collision
+  /// test of the header comment).
+  bool overlapsVehicle(const GridGeometry& g, const Vec3i& c, const Vec3& p) const;
 
   /// The check proper, on a filled local grid.
   FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set) const;
