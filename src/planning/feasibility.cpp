@@ -21,6 +21,7 @@ void minConvolve(const Vec3i& dims, int axis, const std::vector<float>& kernel,
   const std::int64_t stride = strides[axis];
   const int n = dims[axis];
   const float inf = std::numeric_limits<float>::infinity();
+#pragma omp parallel for
   for (int a = 0; a < dims[o1]; ++a)
     for (int b = 0; b < dims[o2]; ++b) {
       const std::int64_t base = a * strides[o1] + b * strides[o2];
@@ -102,22 +103,42 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
   std::vector<float> maybe, surely;
   if (any_blocked) {
     const float inf = std::numeric_limits<float>::infinity();
-    std::vector<float> seed(n_cells), tmp(n_cells);
-    for (size_t i = 0; i < n_cells; ++i) seed[i] = local.blocked[i] ? 0.0f : inf;
+    // x: the distance (cells) to the nearest blocked cell of the row, by two sweeps; both
+    // masks start from it. y, z: min-convolutions of the x result.
+    std::vector<int> near_x(n_cells);
+    const int cap = K[0] + 1;
+#pragma omp parallel for
+    for (int z = 0; z < dims.z(); ++z)
+      for (int y = 0; y < dims.y(); ++y) {
+        const size_t row = static_cast<size_t>(g.index(0, y, z));
+        int d = cap;
+        for (int x = 0; x < dims.x(); ++x) {
+          d = local.blocked[row + static_cast<size_t>(x)] ? 0 : std::min(d + 1, cap);
+          near_x[row + static_cast<size_t>(x)] = d;
+        }
+        d = cap;
+        for (int x = dims.x() - 1; x >= 0; --x) {
+          d = local.blocked[row + static_cast<size_t>(x)] ? 0 : std::min(d + 1, cap);
+          int& v = near_x[row + static_cast<size_t>(x)];
+          v = std::min(v, d);
+        }
+      }
+    std::vector<float> tmp(n_cells), tmp2(n_cells);
     auto inflate = [&](bool farthest, std::vector<float>& out) {
-      out.resize(n_cells);
-      std::vector<float> kernel;
-      const std::vector<float>* in = &seed;
-      for (int axis = 0; axis < 3; ++axis) {
-        kernel.assign(static_cast<size_t>(K[axis]) + 1, 0.0f);
+      auto kernelOf = [&](int axis) {
+        std::vector<float> kernel(static_cast<size_t>(K[axis]) + 1);
         for (int d = 0; d <= K[axis]; ++d) {
           const double gap = (farthest ? d : std::max(0, d - 1)) * res / axes_[axis];
           kernel[static_cast<size_t>(d)] = static_cast<float>(gap * gap);
         }
-        std::vector<float>& dst = axis == 1 ? tmp : out;
-        minConvolve(dims, axis, kernel, *in, dst);
-        in = &dst;
-      }
+        return kernel;
+      };
+      const std::vector<float> kx = kernelOf(0);
+      for (size_t i = 0; i < n_cells; ++i)
+        tmp[i] = near_x[i] <= K[0] ? kx[static_cast<size_t>(near_x[i])] : inf;
+      out.resize(n_cells);
+      minConvolve(dims, 1, kernelOf(1), tmp, tmp2);
+      minConvolve(dims, 2, kernelOf(2), tmp2, out);
     };
     inflate(false, maybe);
     inflate(true, surely);

@@ -143,6 +143,22 @@ void BM_ExpandAndCheck(benchmark::State& state) {
 }
 BENCHMARK(BM_ExpandAndCheck)->ArgsProduct({{1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
 
+// The check alone on an expanded set (mask build + samples), to split the step's time.
+void BM_CheckOnly(benchmark::State& state) {
+  const Lattice& l = latticeOfDepth(static_cast<int>(state.range(0)));
+  FeasibilityConfig cfg;
+  cfg.unknown_is_blocked = state.range(1) != 0;
+  const FeasibilityChecker checker(cfg, kAxes);
+  const CandidateSet set = l.expand(officeStart());
+  const LocalBlockedGrid local = checker.localBox(office().geometry(), set);
+  for (auto _ : state) {
+    FeasibilityResult r = checker.check(office(), set);
+    benchmark::DoNotOptimize(r.edge_ok.data());
+  }
+  state.counters["local_cells"] = static_cast<double>(local.geometry.numCells());
+}
+BENCHMARK(BM_CheckOnly)->ArgsProduct({{1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+
 // The alternative without inflated masks: every sample scans the blocked cells of its
 // window exactly (same local grid, same answer).
 void BM_ExpandAndCheckNoMasks(benchmark::State& state) {

@@ -2,6 +2,7 @@
 // every blocked cell, a wall that removes exactly the candidates that cross it, altitude
 // bounds, unknown space, and the stop-and-hover candidate that always remains.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include "mmx/common/random.hpp"
 #include "mmx/map/voxel_map.hpp"
@@ -299,6 +300,25 @@ TEST(Feasibility, SamplesAreDenseEnough) {
     }
     EXPECT_LT((prev - e.piece.sample(e.duration).p).norm(), 1e-9);
   }
+}
+
+TEST(Feasibility, SameResultWithOneOrTwoThreads) {
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  Rng rng(streamSeed(5, 5, 5));
+  for (auto& s : map.state) s = rng.uniform() < 2e-4 ? 2 : 1;
+  FeasibilityConfig cfg;
+  const FeasibilityChecker checker(cfg, kAxes);
+  const CandidateSet set = lattice(2).expand(startAt(Vec3(0.2, -0.1, 1.5), 0.5));
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const FeasibilityResult one = checker.check(map, set);
+  omp_set_num_threads(2);
+  const FeasibilityResult two = checker.check(map, set);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(one.edge_ok, two.edge_ok);
+  EXPECT_EQ(one.candidate_ok, two.candidate_ok);
+  EXPECT_EQ(one.exact_tests, two.exact_tests);
+  EXPECT_GT(one.num_feasible, 1);
 }
 
 // The real map: ToF frames of a wall 2 m ahead integrated into a VoxelMap; the check on it
