@@ -132,5 +132,47 @@ TEST_P(TrackingTest, FollowsLatticeCandidates) {
 
 INSTANTIATE_TEST_SUITE_P(StartSpeeds, TrackingTest, ::testing::Values(0, 1));
 
+// Receding horizon with a replan in the middle of an edge: the new candidates start in the
+// current reference state (Lattice::expand refits the root edges), so the reference is
+// continuous at the switch and the tracking error stays at the level of a single candidate.
+TEST(Controller, TracksAcrossAReplanInTheMiddleOfAnEdge) {
+  const Lattice lattice(LatticeConfig{});
+  const QuadrotorConfig vehicle;
+  const SE3Controller controller(vehicle, ControllerConfig{});
+  Quadrotor quad(vehicle);
+  FlatState start;
+  start.p = Vec3(0.0, 0.0, 1.5);
+  quad.setState(quad.hoverState(start.p, 0.0));
+  const double dt = quad.defaultStep();
+  double worst = 0.0, worst_jump = 0.0;
+  FlatState ref_start = start;
+  Trajectory traj;
+  int switches = 0;
+  for (int pick : {100, 37, 150, 60}) {
+    const CandidateSet set = lattice.expand(ref_start);
+    const int c = std::min(pick, static_cast<int>(set.candidates.size()) - 1);
+    const Trajectory next = set.trajectory(c);
+    if (!traj.empty()) {
+      const FlatState a = ref_start, b = next.sample(0.0);
+      worst_jump =
+          std::max({worst_jump, (a.p - b.p).norm(), (a.v - b.v).norm(), (a.a - b.a).norm()});
+      ++switches;
+    }
+    traj = next;
+    // Fly 60 % of the candidate, then replan from the reference state there.
+    const int steps = static_cast<int>(0.6 * traj.duration() / dt);
+    for (int i = 0; i < steps; ++i) {
+      quad.step(controller.compute(quad.state(), traj.sample(i * dt)), dt);
+      worst = std::max(worst, (quad.state().p - traj.sample((i + 1) * dt).p).norm());
+    }
+    ref_start = traj.sample(steps * dt);
+  }
+  std::printf("replanning mid-edge: max position error %.1f mm, reference jump %.2g\n", 1e3 * worst,
+              worst_jump);
+  EXPECT_EQ(switches, 3);
+  EXPECT_LT(worst_jump, 1e-9);
+  EXPECT_LT(worst, 0.015);
+}
+
 }  // namespace
 }  // namespace mmx
