@@ -15,7 +15,7 @@ there is more than one (Fig. 4e). Rows: top view (x-y) and side view (x-z).
 The scene: the mesh named by --mesh, else the run's summary.json scene.mesh when it is a
 readable PLY (ascii or binary; a relative path is tried from the current folder, the
 repository root, its configs/ folder and the run folder), else the occupied cells
-(p_occ >= --occupied) of the first run's map.ply. The top --clip fraction of the scene's height (its ceiling) is left out of the top view, and
+(p_occ or occupancy >= --occupied) of the first run's map.ply. The top --clip fraction of the scene's height (its ceiling) is left out of the top view, and
 the nearest --clip fraction of its depth (the near wall) out of the side view.
 
 Exit codes: 0 written, 1 cannot write, 2 usage / no finished run, 3 a malformed or
@@ -78,18 +78,26 @@ def load_mesh(path):
     return Scene(path, vertices, faces, temperature)
 
 
+# map.ply property names: the occupancy probability and the thermal mean, each under
+# either of the names the runner has used.
+OCCUPANCY_NAMES = ("p_occ", "occupancy")
+THERMAL_MEAN_NAMES = ("thermal_mean", "temperature")
+
+
 def load_map_points(path, occupied):
-    """The occupied cells of a run's map.ply as a Scene (thermal_mean as temperature)."""
+    """The occupied cells of a run's map.ply as a Scene (the thermal mean as temperature)."""
     ply = mmx_runs.read_ply(path)
     v = ply.get("vertex")
-    need = ("x", "y", "z", "p_occ")
-    if not v or not all(k in v for k in need):
-        raise InputError(f"{path}: the vertex element needs {', '.join(need)}")
-    keep = v["p_occ"] >= occupied
+    occ = next((k for k in OCCUPANCY_NAMES if v and k in v), None)
+    if not v or not all(k in v for k in "xyz") or occ is None:
+        raise InputError(f"{path}: the vertex element needs x, y, z and one of "
+                         f"{', '.join(OCCUPANCY_NAMES)}")
+    keep = v[occ] >= occupied
     if not keep.any():
-        raise InputError(f"{path}: no cell with p_occ >= {occupied}")
+        raise InputError(f"{path}: no cell with {occ} >= {occupied}")
     pts = np.column_stack([v["x"][keep], v["y"][keep], v["z"][keep]]).astype(float)
-    temp = v["thermal_mean"][keep].astype(float) if "thermal_mean" in v else None
+    mean = next((k for k in THERMAL_MEAN_NAMES if k in v), None)
+    temp = v[mean][keep].astype(float) if mean else None
     return Scene(path, pts, None, temp)
 
 
@@ -176,12 +184,12 @@ def _draw_scene(ax, geom, color_mode, cmap, norm, point_size=1.5):
     from matplotlib.collections import PolyCollection
 
     kind, data, shade, value = geom
+    g = 0.55 + 0.37 * shade
+    colors = np.column_stack([g, g, g, np.ones_like(g)])
     if color_mode == "temperature" and value is not None:
-        colors = cmap(norm(value))
-        colors[:, :3] *= (0.65 + 0.35 * shade)[:, None]
-    else:
-        g = 0.55 + 0.37 * shade
-        colors = np.column_stack([g, g, g, np.ones_like(g)])
+        known = np.isfinite(value)          # cells without an estimate stay grey
+        colors[known] = cmap(norm(value[known]))
+        colors[known, :3] *= (0.65 + 0.35 * shade[known])[:, None]
     if kind == "mesh":
         pc = PolyCollection(data, facecolors=colors, edgecolors="none", antialiaseds=False,
                             rasterized=True, zorder=1)
@@ -308,7 +316,7 @@ def main(argv=None):
     p.add_argument("--color", choices=("height", "temperature"), default="height",
                    help="scene colour: grey by height/depth, or the temperature (red channel)")
     p.add_argument("--occupied", type=float, default=0.5,
-                   help="map.ply cells with p_occ >= this are drawn (default 0.5)")
+                   help="map.ply cells with p_occ (occupancy) >= this are drawn (default 0.5)")
     p.add_argument("--clip", type=float, default=0.1,
                    help="fraction of the scene cut off towards the viewer (ceiling, near "
                         "wall; default 0.1)")

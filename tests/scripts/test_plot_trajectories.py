@@ -84,6 +84,22 @@ class FigureTest(unittest.TestCase):
         self.assertEqual(scene.faces.shape, (3, 3))
         np.testing.assert_array_equal(scene.temperature, [20, 20, 37, 20, 37])
 
+    def test_map_ply_as_the_map_module_writes_it(self):
+        # src/map/ply.cpp: occupancy and temperature (NaN without an estimate), ascii here.
+        path = os.path.join(self.tmp, "map.ply")
+        with open(path, "w") as f:
+            f.write("ply\nformat ascii 1.0\ncomment mmexplore voxel map\nelement vertex 3\n"
+                    "property float x\nproperty float y\nproperty float z\n"
+                    "property uchar red\nproperty uchar green\nproperty uchar blue\n"
+                    "property float occupancy\nproperty float temperature\n"
+                    "property float thermal_variance\nend_header\n"
+                    "0 0 0 1 2 3 0.9 21.5 0.2\n0.1 0 0 1 2 3 0.4 nan 1\n"
+                    "0.2 0 0 1 2 3 0.7 -nan 1\n")
+        scene = plot_trajectories.load_map_points(path, 0.5)
+        np.testing.assert_allclose(scene.vertices[:, 0], [0.0, 0.2], atol=1e-7)
+        self.assertEqual(scene.temperature[0], np.float32(21.5))
+        self.assertTrue(np.isnan(scene.temperature[1]))
+
     def test_errors(self):
         code, _out, err = run_main(os.path.join(self.tmp, "nothing"))
         self.assertEqual(code, 2)
