@@ -253,6 +253,9 @@ def load_runs(root, include_incomplete=False, need_entropy=True, log=None):
             skipped.append((d, "\"complete\": false"))
             continue
         entropy = read_entropy(d) if need_entropy else None
+        if summary.get("crashed") is True:
+            print(f"note: {d} crashed ({summary.get('crash', 'no reason given')}); its curves "
+                  f"end at {summary.get('sim_seconds', '?')} s", file=log)
         runs.append(Run(d, summary, entropy))
     for d, why in skipped:
         print(f"note: skipping {d}: {why}", file=log)
