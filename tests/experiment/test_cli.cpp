@@ -24,7 +24,10 @@ struct Result {
 Result run(const std::string& args, const std::string& env = "") {
   const fs::path dir = fs::temp_directory_path() / "mmx_test_cli";
   fs::create_directories(dir);
-  const std::string out = (dir / "stdout").string(), err = (dir / "stderr").string();
+  // Per test: ctest runs tests of this suite in parallel.
+  const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string out = (dir / (name + ".stdout")).string();
+  const std::string err = (dir / (name + ".stderr")).string();
   const std::string cmd = env + " " + kBin + " " + args + " >" + out + " 2>" + err;
   const int status = std::system(cmd.c_str());
   Result r;
