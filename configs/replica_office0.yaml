@@ -34,5 +34,7 @@ scene:
       size: [0.3, 1.0, 0.5]
       temperature: 50
       falloff: 0.1
+feasibility:
+  unknown_is_blocked: true       # fly through observed free space only
 run:
   start_position: [0.5, -0.5, 1.2]
