@@ -275,7 +275,7 @@ def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=
             for name, _kind, pos, _found in sources:
                 ax.plot(pos[h], pos[v], marker="*", markersize=9, markerfacecolor="#ffcc00",
                         markeredgecolor="black", markeredgewidth=0.6, zorder=5)
-                if col == 0:
+                if col == 0 and row == 0:
                     ax.annotate(name, (pos[h], pos[v]), xytext=(4, 3),
                                 textcoords="offset points", fontsize=6, zorder=6,
                                 bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none",
