@@ -489,7 +489,7 @@ def make_run_list(strategies, seeds, grid=(), sets=(), duration=None, config=Non
     """[(name, [runner args without --out/--force])], strategies outermost, then grid, seeds.
 
     Names: <strategy>/seed_<NNN>[__key=value...], NNN zero-padded to 3 digits (more if the
-    largest seed needs it).
+    largest seed needs it). A '{strategy}' in `config` becomes each run's strategy.
     """
     width = max(3, len(str(max(seeds)))) if seeds else 3
     for s in sets:
@@ -508,7 +508,7 @@ def make_run_list(strategies, seeds, grid=(), sets=(), duration=None, config=Non
                 name += "".join(f"__{_name_part(k)}={_name_part(v)}" for k, v in combo)
                 args = ["--strategy", strategy, "--seed", str(seed)]
                 if config is not None:
-                    args += ["--config", config]
+                    args += ["--config", config.replace("{strategy}", strategy)]
                 if duration is not None:
                     args += ["--duration", duration]
                 for s in sets:
@@ -594,8 +594,10 @@ def cmd_plan(a):
     config = None
     if a.config is not None:
         config = os.path.abspath(a.config)
-        if not os.path.isfile(config):
-            raise InputError(f"--config {a.config}: no such file", EXIT_INPUT)
+        for strategy in strategies:
+            path = config.replace("{strategy}", strategy)
+            if not os.path.isfile(path):
+                raise InputError(f"--config {a.config}: no such file {path}", EXIT_INPUT)
     if a.duration is not None:
         try:
             if not float(a.duration) > 0:
@@ -617,7 +619,7 @@ def cmd_plan(a):
               file=sys.stderr)
         return EXIT_OK
     if a.validate:
-        code = validate_configs(a.runner, runs, config)
+        code = validate_configs(a.runner, runs)
         if code != EXIT_OK:
             return code
     os.makedirs(os.path.join(sweep_dir, "logs"), exist_ok=True)
@@ -634,7 +636,7 @@ def cmd_plan(a):
     return EXIT_OK
 
 
-def validate_configs(runner, runs, config):
+def validate_configs(runner, runs):
     """`runner validate` once per distinct --config/--set combination of the run list.
 
     A misspelled --set or --grid key is then one clear error before anything starts, not the
@@ -642,13 +644,14 @@ def validate_configs(runner, runs, config):
     """
     seen = set()
     for name, args in runs:
-        sets = tuple(args[i + 1] for i, a in enumerate(args) if a == "--set")
-        if sets in seen:
+        key = tuple((a, args[i + 1]) for i, a in enumerate(args[:-1])
+                    if a in ("--config", "--set"))
+        if key in seen:
             continue
-        seen.add(sets)
-        cmd = [runner, "validate"] + (["--config", config] if config else [])
-        for kv in sets:
-            cmd += ["--set", kv]
+        seen.add(key)
+        cmd = [runner, "validate"]
+        for option, value in key:
+            cmd += [option, value]
         try:
             r = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                                stdin=subprocess.DEVNULL, text=True, timeout=120)

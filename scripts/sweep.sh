@@ -24,7 +24,8 @@ what to run:
                         part of the run folder name: seed_001__KEY=V1
   --set KEY=VALUE       a config override for every run (repeatable; not in the name)
   --duration SECONDS    simulated seconds per run (default: the config's)
-  --config FILE         the config file for every run (default: the runner's default)
+  --config FILE         the config file for every run (default: the runner's default);
+                        {strategy} in it becomes each run's strategy (configs/{strategy}.yaml)
 how to run:
   -j, --jobs N          runs at once per machine (default: parallel's, one per CPU core;
                         also N% of the cores, +N or -N cores)

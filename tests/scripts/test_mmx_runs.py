@@ -123,6 +123,10 @@ class RunListTest(unittest.TestCase):
         self.assertEqual(runs[3][1], ["--strategy", "cmi_mi", "--seed", "2", "--config",
                                       "/c.yaml", "--duration", "20", "--set", "a.b=3"])
 
+    def test_config_per_strategy(self):
+        runs = mmx_runs.make_run_list(["mi", "mi_mi"], [1], config="/c/{strategy}.yaml")
+        self.assertEqual([r[1][5] for r in runs], ["/c/mi.yaml", "/c/mi_mi.yaml"])
+
     def test_grid_is_a_product_in_the_name(self):
         grid = mmx_runs.parse_grid(["map.resolution=0.1,0.05", "x=a"])
         runs = mmx_runs.make_run_list(["mi"], [7], grid)
