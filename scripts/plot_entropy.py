@@ -8,6 +8,7 @@ entropy.csv; unfinished runs are skipped with a note) and writes, as PNG and PDF
 (default SWEEP_DIR/plots):
 
   fig3a_spatial   information gained in the spatial (occupancy) map, bits, over minutes
+                  (seconds for runs shorter than 2 min unless --time-unit min)
   fig3b_thermal   information gained in the thermal map
   coverage        surface and thermal coverage (%) over minutes
   people_found    people / heat sources found over minutes
@@ -105,7 +106,7 @@ def _style():
     return plt
 
 
-def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=None):
+def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=None, unit="min"):
     """Runs + bold mean for one column; returns {strategy: (grid_s, mean)}.
 
     Runs are dotted lines; a step plot (counts) shows the mean alone, since thirty
@@ -113,6 +114,7 @@ def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=None):
     """
     log = log or sys.stderr
     means = {}
+    div = 60.0 if unit == "min" else 1.0
     drawstyle = "steps-post" if step_plot else "default"
     t_max = 0.0
     for strategy in STRATEGIES:
@@ -126,7 +128,7 @@ def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=None):
             curves.append((t, y))
             t_max = max(t_max, t[-1])
             if not step_plot:
-                ax.plot(t / 60.0, y, linestyle=(0, (1, 1.5)), linewidth=0.8, color=color,
+                ax.plot(t / div, y, linestyle=(0, (1, 1.5)), linewidth=0.8, color=color,
                         alpha=0.65)
         grid, values = common_grid(curves)
         with np.errstate(invalid="ignore"):
@@ -137,11 +139,11 @@ def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=None):
             print(f"note: {LABELS[strategy]} mean of {column} ends at {grid[-1]:.1f} s, the "
                   f"end of the shortest run ({short.path}); the longest goes to "
                   f"{longest:.1f} s", file=log)
-        ax.plot(grid / 60.0, mean, linewidth=2.0, color=color, drawstyle=drawstyle,
+        ax.plot(grid / div, mean, linewidth=2.0, color=color, drawstyle=drawstyle,
                 label=f"{LABELS[strategy]} (n={len(rs)})" if len(rs) != 10 else LABELS[strategy])
         means[strategy] = (grid, mean)
-    ax.set_xlabel("Time (min)")
-    ax.set_xlim(0, t_max / 60.0)
+    ax.set_xlabel(f"Time ({unit})")
+    ax.set_xlim(0, t_max / div)
     return means
 
 
@@ -162,9 +164,18 @@ def _save(fig, out_dir, stem, written):
         written.append(path)
 
 
-def plot_group(by_strategy, out_dir, log=None):
+def time_unit(by_strategy, unit="auto"):
+    """'min' as in the paper, or 's' under `auto` for runs shorter than two minutes."""
+    if unit != "auto":
+        return unit
+    t_max = max(r.entropy["t"][-1] for rs in by_strategy.values() for r in rs)
+    return "min" if t_max >= 120.0 else "s"
+
+
+def plot_group(by_strategy, out_dir, log=None, unit="auto"):
     """Writes the figures and mean_curves.csv of one group into out_dir; returns the paths."""
     log = log or sys.stderr
+    unit = time_unit(by_strategy, unit)
     plt = _style()
     os.makedirs(out_dir, exist_ok=True)
     written, all_means = [], {}
@@ -172,7 +183,7 @@ def plot_group(by_strategy, out_dir, log=None):
     for column, stem, title in (("spatial_gain", "fig3a_spatial", "(a) Spatial map"),
                                 ("thermal_gain", "fig3b_thermal", "(b) Thermal map")):
         fig, ax = plt.subplots(figsize=(4.6, 3.3), constrained_layout=True)
-        all_means[column] = _plot_metric(ax, by_strategy, column, log=log)
+        all_means[column] = _plot_metric(ax, by_strategy, column, log=log, unit=unit)
         ax.set_ylabel("Information gained (bits)")
         ax.set_title(title)
         _legend(ax)
@@ -182,7 +193,7 @@ def plot_group(by_strategy, out_dir, log=None):
     fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.2), constrained_layout=True, sharey=True)
     for ax, column, title in ((axes[0], "surface_coverage", "Surface coverage"),
                               (axes[1], "thermal_coverage", "Thermal coverage")):
-        all_means[column] = _plot_metric(ax, by_strategy, column, scale=100.0, log=log)
+        all_means[column] = _plot_metric(ax, by_strategy, column, scale=100.0, log=log, unit=unit)
         ax.set_title(title)
         ax.set_ylim(0, 100)
     axes[0].set_ylabel("Covered (%)")
@@ -192,7 +203,7 @@ def plot_group(by_strategy, out_dir, log=None):
 
     fig, ax = plt.subplots(figsize=(4.6, 3.3), constrained_layout=True)
     all_means["sources_found"] = _plot_metric(ax, by_strategy, "sources_found", step_plot=True,
-                                              log=log)
+                                              log=log, unit=unit)
     n_sources = max((len(r.summary.get("sources", []) or []) for rs in by_strategy.values()
                      for r in rs), default=0)
     if n_sources:
@@ -252,6 +263,9 @@ def main(argv=None):
     p.add_argument("--out", help="where to write (default: SWEEP_DIR/plots)")
     p.add_argument("--include-incomplete", action="store_true",
                    help="also plot runs whose summary.json says \"complete\": false")
+    p.add_argument("--time-unit", choices=("auto", "min", "s"), default="auto",
+                   help="x axis in minutes (as the paper) or seconds; auto: seconds for runs "
+                        "shorter than 2 min")
     a = p.parse_args(argv)
     try:
         runs = mmx_runs.load_runs(a.sweep_dir, include_incomplete=a.include_incomplete)
@@ -263,7 +277,7 @@ def main(argv=None):
     try:
         for variant, by_strategy in sorted(groups.items()):
             out_dir = os.path.join(out, variant) if len(groups) > 1 or variant else out
-            written = plot_group(by_strategy, out_dir)
+            written = plot_group(by_strategy, out_dir, unit=a.time_unit)
             print_table(by_strategy, variant)
             print(f"wrote {len(written)} files to {out_dir}")
     except OSError as e:

@@ -15,8 +15,9 @@ there is more than one (Fig. 4e). Rows: top view (x-y) and side view (x-z).
 The scene: the mesh named by --mesh, else the run's summary.json scene.mesh when it is a
 readable PLY (ascii or binary; a relative path is tried from the current folder, the
 repository root, its configs/ folder and the run folder), else the occupied cells
-(p_occ or occupancy >= --occupied) of the first run's map.ply. The top --clip fraction of the scene's height (its ceiling) is left out of the top view, and
-the nearest --clip fraction of its depth (the near wall) out of the side view.
+(p_occ or occupancy >= --occupied) of the first run's map.ply. The top --clip fraction of
+the scene's height (its ceiling) is left out of the top view, and the nearest --clip
+fraction of its depth (the near wall) out of the side view.
 
 Exit codes: 0 written, 1 cannot write, 2 usage / no finished run, 3 a malformed or
 unreadable file (named in the message).
@@ -261,7 +262,8 @@ def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=
                            color=COLORS[column], alpha=0.3,
                            marker="s", linewidths=0, rasterized=True, zorder=2)
             # In the overlay, runs interleave by seed so that no strategy hides the others.
-            ordered = (sorted(runs, key=lambda r: (r[1]["seed"], STRATEGIES.index(r[1]["strategy"])))
+            ordered = (sorted(runs, key=lambda r: (r[1]["seed"],
+                                                   STRATEGIES.index(r[1]["strategy"])))
                        if column == "all" else runs)
             for d, summary, traj in ordered:
                 s = summary["strategy"]
