@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """A stand-in for `mmexplore run` (and `validate`) in the script tests: same arguments, exit
-codes and output folder layout, synthetic curves (tests/scripts/synth_runs.py). Knobs, from the environment:
+codes and output folder layout, synthetic curves (tests/scripts/synth_runs.py). Knobs, from
+the environment:
   FAKE_LOG=FILE            append each command line (one JSON list a line)
   FAKE_FAIL_SEED=N         seed N exits 1 after creating its folder (summary.json missing)
   FAKE_INTERRUPT_SEED=N    seed N writes "complete": false and exits 130
