@@ -10,7 +10,8 @@ Writes fig4_trajectories.png and .pdf into DIR (default: SWEEP_DIR/plots, or RUN
 for one run). Columns: the scene with the sources named (Fig. 4a); one per strategy (its
 lowest-seed run's occupied map cells overlaid in its colour, as in Fig. 4b-d, and all its
 runs' trajectories, a dot at each start); an overlay of every strategy's trajectories when
-there is more than one (Fig. 4e). Rows: top view (x-y) and side view (x-z).
+there is more than one (Fig. 4e). Rows: top view (x-y) and side view (x-z). The runs of a
+--grid sweep (folder names seed_NNN__key=value) get one figure per variant, in DIR/<variant>/.
 
 The scene: the mesh named by --mesh, else the run's summary.json scene.mesh when it is a
 readable PLY (ascii or binary; a relative path is tried from the current folder, the
@@ -352,7 +353,14 @@ def main(argv=None):
         single = len(mmx_runs.find_run_dirs(a.path)) == 1 and os.path.exists(
             os.path.join(a.path, "summary.json"))
         out = a.out or (a.path if single else os.path.join(a.path, "plots"))
-        written = plot(runs, scene, out, a.color, a.clip, a.occupied)
+        # Runs of a --grid sweep: one figure per grid variant, as plot_entropy.py does.
+        variants = {}
+        for r in runs:
+            variants.setdefault(mmx_runs.variant_of(r[0], a.path), []).append(r)
+        written = []
+        for variant, group in sorted(variants.items()):
+            out_dir = os.path.join(out, variant) if variant else out
+            written += plot(group, scene, out_dir, a.color, a.clip, a.occupied)
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return e.code

@@ -67,6 +67,15 @@ class FigureTest(unittest.TestCase):
             path = os.path.join(self.sweep, "plots", f"fig4_trajectories.{ext}")
             self.assertGreater(os.path.getsize(path), 10000)
 
+    def test_grid_variants_get_their_own_figure(self):
+        for v in ("a=1", "a=2"):
+            synth_runs.write_run(os.path.join(self.sweep, "mi", f"seed_001__{v}"), "mi", 1, 5.0)
+        code, _out, err = run_main(self.sweep)
+        self.assertEqual(code, 0, err)
+        for v in ("a=1", "a=2"):
+            self.assertTrue(os.path.exists(os.path.join(self.sweep, "plots", v,
+                                                        "fig4_trajectories.png")))
+
     def test_single_run_with_mesh_from_summary_coloured_by_temperature(self):
         run = os.path.join(self.tmp, "run")
         synth_runs.write_run(run, "cmi_mi", 1, 10.0, with_map=False)
