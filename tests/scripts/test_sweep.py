@@ -101,6 +101,19 @@ class SweepTest(unittest.TestCase):
         self.assertEqual(len(calls), 1)
         self.assertIn("--force", calls[0])
 
+    def test_sshloginfile_is_passed_to_parallel(self):
+        # ':' is this machine in GNU parallel's sshlogin syntax: the joblog names the host.
+        hosts = os.path.join(self.tmp, "hosts.txt")
+        with open(hosts, "w") as f:
+            f.write("2/:\n")
+        r = self.run_sweep("--strategies", "mi", "--seeds", "1-2", "--sshloginfile", hosts)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        with open(os.path.join(self.sweep, "joblog.tsv")) as f:
+            rows = [line.split("\t") for line in f.read().splitlines()[1:]]
+        self.assertEqual(sorted(row[1] for row in rows), [":", ":"])
+        r = self.run_sweep("--seeds", "1", "--sshloginfile", os.path.join(self.tmp, "none"))
+        self.assertEqual(r.returncode, 2)
+
     def test_interrupted_run_gives_exit_130(self):
         r = self.run_sweep("--strategies", "mi", "--seeds", "1-2", FAKE_INTERRUPT_SEED=1)
         self.assertEqual(r.returncode, 130, r.stdout + r.stderr)
