@@ -147,7 +147,7 @@ def _plot_metric(ax, by_strategy, column, scale=1.0, step_plot=False, log=None, 
     return means
 
 
-def _legend(ax, loc="lower right", runs=True):
+def _legend(ax, loc="best", runs=True):
     from matplotlib.lines import Line2D
 
     handles, labels = ax.get_legend_handles_labels()
