@@ -10,13 +10,15 @@ Writes fig4_trajectories.png and .pdf into DIR (default: SWEEP_DIR/plots, or RUN
 for one run). Columns: the scene with the sources named (Fig. 4a); one per strategy (its
 lowest-seed run's occupied map cells overlaid in its colour, as in Fig. 4b-d, and all its
 runs' trajectories, a dot at each start); an overlay of every strategy's trajectories when
-there is more than one (Fig. 4e). Rows: top view (x-y) and side view (x-z).
+there is more than one (Fig. 4e). Rows: top view (x-y) and side view (x-z). The runs of a
+--grid sweep (folder names seed_NNN__key=value) get one figure per variant, in DIR/<variant>/.
 
 The scene: the mesh named by --mesh, else the run's summary.json scene.mesh when it is a
 readable PLY (ascii or binary; a relative path is tried from the current folder, the
 repository root, its configs/ folder and the run folder), else the occupied cells
-(p_occ or occupancy >= --occupied) of the first run's map.ply. The top --clip fraction of the scene's height (its ceiling) is left out of the top view, and
-the nearest --clip fraction of its depth (the near wall) out of the side view.
+(p_occ or occupancy >= --occupied) of the first run's map.ply. The top --clip fraction of
+the scene's height (its ceiling) is left out of the top view, and the nearest --clip
+fraction of its depth (the near wall) out of the side view.
 
 Exit codes: 0 written, 1 cannot write, 2 usage / no finished run, 3 a malformed or
 unreadable file (named in the message).
@@ -261,7 +263,8 @@ def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=
                            color=COLORS[column], alpha=0.3,
                            marker="s", linewidths=0, rasterized=True, zorder=2)
             # In the overlay, runs interleave by seed so that no strategy hides the others.
-            ordered = (sorted(runs, key=lambda r: (r[1]["seed"], STRATEGIES.index(r[1]["strategy"])))
+            ordered = (sorted(runs, key=lambda r: (r[1]["seed"],
+                                                   STRATEGIES.index(r[1]["strategy"])))
                        if column == "all" else runs)
             for d, summary, traj in ordered:
                 s = summary["strategy"]
@@ -275,7 +278,7 @@ def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=
             for name, _kind, pos, _found in sources:
                 ax.plot(pos[h], pos[v], marker="*", markersize=9, markerfacecolor="#ffcc00",
                         markeredgecolor="black", markeredgewidth=0.6, zorder=5)
-                if col == 0:
+                if col == 0 and row == 0:
                     ax.annotate(name, (pos[h], pos[v]), xytext=(4, 3),
                                 textcoords="offset points", fontsize=6, zorder=6,
                                 bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none",
@@ -350,7 +353,14 @@ def main(argv=None):
         single = len(mmx_runs.find_run_dirs(a.path)) == 1 and os.path.exists(
             os.path.join(a.path, "summary.json"))
         out = a.out or (a.path if single else os.path.join(a.path, "plots"))
-        written = plot(runs, scene, out, a.color, a.clip, a.occupied)
+        # Runs of a --grid sweep: one figure per grid variant, as plot_entropy.py does.
+        variants = {}
+        for r in runs:
+            variants.setdefault(mmx_runs.variant_of(r[0], a.path), []).append(r)
+        written = []
+        for variant, group in sorted(variants.items()):
+            out_dir = os.path.join(out, variant) if variant else out
+            written += plot(group, scene, out_dir, a.color, a.clip, a.occupied)
     except InputError as e:
         print(f"error: {e}", file=sys.stderr)
         return e.code
