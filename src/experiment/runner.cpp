@@ -1,5 +1,6 @@
 #include "mmx/experiment/runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -217,12 +218,17 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       quad.step(controller.compute(quad.state(), ref), dt);
       const QuadState& s = quad.state();
       if (k % steps_per_row == 0) {
-        const Vec3 rpy = s.R_world_body().eulerAngles(2, 1, 0);
+        // Roll and pitch of R = Rz(yaw) Ry(pitch) Rx(roll), from its last row.
+        const Mat3 R = s.R_world_body();
+        const double roll = std::atan2(R(2, 1), R(2, 2));
+        const double pitch = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+        // Euler yaw rate from the body rates (ZYX kinematics).
+        const Vec3& w = s.omega_body;
+        const double yaw_rate = (w.y() * std::sin(roll) + w.z() * std::cos(roll)) / std::cos(pitch);
         trajectory_csv.stream() << fmt(t, 3) << ',' << fmt(s.p.x()) << ',' << fmt(s.p.y()) << ','
                                 << fmt(s.p.z()) << ',' << fmt(s.yaw()) << ',' << fmt(s.v.x()) << ','
-                                << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ','
-                                << fmt(s.omega_body.z()) << ',' << fmt(rpy.z()) << ','
-                                << fmt(rpy.y()) << '\n';
+                                << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ',' << fmt(yaw_rate)
+                                << ',' << fmt(roll) << ',' << fmt(pitch) << '\n';
       }
       const Vec3 semi_axes(vc.collision_radius, vc.collision_radius, vc.collision_half_height);
       if (!result.crashed && scene.touchesEllipsoid(s.p, semi_axes)) {
