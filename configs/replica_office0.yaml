@@ -30,8 +30,8 @@ scene:
       kind: radiator
       shape: box
       mode: paint
-      position: [-2.0, -1.0, 0.4]
-      size: [0.3, 1.0, 0.5]
+      position: [2.25, -1.5, 0.6]   # on the east wall of the scan
+      size: [0.4, 1.0, 0.5]
       temperature: 50
       falloff: 0.1
 feasibility:
