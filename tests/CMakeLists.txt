@@ -8,6 +8,9 @@ foreach(module ${MMX_TEST_MODULES})
   if(test_sources)
     add_executable(test_${module} ${test_sources})
     target_link_libraries(test_${module} PRIVATE mmx mmx_options GTest::gtest GTest::gtest_main)
+    if(module STREQUAL "scene")
+      target_link_libraries(test_scene PRIVATE assimp::assimp)  # exporters make glTF/COLLADA inputs
+    endif()
     target_compile_definitions(test_${module} PRIVATE
       MMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MMX_BINARY_DIR="${CMAKE_BINARY_DIR}")
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 120

@@ -334,3 +334,46 @@ TEST(Scene, EllipsoidContactIsExact) {
 
 }  // namespace
 }  // namespace mmx
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+
+namespace mmx {
+namespace {
+
+// glTF 2 and COLLADA: the box room written by assimp's own exporters, read back as scenes.
+TEST(SceneFiles, GltfAndColladaGiveTheSameHitsAsPly) {
+  const fs::path dir = tempDir("gltf_collada");
+  const TriangleMesh room = boxRoom();
+  writeMeshPly((dir / "room.ply").string(), room, true);
+  Assimp::Importer importer;
+  const aiScene* s = importer.ReadFile((dir / "room.ply").string(), aiProcess_Triangulate);
+  ASSERT_NE(s, nullptr);
+  Assimp::Exporter exporter;
+  ASSERT_EQ(exporter.Export(s, "gltf2", (dir / "room.gltf").string()), AI_SUCCESS)
+      << exporter.GetErrorString();
+  ASSERT_EQ(exporter.Export(s, "collada", (dir / "room.dae").string()), AI_SUCCESS)
+      << exporter.GetErrorString();
+  SceneConfig ply;
+  ply.mesh = (dir / "room.ply").string();
+  const auto reference = fan(loadScene(ply));
+  for (const char* f : {"room.gltf", "room.dae"}) {
+    SceneConfig c;
+    c.mesh = (dir / f).string();
+    std::vector<std::string> warnings;
+    const auto hits = fan(loadScene(c, ".", &warnings));
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+      ASSERT_TRUE(hits[i].hit) << f;
+      EXPECT_NEAR(hits[i].distance, reference[i].distance, 1e-5) << f << " ray " << i;
+    }
+    // Both formats keep vertex colours: the same temperatures.
+    EXPECT_TRUE(warnings.empty()) << f << ": " << warnings.front();
+    for (std::size_t i = 0; i < hits.size(); ++i)
+      EXPECT_NEAR(hits[i].temperature, reference[i].temperature, 1e-3) << f;
+  }
+}
+
+}  // namespace
+}  // namespace mmx
