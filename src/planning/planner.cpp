@@ -68,18 +68,25 @@ MapView Planner::mapView(const VoxelMap& map) const {
 CandidateViews Planner::candidateViews(const CandidateSet& set,
                                        const std::vector<std::uint8_t>& candidate_ok) const {
   CandidateViews c;
-  const double dt = std::max(1, config_.view_stride) / frame_rate_hz_;
-  c.view_weight = std::max(1, config_.view_stride);
+  const int stride = std::max(1, config_.view_stride);
   c.view_begin.push_back(0);
   for (const LatticeEdge& e : set.edges) {
     c.edge_parent.push_back(e.parent);
-    // Frames at candidate times k dt in (t_start, t_start + duration]: an edge's frames are
-    // the same for every path through it (its t_start is fixed by the tree).
-    const double t_end = e.t_start + e.duration;
-    for (long k = static_cast<long>(std::floor(e.t_start / dt + 1e-9)) + 1; k * dt <= t_end + 1e-9;
-         ++k) {
-      const FlatState s = e.piece.sample(k * dt - e.t_start);
-      c.views.push_back(poseFromXyzYaw(s.p, s.yaw));
+    // The edge's frames k in [k0, k1] (times k / rate in (t_start, t_start + duration]) are
+    // the same for every path through it (its t_start is fixed by the tree). Scoring m of its
+    // n frames, each weighted n / m, keeps the frame count exact, so a stride never favours
+    // durations that happen to be multiples of it.
+    const long k0 = static_cast<long>(std::floor(e.t_start * frame_rate_hz_ + 1e-9)) + 1;
+    const long k1 = static_cast<long>(std::floor((e.t_start + e.duration) * frame_rate_hz_ + 1e-9));
+    const long n = k1 - k0 + 1;
+    if (n > 0) {
+      const long m = (n + stride - 1) / stride;
+      for (long j = 0; j < m; ++j) {
+        const long k = k0 + (2 * j + 1) * n / (2 * m);
+        const FlatState s = e.piece.sample(k / frame_rate_hz_ - e.t_start);
+        c.views.push_back(poseFromXyzYaw(s.p, s.yaw));
+        c.view_weight.push_back(static_cast<double>(n) / static_cast<double>(m));
+      }
     }
     c.view_begin.push_back(static_cast<int>(c.views.size()));
   }
@@ -131,7 +138,8 @@ Selection Planner::select(const MapView& map_in, const CandidateViews& c) const 
 
   const int n_threads = omp_get_max_threads();
   std::vector<ViewScratch> scratch(static_cast<std::size_t>(n_threads));
-  const double weight = static_cast<double>(std::max(1, c.view_weight));
+  const bool weighted = !c.view_weight.empty();
+  auto weight = [&](int v) { return weighted ? c.view_weight[static_cast<std::size_t>(v)] : 1.0; };
 
   if (config_.overlap == OverlapPolicy::kSum) {
     // Every needed view scored once, in parallel; then summed per edge and along chains in
@@ -157,8 +165,8 @@ Selection Planner::select(const MapView& map_in, const CandidateViews& c) const 
       GainTerms g;
       for (int v = c.view_begin[static_cast<std::size_t>(e)];
            v < c.view_begin[static_cast<std::size_t>(e) + 1]; ++v)
-        g += view_gain[static_cast<std::size_t>(v)];
-      edge_gain[static_cast<std::size_t>(e)] = g.scaled(weight);
+        g += view_gain[static_cast<std::size_t>(v)].scaled(weight(v));
+      edge_gain[static_cast<std::size_t>(e)] = g;
     }
     std::vector<int> chain;
     for (int k : feasible_ids) {
@@ -191,11 +199,12 @@ Selection Planner::select(const MapView& map_in, const CandidateViews& c) const 
       for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
         for (int v = c.view_begin[static_cast<std::size_t>(*it)];
              v < c.view_begin[static_cast<std::size_t>(*it) + 1]; ++v) {
-          g += view_gain_.score(map, c.views[static_cast<std::size_t>(v)], scratch[t], &m);
+          g += view_gain_.score(map, c.views[static_cast<std::size_t>(v)], scratch[t], &m)
+                   .scaled(weight(v));
           ++views_per_candidate[static_cast<std::size_t>(f)];
         }
       }
-      out.candidates[static_cast<std::size_t>(k)].gain = g.scaled(weight);
+      out.candidates[static_cast<std::size_t>(k)].gain = g;
     }
     for (std::int64_t n : views_per_candidate) out.views_scored += n;
   }

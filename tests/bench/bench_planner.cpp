@@ -1,6 +1,6 @@
-// One full planning step on a partly explored office map: lattice expansion, views along
-// every candidate, the gains of the strategy, selection (and feasibility when the lattice's
-// checker is available). Per strategy, on 1 and 2 OpenMP threads.
+// One full planning step on a partly explored office map: lattice expansion, feasibility
+// (the lattice module's FeasibilityChecker), views along every feasible candidate, the gains
+// of the strategy, selection. Per strategy, on 1 and 2 OpenMP threads, default config.
 //
 // `bench_planner --stride_study` instead prints how the chosen candidate changes with the
 // view and beam strides against full resolution (view stride 1, beam stride 1), over a set of
@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "../info/explored_office.hpp"
+#include "mmx/dynamics/quadrotor.hpp"
+#include "mmx/planning/feasibility.hpp"
 #include "mmx/planning/lattice.hpp"
 #include "mmx/planning/planner.hpp"
 
@@ -29,6 +31,13 @@ const ExploredOffice& office() {
 const Lattice& lattice() {
   static const Lattice l{LatticeConfig{}};
   return l;
+}
+
+const FeasibilityChecker& checker() {
+  static const QuadrotorConfig q;
+  static const FeasibilityChecker c{
+      FeasibilityConfig{}, Vec3(q.collision_radius, q.collision_radius, q.collision_half_height)};
+  return c;
 }
 
 Planner makePlanner(Strategy s, int view_stride, int beam_stride) {
@@ -48,15 +57,20 @@ void BM_PlanningStep(benchmark::State& state) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(static_cast<int>(state.range(1)));
   std::int64_t views = 0;
+  int feasible = 0, candidates = 0;
   for (auto _ : state) {
     const CandidateSet set = lattice().expand(o.start);
-    const std::vector<std::uint8_t> ok(set.candidates.size(), 1);
-    const PlanResult r = planner.plan(*o.map, set, ok);
+    const FeasibilityResult f = checker().check(*o.map, set);
+    const PlanResult r = planner.plan(*o.map, set, f.candidate_ok);
     views = r.selection.views_scored;
+    feasible = f.num_feasible;
+    candidates = static_cast<int>(set.candidates.size());
     benchmark::DoNotOptimize(r.selection.chosen);
   }
   omp_set_num_threads(saved);
   state.counters["views"] = static_cast<double>(views);
+  state.counters["feasible"] = feasible;
+  state.counters["candidates"] = candidates;
 }
 BENCHMARK(BM_PlanningStep)
     ->ArgsProduct({{0, 1, 2}, {1, 2}})

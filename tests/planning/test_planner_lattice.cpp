@@ -44,31 +44,44 @@ TEST_P(ViewSampling, ViewsLieOnTheirEdgesAtTheFrameTimes) {
   const CandidateViews c = planner.candidateViews(set, ok);
   ASSERT_EQ(c.numEdges(), static_cast<int>(set.edges.size()));
   ASSERT_EQ(c.numCandidates(), static_cast<int>(set.candidates.size()));
-  EXPECT_EQ(c.view_weight, stride);
-  const double dt = stride / office().sensors.tof.rate_hz;
+  ASSERT_EQ(c.view_weight.size(), c.views.size());
+  const double rate = office().sensors.tof.rate_hz;
   for (int e = 0; e < c.numEdges(); ++e) {
     const LatticeEdge& edge = set.edges[static_cast<std::size_t>(e)];
-    // Frames k dt in (t_start, t_start + duration].
-    const long first = static_cast<long>(std::floor(edge.t_start / dt + 1e-9)) + 1;
-    const long last = static_cast<long>(std::floor((edge.t_start + edge.duration) / dt + 1e-9));
-    ASSERT_EQ(c.view_begin[e + 1] - c.view_begin[e], std::max(0L, last - first + 1)) << e;
+    // The edge's frames k / rate in (t_start, t_start + duration]: n of them, of which
+    // ceil(n / stride) are scored, each standing for the same share of the n.
+    const long first = static_cast<long>(std::floor(edge.t_start * rate + 1e-9)) + 1;
+    const long last = static_cast<long>(std::floor((edge.t_start + edge.duration) * rate + 1e-9));
+    const long n = std::max(0L, last - first + 1);
+    const int m = c.view_begin[e + 1] - c.view_begin[e];
+    ASSERT_EQ(m, (n + stride - 1) / stride) << e;
+    double weight = 0.0;
     for (int v = c.view_begin[e]; v < c.view_begin[e + 1]; ++v) {
-      const double t = (first + (v - c.view_begin[e])) * dt - edge.t_start;
-      const FlatState s = edge.piece.sample(t);
-      EXPECT_LT((c.views[v].translation() - s.p).norm(), 1e-12);
-      EXPECT_NEAR(std::atan2(c.views[v].linear()(1, 0), c.views[v].linear()(0, 0)),
-                  std::atan2(std::sin(s.yaw), std::cos(s.yaw)), 1e-9);
+      weight += c.view_weight[static_cast<std::size_t>(v)];
+      // The pose is the edge's state at one of its frame times.
+      bool on_frame = false;
+      for (long k = first; k <= last && !on_frame; ++k) {
+        const FlatState s = edge.piece.sample(k / rate - edge.t_start);
+        on_frame = (c.views[v].translation() - s.p).norm() < 1e-12 &&
+                   std::fabs(std::remainder(
+                       std::atan2(c.views[v].linear()(1, 0), c.views[v].linear()(0, 0)) - s.yaw,
+                       2 * kPi)) < 1e-9;
+      }
+      EXPECT_TRUE(on_frame) << "edge " << e << " view " << v;
     }
+    EXPECT_NEAR(weight, static_cast<double>(n), 1e-9) << e;
   }
-  // Every candidate's path is covered by frames over its whole duration.
+  // Every candidate's views stand for exactly the frames of its whole duration.
   for (int k = 0; k < c.numCandidates(); ++k) {
-    int n = 0;
-    for (int e : set.chain(k)) n += c.view_begin[e + 1] - c.view_begin[e];
-    EXPECT_EQ(n, static_cast<int>(std::floor(c.candidate_duration[k] / dt + 1e-9))) << k;
+    double w = 0.0;
+    for (int e : set.chain(k))
+      for (int v = c.view_begin[e]; v < c.view_begin[e + 1]; ++v)
+        w += c.view_weight[static_cast<std::size_t>(v)];
+    EXPECT_NEAR(w, std::floor(c.candidate_duration[k] * rate + 1e-9), 1e-9) << k;
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Strides, ViewSampling, ::testing::Values(1, 2, 3));
+INSTANTIATE_TEST_SUITE_P(Strides, ViewSampling, ::testing::Values(1, 2, 3, 5));
 
 TEST(PlannerOffice, PlansAFeasibleCandidateIdenticallyOnOneAndTwoThreads) {
   const ExploredOffice& o = office();

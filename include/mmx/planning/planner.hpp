@@ -83,7 +83,7 @@ struct CandidateViews {
   std::vector<int> candidate_end_edge;     // last edge of each candidate's chain
   std::vector<double> candidate_duration;  // D(u) (s)
   std::vector<std::uint8_t> feasible;      // 1 = in U_feasible
-  int view_weight = 1;                     // frames each view stands for (the view stride)
+  std::vector<double> view_weight;         // frames each view stands for; empty = 1 each
 
   int numEdges() const { return static_cast<int>(edge_parent.size()); }
   int numCandidates() const { return static_cast<int>(candidate_end_edge.size()); }
@@ -133,9 +133,10 @@ class Planner {
   /// Score every feasible candidate and take argmax gain / duration (ties: lowest index).
   Selection select(const MapView& map, const CandidateViews& candidates) const;
 
-  /// Sensor poses along the candidates of `set` at the ToF frame times times view_stride
-  /// (candidate-relative times k * stride / rate_hz in (t_start, t_start + duration] of each
-  /// edge), with `candidate_ok` (FeasibilityChecker::check's) as the feasible set.
+  /// Sensor poses along the candidates of `set`: the ToF frames fall at candidate-relative
+  /// times k / rate_hz, k >= 1, each in the edge whose (t_start, t_start + duration] holds
+  /// it; of an edge's n frames, m = ceil(n / view_stride) evenly spread ones are scored, each
+  /// standing for n / m frames. `candidate_ok` (FeasibilityChecker::check's) is the feasible set.
   CandidateViews candidateViews(const CandidateSet& set,
                                 const std::vector<std::uint8_t>& candidate_ok) const;
 
