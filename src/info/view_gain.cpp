@@ -79,6 +79,10 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
                     // known: free unless it was likely occupied.
                     if (marks && marks->occupancy[static_cast<std::size_t>(i)] == marks->current)
                       p = p > 0.5 ? 1.0 : 0.0;
+                    // A certainly free cell is no event and leaves every product unchanged
+                    // (q = 1, (1 - p)^2 / q = 1): dropping it is exact and keeps explored
+                    // space cheap.
+                    if (p == 0.0) return true;
                     const double mu = r0 + 0.5 * (t0 + t1);
                     s.p.push_back(p);
                     s.mu.push_back(mu);
@@ -116,6 +120,7 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d,
         double p = probabilityOf(map, ui);
         const bool known_occupied = (map.flags[ui] & map.known_flag) && l > map.occupied_log_odds;
         if (marks && marks->occupancy[ui] == marks->current) p = p > 0.5 ? 1.0 : 0.0;
+        if (p == 0.0) return true;  // no event, no factor: exact to drop (see tofBeam)
         double var = map.thermal_var[ui];
         if (marks && marks->thermal[ui] == marks->current) var = 0.0;  // already credited
         const double range = r0 + 0.5 * (t0 + t1);

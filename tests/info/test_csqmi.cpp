@@ -155,6 +155,32 @@ TEST(Csqmi, BoundIsTightAtTheDefaultTruncation) {
   EXPECT_LT(err, 1e-4);  // measured: 1.1e-5 bits on this 40-cell beam
 }
 
+TEST(Csqmi, CertainlyFreeCellsChangeNothing) {
+  // p = 0 cells are no event and factor 1 in every product: removing them is exact (the view
+  // scorer relies on it to skip explored space).
+  CsqmiScratch scratch;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const BeamData b = makeBeam(8, 0.1, 0.03, seed, false);
+    BeamData with_free = b;
+    with_free.p.clear();
+    with_free.mu.clear();
+    with_free.sigma.clear();
+    for (std::size_t k = 0; k < b.p.size(); ++k) {
+      for (int extra = 0; extra < static_cast<int>(k % 3); ++extra) {
+        with_free.p.push_back(0.0);
+        with_free.mu.push_back(b.mu[k] - 0.01 * (extra + 1));
+        with_free.sigma.push_back(b.sigma[k]);
+      }
+      with_free.p.push_back(b.p[k]);
+      with_free.mu.push_back(b.mu[k]);
+      with_free.sigma.push_back(b.sigma[k]);
+    }
+    for (double trunc : {0.0, 4.0})
+      EXPECT_NEAR(csqmiBeam(with_free.view(), trunc, scratch), csqmiBeam(b.view(), trunc, scratch),
+                  1e-12);
+  }
+}
+
 TEST(Csqmi, ZeroOnAFullyKnownBeam) {
   CsqmiScratch scratch;
   for (int n : {0, 1, 5, 30}) {

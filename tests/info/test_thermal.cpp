@@ -263,6 +263,34 @@ TEST(ThermalMi, ZeroWithoutAKnownOccupiedCellAndOnlyTheFirstCounts) {
   EXPECT_NEAR(thermalMiBeam(b.view(), m), gaussianMiBits(0.1, 0.05), 1e-12);
 }
 
+TEST(ThermalTerms, CertainlyFreeCellsChangeNothing) {
+  // The view scorer drops p = 0 cells from thermal beams: exact, as for CSQMI.
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const BeamData b = randomBeam(7, seed);
+    BeamData w;
+    for (std::size_t k = 0; k < b.p.size(); ++k) {
+      if (k % 2 == 0) {
+        w.p.push_back(0.0);
+        w.var.push_back(1.0);
+        w.range.push_back(b.range[k] - 0.05);
+        w.flags.push_back(kCellTofCovered);
+      }
+      w.p.push_back(b.p[k]);
+      w.var.push_back(b.var[k]);
+      w.range.push_back(b.range[k]);
+      w.flags.push_back(b.flags[k]);
+    }
+    for (auto reading : {CmiReading::kExact, CmiReading::kAsPrinted}) {
+      ThermalModel m;
+      m.reading = reading;
+      const CmiTerms x = cmiBeam(b.view(), m), y = cmiBeam(w.view(), m);
+      EXPECT_NEAR(x.m_o_given_z, y.m_o_given_z, 1e-12);
+      EXPECT_NEAR(x.m_z_given_o, y.m_z_given_o, 1e-12);
+      EXPECT_EQ(thermalMiBeam(b.view(), m), thermalMiBeam(w.view(), m));
+    }
+  }
+}
+
 TEST(ThermalTerms, FiniteForZeroHalfOneAndUnobservedCells) {
   // Every beam of three cells with p in {0, 0.5, 1}, variance at the prior (unobserved) or
   // tiny, and every flag combination, in both readings.
