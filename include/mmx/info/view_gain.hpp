@@ -82,7 +82,7 @@ struct GainTerms {
 /// Settings of the per-view prediction (keys of the planner config).
 struct ViewGainConfig {
   Strategy strategy = Strategy::kCmiMi;
-  int beam_stride = 4;             // every beam_stride-th pixel per image axis
+  int beam_stride = 8;             // every beam_stride-th pixel per image axis
   double truncation_sigmas = 4.0;  // CSQMI window (csqmiBeam); 0 = full double sums
   double stop_probability = 0.97;  // a beam stops after the first cell with p(o) >= this
   ThermalModel thermal;            // noise model (from the map) + reading choices

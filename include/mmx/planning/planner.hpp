@@ -30,8 +30,9 @@ enum class OverlapPolicy {
 /// Config section `planner`.
 struct PlannerConfig {
   Strategy strategy = Strategy::kCmiMi;
-  int view_stride = 1;  // score every view_stride-th camera frame along a path
-  int beam_stride = 4;  // every beam_stride-th pixel per image axis
+  // Strides measured against full resolution (bench_planner --stride_study, MODEL.md sect. 5).
+  int view_stride = 5;  // score one in view_stride camera frames along a path
+  int beam_stride = 8;  // every beam_stride-th pixel per image axis
   OverlapPolicy overlap = OverlapPolicy::kSum;
   double replan_period = 1.0;      // s; also replan when the current path ends
   double truncation_sigmas = 4.0;  // CSQMI truncation window (sigmas), 0 = none
