@@ -65,11 +65,21 @@ ViewGain::ViewGain(const ViewGainConfig& config, const CameraConfig& tof,
 
 double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewScratch& s,
                          ViewMarks* marks) const {
-  s.p.clear();
-  s.mu.clear();
-  s.sigma.clear();
   const double r0 = tof_.min_range;
   const double stop = config_.stop_probability;
+  // At most 3 + sqrt(3) L / resolution cells on a segment of length L: size the scratch once
+  // and write by index (no push_back in the hot loop).
+  const std::size_t n_max = static_cast<std::size_t>(
+      4.0 + 1.7320508075688772 * (tof_.max_range - r0) * map.geometry.inv_resolution);
+  if (s.p.size() < n_max) {
+    s.p.resize(n_max);
+    s.mu.resize(n_max);
+    s.sigma.resize(n_max);
+  }
+  int n = 0;
+  double* p_out = s.p.data();
+  double* mu_out = s.mu.data();
+  double* sigma_out = s.sigma.data();
   // Gather the cells up to max range, stopping after the first near-certain one (the cells
   // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2).
   traverseSegment(map.geometry, o + r0 * d, o + tof_.max_range * d,
@@ -84,19 +94,20 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
                     // space cheap.
                     if (p == 0.0) return true;
                     const double mu = r0 + 0.5 * (t0 + t1);
-                    s.p.push_back(p);
-                    s.mu.push_back(mu);
-                    s.sigma.push_back(tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu);
+                    p_out[n] = p;
+                    mu_out[n] = mu;
+                    sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu;
+                    ++n;
                     if (marks) s.seen_occupancy.push_back(i);
                     return p < stop;
                   });
-  if (s.p.empty()) return 0.0;
+  if (n == 0) return 0.0;
   CsqmiBeam beam;
-  beam.p = s.p.data();
-  beam.mu = s.mu.data();
-  beam.sigma = s.sigma.data();
-  beam.n = static_cast<int>(s.p.size());
-  beam.mu_nohit = std::max(tof_.max_range, s.mu.back());
+  beam.p = p_out;
+  beam.mu = mu_out;
+  beam.sigma = sigma_out;
+  beam.n = n;
+  beam.mu_nohit = std::max(tof_.max_range, mu_out[n - 1]);
   beam.sigma_nohit = tof_.noise_sigma0 + tof_.noise_sigma_per_m * beam.mu_nohit;
   return csqmiBeam(beam, config_.truncation_sigmas, s.csqmi);
 }
