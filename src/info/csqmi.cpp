@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace mmx {
 namespace {
@@ -21,11 +22,16 @@ inline double overlap(double d_mu, double var_sum) {
 // configurations whose first occupied cell is k; dividing every term of the three CS integrals
 // by the common factor prod_all q leaves their ratio unchanged and keeps every weight <= 1
 // (no underflow on long beams): w'_k = prod_{j<k} ((1-p_j)^2 / q_j) * p_k^2 / q_k.
-void events(const CsqmiBeam& b, CsqmiScratch& s) {
+// Returns the event means and sigmas (n + 1 entries each): the caller's arrays on the fast
+// path, else copies in the scratch.
+std::pair<const double*, const double*> events(const CsqmiBeam& b, CsqmiScratch& s) {
   const std::size_t m = static_cast<std::size_t>(b.n) + 1;
   if (s.pe.size() < m) {
     s.pe.resize(m);
     s.w.resize(m);
+  }
+  const bool copy = !b.nohit_in_arrays;
+  if (copy && s.mu.size() < m) {
     s.mu.resize(m);
     s.sigma.resize(m);
   }
@@ -37,26 +43,26 @@ void events(const CsqmiBeam& b, CsqmiScratch& s) {
     const double q = p * p + f * f;  // >= 1/2
     s.pe[k] = free_before * p;
     s.w[k] = ratio * p * p / q;
-    s.mu[k] = b.mu[k];
-    s.sigma[k] = b.sigma[k];
     free_before *= f;
     ratio *= f * f / q;
   }
   s.pe[b.n] = free_before;
   s.w[b.n] = ratio;
+  if (!copy) return {b.mu, b.sigma};
+  std::copy(b.mu, b.mu + b.n, s.mu.begin());
+  std::copy(b.sigma, b.sigma + b.n, s.sigma.begin());
   s.mu[b.n] = b.mu_nohit;
   s.sigma[b.n] = b.sigma_nohit;
+  return {s.mu.data(), s.sigma.data()};
 }
 
 }  // namespace
 
 double csqmiBeam(const CsqmiBeam& b, double truncation_sigmas, CsqmiScratch& s) {
-  events(b, s);
+  const auto [mu, sg] = events(b, s);
   const int m = b.n + 1;
   const double* pe = s.pe.data();
   const double* w = s.w.data();
-  const double* mu = s.mu.data();
-  const double* sg = s.sigma.data();
 
   // I_CS = log( (int sum p^2(x,z)) (int sum p^2(x) p^2(z)) / (int sum p(x,z) p(x) p(z))^2 )
   //      = log( A * B / C^2 ), Sect. III-A (Charrow et al. 2015), every term grouped by event:
@@ -98,10 +104,10 @@ double csqmiBeam(const CsqmiBeam& b, double truncation_sigmas, CsqmiScratch& s) 
 
 double csqmiTruncationBound(const CsqmiBeam& b, double truncation_sigmas, CsqmiScratch& s) {
   if (!(truncation_sigmas > 0.0)) return 0.0;
-  events(b, s);
+  const double* sg = events(b, s).second;
   const int m = b.n + 1;
-  const double sigma_max = *std::max_element(s.sigma.begin(), s.sigma.begin() + m);
-  const double sigma_min = *std::min_element(s.sigma.begin(), s.sigma.begin() + m);
+  const double sigma_max = *std::max_element(sg, sg + m);
+  const double sigma_min = *std::min_element(sg, sg + m);
   // A dropped pair has |d mu| > k s_jl (s_jl^2 = sigma_j^2 + sigma_l^2, directly or through
   // the window k sqrt(2) sigma_max >= k s_jl), so its overlap is below
   // e^{-k^2/2} / (2 sqrt(pi) sigma_min), while each diagonal overlap is at least

@@ -70,7 +70,7 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   // At most 3 + sqrt(3) L / resolution cells on a segment of length L: size the scratch once
   // and write by index (no push_back in the hot loop).
   const std::size_t n_max = static_cast<std::size_t>(
-      4.0 + 1.7320508075688772 * (tof_.max_range - r0) * map.geometry.inv_resolution);
+      5.0 + 1.7320508075688772 * (tof_.max_range - r0) * map.geometry.inv_resolution);
   if (s.p.size() < n_max) {
     s.p.resize(n_max);
     s.mu.resize(n_max);
@@ -107,8 +107,10 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   beam.mu = mu_out;
   beam.sigma = sigma_out;
   beam.n = n;
-  beam.mu_nohit = std::max(tof_.max_range, mu_out[n - 1]);
-  beam.sigma_nohit = tof_.noise_sigma0 + tof_.noise_sigma_per_m * beam.mu_nohit;
+  // The no-hit event (sensor reports max range) goes after the cells, read in place.
+  mu_out[n] = std::max(tof_.max_range, mu_out[n - 1]);
+  sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu_out[n];
+  beam.nohit_in_arrays = true;
   return csqmiBeam(beam, config_.truncation_sigmas, s.csqmi);
 }
 

@@ -35,6 +35,9 @@ struct CsqmiBeam {
   int n = 0;
   double mu_nohit = 0.0;
   double sigma_nohit = 1.0;
+  // Fast path: mu[n] and sigma[n] already hold the no-hit event (mu_nohit, sigma_nohit are
+  // then ignored) and are read in place instead of copied.
+  bool nohit_in_arrays = false;
 };
 
 /// I_CS[O; z] in bits for one beam. truncation_sigmas = k > 0 keeps, in the double sums,
