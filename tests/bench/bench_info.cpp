@@ -4,9 +4,11 @@
 
 #include <vector>
 
+#include "../info/synthetic_map.hpp"
 #include "mmx/common/random.hpp"
 #include "mmx/info/csqmi.hpp"
 #include "mmx/info/thermal.hpp"
+#include "mmx/info/view_gain.hpp"
 
 namespace mmx {
 namespace {
@@ -83,6 +85,34 @@ void BM_ThermalMiBeam(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_ThermalMiBeam);
+
+// End to end per beam: a whole view (every pixel of both cameras, beam stride 1) cast
+// through a 5 x 5 x 3 m room map with unknown pockets and walls at the clamps. items = ToF
+// beams; the thermal beams ride along for mi_mi / cmi_mi.
+void BM_ViewScore(benchmark::State& state) {
+  using testing_maps::SyntheticMap;
+  SyntheticMap m(Vec3(-2.5, -2.5, 0), 0.1, Vec3i(50, 50, 30));
+  m.fill(Vec3(-9, -9, -9), Vec3(9, 9, 9), 0.97, 0.01);
+  m.fill(Vec3(-2.2, -2.2, 0.2), Vec3(2.2, 2.2, 2.8), 0.3, 1.0);  // observed, not saturated
+  m.fill(Vec3(0.5, -1.0, 0.5), Vec3(2.2, 1.0, 2.5), -1.0, 1.0);  // unknown block ahead
+  ViewGainConfig cfg;
+  cfg.strategy = static_cast<Strategy>(state.range(0));
+  cfg.beam_stride = 1;
+  const ViewGain gain(cfg, CameraConfig::tofDefaults(), CameraConfig::thermalDefaults());
+  ViewScratch scratch;
+  const MapView view = m.view();
+  std::vector<double> probability;
+  predictProbabilities(view, probability);
+  MapView fast = view;
+  fast.probability = probability.data();
+  int k = 0;
+  for (auto _ : state) {
+    const Isometry3 pose = poseFromXyzYaw(Vec3(-1.0, 0.0, 1.5), 0.05 * (k++ % 16));
+    benchmark::DoNotOptimize(gain.score(fast, pose, scratch));
+  }
+  state.SetItemsProcessed(state.iterations() * gain.numTofBeams());
+}
+BENCHMARK(BM_ViewScore)->Arg(0)->Arg(1)->Arg(2)->ArgName("strategy");
 
 }  // namespace
 }  // namespace mmx
