@@ -30,8 +30,9 @@ enum class OverlapPolicy {
 /// Config section `planner`.
 struct PlannerConfig {
   Strategy strategy = Strategy::kCmiMi;
-  int view_stride = 1;  // score every view_stride-th camera frame along a path
-  int beam_stride = 4;  // every beam_stride-th pixel per image axis
+  // Strides measured against full resolution (bench_planner --stride_study, MODEL.md sect. 5).
+  int view_stride = 5;  // score one in view_stride camera frames along a path
+  int beam_stride = 8;  // every beam_stride-th pixel per image axis
   OverlapPolicy overlap = OverlapPolicy::kSum;
   double replan_period = 1.0;      // s; also replan when the current path ends
   double truncation_sigmas = 4.0;  // CSQMI truncation window (sigmas), 0 = none
@@ -83,7 +84,7 @@ struct CandidateViews {
   std::vector<int> candidate_end_edge;     // last edge of each candidate's chain
   std::vector<double> candidate_duration;  // D(u) (s)
   std::vector<std::uint8_t> feasible;      // 1 = in U_feasible
-  int view_weight = 1;                     // frames each view stands for (the view stride)
+  std::vector<double> view_weight;         // frames each view stands for; empty = 1 each
 
   int numEdges() const { return static_cast<int>(edge_parent.size()); }
   int numCandidates() const { return static_cast<int>(candidate_end_edge.size()); }
@@ -133,9 +134,10 @@ class Planner {
   /// Score every feasible candidate and take argmax gain / duration (ties: lowest index).
   Selection select(const MapView& map, const CandidateViews& candidates) const;
 
-  /// Sensor poses along the candidates of `set` at the ToF frame times times view_stride
-  /// (candidate-relative times k * stride / rate_hz in (t_start, t_start + duration] of each
-  /// edge), with `candidate_ok` (FeasibilityChecker::check's) as the feasible set.
+  /// Sensor poses along the candidates of `set`: the ToF frames fall at candidate-relative
+  /// times k / rate_hz, k >= 1, each in the edge whose (t_start, t_start + duration] holds
+  /// it; of an edge's n frames, m = ceil(n / view_stride) evenly spread ones are scored, each
+  /// standing for n / m frames. `candidate_ok` (FeasibilityChecker::check's) is the feasible set.
   CandidateViews candidateViews(const CandidateSet& set,
                                 const std::vector<std::uint8_t>& candidate_ok) const;
 
