@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "mmx/map/ground_truth.hpp"
 #include "mmx/map/voxel_map.hpp"
 #include "mmx/scene/scene.hpp"
 #include "mmx/sensors/simulator.hpp"
@@ -33,6 +34,7 @@ struct Recording {
   std::vector<CameraFrame> tof, thermal;
   std::int64_t beams = 0;
   double max_range = 0.0;
+  TriangleMesh mesh;  // the ground truth's input
 };
 
 const Recording& recording() {
@@ -44,6 +46,7 @@ const Recording& recording() {
     const Scene scene = loadScene(sc);
     r.bounds_min = scene.boundsMin();
     r.bounds_max = scene.boundsMax();
+    r.mesh = scene.mesh();
     const SensorsConfig sensors;
     const CameraSimulator tof(sensors.tof, SensorKind::kDepth);
     const CameraSimulator th(sensors.thermal, SensorKind::kThermal);
@@ -88,7 +91,9 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
     for (std::size_t k = 0; k < rec.tof.size(); ++k)
       map.integrate(rec.tof[k], with_thermal ? &rec.thermal[k] : nullptr);
     entropy = map.spatialEntropy();
-    benchmark::DoNotOptimize(entropy);
+    // The const overload: the mutable one of benchmark 1.7 may put a double in a
+    // general-purpose register ("+m,r") and hand back garbage.
+    benchmark::DoNotOptimize(static_cast<const double&>(entropy));
   }
   omp_set_num_threads(saved);
   state.counters["beams_per_s"] =
@@ -141,6 +146,41 @@ void BM_Traverse(benchmark::State& state) {
   state.counters["cells_per_beam"] = static_cast<double>(cells) / beams;
 }
 BENCHMARK(BM_Traverse)->Arg(100)->Unit(benchmark::kMillisecond);
+
+// Ground truth of the office: voxelising the mesh once per run, and the per-frame metrics
+// on the map after the whole recording.
+void BM_GroundTruthVoxelize(benchmark::State& state) {
+  const Recording& rec = recording();
+  const VoxelMap map(mapConfig(0.1), rec.bounds_min, rec.bounds_max);
+  std::size_t cells = 0;
+  for (auto _ : state) {
+    const GroundTruth gt = voxelizeSurface(map.geometry(), rec.mesh.vertices, rec.mesh.indices,
+                                           rec.mesh.temperature, rec.mesh.source);
+    cells = gt.cells.size();
+    benchmark::DoNotOptimize(cells);
+  }
+  state.counters["triangles"] = static_cast<double>(rec.mesh.numTriangles());
+  state.counters["surface_cells"] = static_cast<double>(cells);
+}
+BENCHMARK(BM_GroundTruthVoxelize)->Unit(benchmark::kMillisecond);
+
+void BM_GroundTruthMetrics(benchmark::State& state) {
+  const Recording& rec = recording();
+  VoxelMap map(mapConfig(0.1), rec.bounds_min, rec.bounds_max);
+  for (std::size_t k = 0; k < rec.tof.size(); ++k) map.integrate(rec.tof[k], &rec.thermal[k]);
+  GroundTruthTracker tracker(voxelizeSurface(map.geometry(), rec.mesh.vertices, rec.mesh.indices,
+                                             rec.mesh.temperature, rec.mesh.source),
+                             MetricsConfig{});
+  double coverage = 0.0;
+  for (auto _ : state) {
+    coverage = tracker.update(map, 0.0).surface_coverage;
+    benchmark::DoNotOptimize(static_cast<const double&>(coverage));
+  }
+  state.counters["surface_coverage"] = coverage;
+  state.counters["thermal_coverage"] = tracker.metrics().thermal_coverage;
+  state.counters["thermal_rmse_degC"] = tracker.metrics().thermal_rmse;
+}
+BENCHMARK(BM_GroundTruthMetrics)->Unit(benchmark::kMicrosecond);
 
 #ifdef MMX_HAVE_OCTOMAP
 // The same frames as world-frame point clouds (converted once, not timed: OctoMap's input).
