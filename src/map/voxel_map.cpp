@@ -239,16 +239,31 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const Mat3 R_world_cam = tof.T_world_cam.linear();
   const Vec3 o_world = tof.T_world_cam.translation();
 
-  // Returns and their cells. A range below min_range is not a valid return (dropped); a
-  // range beyond max_range is treated as no return (cleared up to max_range or dropped).
+  // Returns, their cells, and the segments that clear free space. A range below min_range is
+  // not a valid return (dropped); a range beyond max_range is no return (cleared up to
+  // max_range or dropped, config.no_return). Independent per pixel.
+  const bool clear_no_return = config_.no_return == NoReturn::kClear;
+  const double max_range = tof.max_range;
+  const double min_range = tof.min_range;
+  tof_clear_end_.resize(static_cast<std::size_t>(n_tof));
+  tof_clears_.resize(static_cast<std::size_t>(n_tof));
+  const int threads = n_tof >= 512 ? omp_get_max_threads() : 1;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int k = 0; k < n_tof; ++k) {
-    const float r = tof.values[static_cast<std::size_t>(k)];
-    tof_hit_cell_[static_cast<std::size_t>(k)] = -1;
-    if (!(r >= tof.min_range && r <= tof.max_range)) continue;
-    const Vec3 p = o_world + static_cast<double>(r) * (R_world_cam * tof_rays_cam_[k]);
-    tof_points_world_[static_cast<std::size_t>(k)] = p;
-    const Vec3i c = geometry_.cellOf(p);
-    if (geometry_.inside(c)) tof_hit_cell_[static_cast<std::size_t>(k)] = geometry_.index(c);
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const float r = tof.values[kk];
+    tof_hit_cell_[kk] = -1;
+    tof_clears_[kk] = 0;
+    const bool is_return = r >= min_range && r <= max_range;
+    if (!is_return && (r < min_range || !clear_no_return)) continue;
+    const Vec3 ray_world = R_world_cam * tof_rays_cam_[kk];
+    const Vec3 end = o_world + (is_return ? static_cast<double>(r) : max_range) * ray_world;
+    tof_clears_[kk] = 1;
+    tof_clear_end_[kk] = end;
+    if (!is_return) continue;
+    tof_points_world_[kk] = end;
+    const Vec3i c = geometry_.cellOf(end);
+    if (geometry_.inside(c)) tof_hit_cell_[kk] = geometry_.index(c);
   }
 
   // Thermal association (Sect. III-B) before the occupancy update, because case 2 must see
@@ -299,9 +314,9 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       const Vec3 ray = R_world_th * thermal_rays_cam_[static_cast<std::size_t>(j)];
       const Vec3 end = o_th + thermal->max_range * ray;
       std::int64_t found = -1;
-      const double min_range = thermal->min_range;
+      const double th_min_range = thermal->min_range;
       traverseSegment(geometry_, o_th, end, [&](std::int64_t i, double, double t1) {
-        if (t1 < min_range || !occupied(i)) return true;
+        if (t1 < th_min_range || !occupied(i)) return true;
         found = i;
         return false;
       });
@@ -314,57 +329,39 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     }
   }
 
-  // Occupancy, hits first: one hit update per cell holding at least one return, eq. (3).
-  std::int64_t spatial_delta = 0;
+  // Occupancy, hits first: one hit update per cell holding at least one return, eq. (3),
+  // claimed like the misses below.
+  std::int64_t spatial_delta = 0, hits = 0;
+  const float hit_step = hit_ - l0_;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) \
+    reduction(+ : spatial_delta, hits)
   for (int k = 0; k < n_tof; ++k) {
     const std::int64_t i = tof_hit_cell_[static_cast<std::size_t>(k)];
     if (i < 0) continue;
     std::atomic<std::uint32_t>& st = stamp_[idx(i)];
-    const std::uint32_t seen = st.load(std::memory_order_relaxed);
+    std::uint32_t seen = st.load(std::memory_order_relaxed);
     if (seen == hit_tag) continue;
-    st.store(hit_tag, std::memory_order_relaxed);
+    if (!st.compare_exchange_strong(seen, hit_tag, std::memory_order_relaxed)) continue;
     if (seen == 0) flags_[idx(i)] |= kKnown;
     float& l = log_odds_[idx(i)];
     const std::int64_t before = spatialQuantaMemo(l);
-    l = std::clamp(l + hit_ - l0_, lmin_, lmax_);
+    l = std::clamp(l + hit_step, lmin_, lmax_);
     spatial_delta += spatialQuantaMemo(l) - before;
-    ++stats.hit_cells;
+    ++hits;
   }
+  stats.hit_cells = hits;
 
   // Misses: every cell a beam passes through before its return (or up to max_range for a
   // beam without return), once per frame, never a cell holding a return. Beams run in
   // parallel; a cell is claimed by exactly one beam through a compare-and-swap on its
   // stamp, and the update does not depend on which beam claims it, so the result (and the
   // integer entropy sum) is the same for any number of threads.
-  const bool clear_no_return = config_.no_return == NoReturn::kClear;
-  const double max_range = tof.max_range;
-  const double min_range = tof.min_range;
-  // Segment ends of the beams that clear free space.
-  tof_clear_end_.resize(static_cast<std::size_t>(n_tof));
-  tof_clears_.resize(static_cast<std::size_t>(n_tof));
-  for (int k = 0; k < n_tof; ++k) {
-    const float r = tof.values[static_cast<std::size_t>(k)];
-    double length = 0.0;
-    bool clears = true;
-    if (r >= min_range && r <= max_range) {
-      length = r;
-    } else if (r < min_range || !clear_no_return) {
-      clears = false;
-    } else {
-      length = max_range;  // NaN (no return) or beyond max_range
-    }
-    tof_clears_[static_cast<std::size_t>(k)] = clears;
-    if (clears)
-      tof_clear_end_[static_cast<std::size_t>(k)] =
-          o_world + length * (R_world_cam * tof_rays_cam_[static_cast<std::size_t>(k)]);
-  }
   const MissKernel kernel{
       geometry_, log_odds_.data(), flags_.data(), stamp_.get(), entropy_memo_.get(),
       miss_tag,  miss_ - l0_,      lmin_,         lmax_};
   std::int64_t misses = 0;
   const Vec3* ends = tof_clear_end_.data();
   const std::uint8_t* clears = tof_clears_.data();
-  const int threads = n_tof >= 512 ? omp_get_max_threads() : 1;
   if (claimed_.size() < static_cast<std::size_t>(threads))
     claimed_.resize(static_cast<std::size_t>(threads));
   if (threads > 1) {
