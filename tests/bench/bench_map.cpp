@@ -109,6 +109,10 @@ BENCHMARK_CAPTURE(BM_VoxelMap, tof, false)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)->Args({100, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)
+    ->Args({100, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // The shared traversal alone over the same beams, up to the return or max range: what the
 // gains and collision checks pay per beam, and the cells a beam crosses.
