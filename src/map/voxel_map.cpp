@@ -111,6 +111,7 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
       !(c.log_odds_miss < c.log_odds_prior))
     throw std::invalid_argument(
         "map: need log_odds_min <= log_odds_prior <= log_odds_max and miss < prior < hit");
+  if (c.threads < 0) throw std::invalid_argument("map: threads must be >= 0");
   if (!(c.thermal_prior_variance > 0.0) || !(c.thermal_min_variance > 0.0))
     throw std::invalid_argument("map: thermal variances must be > 0");
   if (!(bounds_min.array() <= bounds_max.array()).all())
@@ -247,7 +248,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const double min_range = tof.min_range;
   tof_clear_end_.resize(static_cast<std::size_t>(n_tof));
   tof_clears_.resize(static_cast<std::size_t>(n_tof));
-  const int threads = n_tof >= 512 ? omp_get_max_threads() : 1;
+  const int max_threads = config_.threads == 0 ? omp_get_max_threads() : config_.threads;
+  const int threads = n_tof >= 512 ? std::max(1, max_threads) : 1;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int k = 0; k < n_tof; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);

@@ -6,7 +6,6 @@
 //
 //   build/tests/bench_map [--benchmark_min_time=2]
 #include <benchmark/benchmark.h>
-#include <omp.h>
 
 #include <cstdio>
 #include <limits>
@@ -77,16 +76,15 @@ MapConfig mapConfig(double resolution) {
 }
 
 // VoxelMap: each iteration integrates the whole recording into a fresh map (construction
-// not timed). range(0) = resolution in mm, range(1) = OpenMP threads.
+// not timed). range(0) = resolution in mm, range(1) = MapConfig::threads.
 void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
   const Recording& rec = recording();
-  const double res = state.range(0) * 1e-3;
-  const int saved = omp_get_max_threads();
-  omp_set_num_threads(static_cast<int>(state.range(1)));
+  MapConfig config = mapConfig(state.range(0) * 1e-3);
+  config.threads = static_cast<int>(state.range(1));
   double entropy = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
-    VoxelMap map(mapConfig(res), rec.bounds_min, rec.bounds_max);
+    VoxelMap map(config, rec.bounds_min, rec.bounds_max);
     state.ResumeTiming();
     for (std::size_t k = 0; k < rec.tof.size(); ++k)
       map.integrate(rec.tof[k], with_thermal ? &rec.thermal[k] : nullptr);
@@ -95,7 +93,6 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
     // general-purpose register ("+m,r") and hand back garbage.
     benchmark::DoNotOptimize(static_cast<const double&>(entropy));
   }
-  omp_set_num_threads(saved);
   state.counters["beams_per_s"] =
       benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);

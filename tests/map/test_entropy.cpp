@@ -116,13 +116,15 @@ TEST_P(EntropyIncremental, EqualsTheFullSumsAfterRandomFrames) {
 INSTANTIATE_TEST_SUITE_P(Configs, EntropyIncremental, ::testing::Values(0, 1, 2));
 
 TEST(Determinism, SameMapForAnyNumberOfThreads) {
+  // threads = 1, 2, 3, and 0 (the OpenMP default, set here to 2).
   const World w = warmRoom();
   const Flight f = randomFlight(w, 8, 77);
-  MapConfig c;
   std::vector<VoxelMap> maps;
-  for (int threads : {1, 2, 3}) {
+  for (int threads : {1, 2, 3, 0}) {
+    MapConfig c;
+    c.threads = threads;
     const int saved = omp_get_max_threads();
-    omp_set_num_threads(threads);
+    omp_set_num_threads(2);
     maps.emplace_back(c, w.room.lo, w.room.hi);
     for (std::size_t k = 0; k < f.tof.size(); ++k) maps.back().integrate(f.tof[k], &f.thermal[k]);
     omp_set_num_threads(saved);
@@ -161,7 +163,7 @@ TEST(MapConfig, VisitListsEveryKeyAndDefaultsPassTheChecks) {
   MapConfig c;
   KeyCollector v;
   c.visit(v);
-  EXPECT_EQ(v.keys.size(), 17u);
+  EXPECT_EQ(v.keys.size(), 18u);
   EXPECT_TRUE(v.failed_checks.empty());
   for (const char* k : {"resolution", "margin", "log_odds_hit", "log_odds_miss", "no_return",
                         "memory_budget_mb", "thermal_prior_variance", "thermal_noise"})

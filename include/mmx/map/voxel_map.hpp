@@ -51,6 +51,10 @@ struct MapConfig {
   double free_probability = 0.45;     // free(i): known and p(o) < this
   NoReturn no_return = NoReturn::kClear;
   double memory_budget_mb = 1024.0;  // construction refuses larger grids (MapBudgetError)
+  // OpenMP threads of integrate(): 1 = serial (about 1 ms a frame pair on the office, so
+  // the default; parallel regions 5 times a simulated second only pay on an idle machine),
+  // 0 = the OpenMP default (OMP_NUM_THREADS), n = at most n. Results do not depend on it.
+  int threads = 1;
   // Thermal layer, eqs. (4)-(6).
   double thermal_prior_variance = 1.0;  // sigma_m^2 of a cell never observed (degC^2)
   double thermal_process_noise = 0.0;   // sigma_q^2 (degC^2), 0 = stationary, as in the paper
@@ -79,6 +83,10 @@ struct MapConfig {
     v.choice("no_return", no_return, {{"clear", NoReturn::kClear}, {"ignore", NoReturn::kIgnore}},
              "ToF beams without a return: clear free space up to max range, or ignore them");
     v.field("memory_budget_mb", memory_budget_mb, "largest grid allowed (MiB)", Range::positive());
+    v.field("threads", threads,
+            "OpenMP threads of the map update: 1 = serial, 0 = OpenMP default (results are the "
+            "same for any value)",
+            Range::atLeast(0));
     v.field("thermal_prior_variance", thermal_prior_variance,
             "temperature variance of an unobserved cell (degC^2)", Range::positive());
     v.field("thermal_process_noise", thermal_process_noise,
@@ -148,9 +156,9 @@ inline double gaussianEntropyBits(double var) {
 ///
 /// Thread-safety: const members may be called concurrently from any number of threads;
 /// integrate() must not run concurrently with any other member (it parallelises itself with
-/// OpenMP over the ToF beams). Results are bit-identical whatever the number of OpenMP
-/// threads. Movable, not copyable. The entropies sum over every cell of the grid, margin
-/// included, so only their differences (information gained) are meaningful.
+/// OpenMP over the ToF beams when config.threads != 1). Results are bit-identical whatever
+/// the number of threads. Movable, not copyable. The entropies sum over every cell of the grid,
+/// margin included, so only their differences (information gained) are meaningful.
 class VoxelMap {
  public:
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
