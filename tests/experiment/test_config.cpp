@@ -167,7 +167,7 @@ TEST(Config, ConfigsReadmeHoldsTheCurrentReference) {
   std::stringstream s;
   s << in.rdbuf();
   EXPECT_NE(s.str().find(configReference()), std::string::npos)
-      << "configs/README.md is stale: regenerate its table with `mmexplore validate --reference`";
+      << "configs/README.md is stale: run scripts/gen_config_reference.sh";
 }
 
 TEST(Config, BundledConfigsAreValid) {
