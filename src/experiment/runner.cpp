@@ -175,6 +175,11 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       {
         StageTimer timer(times.map);
         map.integrate(depth, &heat);
+        // Where the vehicle is, is free: it can always fly back the way it came.
+        if (config.run.mark_vehicle_free) {
+          map.markFree(T_world_body.translation(),
+                       Vec3(vc.collision_radius, vc.collision_radius, vc.collision_half_height));
+        }
       }
       StageTimer timer(times.metrics);
       const MapMetrics& m = tracker.update(map, t);
@@ -193,9 +198,12 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
     }
     if (k == total_steps) break;
 
-    // Replan at the end of the executed primitive, from its (lattice) end state.
-    if (reference.empty() || t - t_ref0 >= reference.duration() - 1e-9) {
-      if (!reference.empty()) plan_start = reference.sample(reference.duration());
+    // Receding horizon: replan every replan_period, or when the executed primitive ends,
+    // from the reference state at that time, so that every second the path ahead is checked
+    // against what the cameras have seen meanwhile.
+    const double horizon = std::min(reference.duration(), config.planner.replan_period);
+    if (reference.empty() || t - t_ref0 >= horizon - 1e-9) {
+      if (!reference.empty()) plan_start = reference.sample(t - t_ref0);
       StageTimer timer(times.planning);
       const auto w0 = Clock::now();
       const PlanOutcome plan = planner.plan(map, plan_start);

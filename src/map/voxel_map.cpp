@@ -440,4 +440,31 @@ void VoxelMap::updateThermal(const ThermalObservation* obs, std::size_t n) {
   thermal_entropy_q_ += thermalQuanta(var) - before;
 }
 
+std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes) {
+  const Vec3i lo = geometry_.cellOf(center - semi_axes).cwiseMax(Vec3i::Zero());
+  const Vec3i hi = geometry_.cellOf(center + semi_axes).cwiseMin(geometry_.dims - Vec3i::Ones());
+  const double half = 0.5 * geometry_.resolution;
+  std::int64_t marked = 0, spatial_delta = 0;
+  for (int z = lo.z(); z <= hi.z(); ++z) {
+    for (int y = lo.y(); y <= hi.y(); ++y) {
+      for (int x = lo.x(); x <= hi.x(); ++x) {
+        const std::int64_t i = geometry_.index(x, y, z);
+        if (flags_[idx(i)] & kKnown) continue;
+        // Closest point of the cell to the centre, in the ellipsoid's unit space.
+        const Vec3 c = geometry_.center(Vec3i(x, y, z));
+        const Vec3 d = (center - c).cwiseMax(-Vec3::Constant(half)).cwiseMin(Vec3::Constant(half));
+        if (((c + d - center).cwiseQuotient(semi_axes)).squaredNorm() >= 1.0) continue;
+        flags_[idx(i)] |= kKnown;
+        float& l = log_odds_[idx(i)];
+        const std::int64_t before = spatialQuantaMemo(l);
+        l = std::clamp(l + (miss_ - l0_), lmin_, lmax_);
+        spatial_delta += spatialQuantaMemo(l) - before;
+        ++marked;
+      }
+    }
+  }
+  spatial_entropy_q_ += spatial_delta;
+  return marked;
+}
+
 }  // namespace mmx

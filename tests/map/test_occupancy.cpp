@@ -200,3 +200,28 @@ TEST(Occupancy, RoomWallsBecomeOccupiedAndTheInsideFree) {
 
 }  // namespace
 }  // namespace mmx
+
+namespace mmx {
+namespace {
+
+TEST(MarkFree, UnknownCellsInTheVehicleVolumeBecomeFreeObservedOnesStay) {
+  MapConfig c;
+  c.resolution = 0.1;
+  c.margin = 0.0;
+  VoxelMap map(c, Vec3(0, 0, 0), Vec3(2, 2, 2));
+  const Vec3 center(1.0, 1.0, 1.0), axes(0.34, 0.34, 0.1);
+  const std::int64_t n = map.markFree(center, axes);
+  EXPECT_GT(n, 0);
+  EXPECT_EQ(map.spatialEntropy(), map.spatialEntropyFull());
+  const GridGeometry& g = map.geometry();
+  EXPECT_TRUE(map.free(g.index(g.cellOf(center))));
+  EXPECT_TRUE(map.free(g.index(g.cellOf(center + Vec3(0.3, 0, 0)))));
+  EXPECT_FALSE(map.known(g.index(g.cellOf(center + Vec3(0, 0, 0.25)))));  // above the volume
+  EXPECT_FALSE(map.known(g.index(g.cellOf(center + Vec3(0.45, 0, 0)))));  // beside it
+  // A second call marks nothing: every cell is known now.
+  EXPECT_EQ(map.markFree(center, axes), 0);
+  EXPECT_EQ(map.spatialEntropy(), map.spatialEntropyFull());
+}
+
+}  // namespace
+}  // namespace mmx

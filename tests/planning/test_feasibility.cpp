@@ -278,10 +278,47 @@ TEST(Feasibility, StopAndHoverAlwaysRemains) {
     s.v = 0.25 * speed * Vec3(std::cos(1.0), std::sin(1.0), 0.0);
     const CandidateSet set = lattice(2).expand(s);
     const FeasibilityResult r = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
-    EXPECT_EQ(r.num_feasible, 1);
+    EXPECT_GE(r.num_feasible, 1);
     EXPECT_EQ(r.candidate_ok.back(), 1);
     EXPECT_TRUE(set.candidates.back().hover);
+    // In solid rock only the cells the vehicle already overlaps are exempt: a feasible
+    // candidate other than hover never leaves its start position (it turns on the spot).
+    for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
+      if (!r.candidate_ok[k]) continue;
+      for (int e : set.chain(static_cast<int>(k))) {
+        const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
+        for (int q = edge.sample_begin; q < edge.sample_end; ++q)
+          EXPECT_LT((set.samples[static_cast<size_t>(q)] - s.p).norm(), 1e-6) << "candidate " << k;
+      }
+    }
   }
+}
+
+TEST(Feasibility, AnOccupiedCellTheVehicleOverlapsDoesNotPinItDown) {
+  // A wall in the cells x in [0.3, 0.4): the vehicle (radius 0.34) at the origin overlaps
+  // them by 4 cm, as after a tracking error next to a wall. Moving away from the wall or along it
+  // at a distance stays possible; moving into the wall does not.
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);  // free
+  for (int z = 0; z < 35; ++z)
+    for (int y = 0; y < 60; ++y)
+      map.state[static_cast<size_t>(map.g.index(33, y, z))] = 2;  // cells x in [0.3, 0.4)
+  // Facing away from the wall (the lattice only moves forward and sideways), and facing it.
+  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), kPi));
+  const FeasibilityResult r = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
+  const CandidateSet facing = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
+  const FeasibilityResult rf = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, facing);
+  for (std::size_t k = 0; k + 1 < facing.candidates.size(); ++k) {
+    const Vec3 end = facing.edges[static_cast<size_t>(facing.candidates[k].end_edge)].end_p;
+    if (end.x() > 0.1) EXPECT_FALSE(rf.candidate_ok[k]) << "candidate " << k << " into the wall";
+  }
+  int away = 0, into = 0;
+  for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
+    const Vec3 end = set.edges[static_cast<size_t>(set.candidates[k].end_edge)].end_p;
+    if (r.candidate_ok[k] && end.x() < -0.1) ++away;
+    if (r.candidate_ok[k] && end.x() > 0.1) ++into;
+  }
+  EXPECT_GT(away, 0);
+  EXPECT_EQ(into, 0);
 }
 
 TEST(Feasibility, SamplesAreDenseEnough) {

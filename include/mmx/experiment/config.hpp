@@ -28,6 +28,7 @@ struct RunConfig {
   double start_yaw_deg = 0.0;
   enum class OnCrash { kEnd, kHover };
   OnCrash on_crash = OnCrash::kEnd;
+  bool mark_vehicle_free = true;
 
   template <class V>
   void visit(V& v) {
@@ -39,6 +40,9 @@ struct RunConfig {
     v.field("start_yaw_deg", start_yaw_deg, "take-off heading (deg)");
     v.choice("on_crash", on_crash, {{"end", OnCrash::kEnd}, {"hover", OnCrash::kHover}},
              "contact with the mesh: end the run, or stop and hover");
+    v.field("mark_vehicle_free", mark_vehicle_free,
+            "each frame, unknown cells within the vehicle's collision volume become free (it "
+            "is there), so that it can fly back the way it came");
   }
 };
 

@@ -1,7 +1,8 @@
 #pragma once
 // One exploration experiment end to end (DESIGN.md "Data flow"): physics at a fixed step,
 // both cameras at their rate from the true pose, map integration, ground-truth metrics,
-// replanning at the end of each executed primitive; simulated time only, no sleeping.
+// replanning every planner.replan_period (or at the end of the executed primitive) from the
+// reference state; simulated time only, no sleeping.
 #include <atomic>
 #include <ostream>
 #include <stdexcept>

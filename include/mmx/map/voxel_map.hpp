@@ -233,6 +233,12 @@ class VoxelMap {
   /// thermal camera, by config.thermal_noise, floored at thermal_min_variance.
   double thermalMeasurementVariance(double p_occupied, double r_m) const;
 
+  /// The vehicle's own volume is free space: every still-unknown cell overlapping the
+  /// axis-aligned ellipsoid (centre, semi-axes, m) gets one miss update (eq. (3)), so that
+  /// the vehicle can always fly back through where it has been. Observed cells are left as
+  /// they are. Returns the number of cells marked.
+  std::int64_t markFree(const Vec3& center, const Vec3& semi_axes);
+
   /// Number of integrate() calls so far.
   std::int64_t framesIntegrated() const { return frames_; }
 

@@ -92,8 +92,11 @@ class FeasibilityChecker {
     const GridGeometry& mg = map.geometry();
     const Vec3i& d = local.geometry.dims;
     const bool unknown_blocked = config_.unknown_is_blocked;
-    // Copy the cells' state once; outside the map counts as unknown, except where the vehicle
-    // is at the start (that space is free: the vehicle is in it).
+    // Copy the cells' state once; outside the map counts as unknown. Cells the vehicle
+    // overlaps at the start never block: it is there (unknown cells there are free space),
+    // and an occupied cell it already overlaps (a cell is coarser than the surface in it,
+    // and tracking is not exact) must not pin it in place: it may move wherever it overlaps
+    // no further blocked cell, i.e. away from the obstacle.
     const Vec3i start_lo = mg.cellOf(set.origin - axes_), start_hi = mg.cellOf(set.origin + axes_);
     for (int z = 0; z < d.z(); ++z)
       for (int y = 0; y < d.y(); ++y)
@@ -101,13 +104,11 @@ class FeasibilityChecker {
           const Vec3i c = local.map_offset + Vec3i(x, y, z);
           const bool inside = mg.inside(c);
           const std::int64_t i = inside ? mg.index(c) : -1;
-          std::uint8_t b = inside && map.occupied(i);
-          if (!b && unknown_blocked && !(inside && map.known(i))) {
-            const bool near_start = (c.array() >= start_lo.array()).all() &&
-                                    (c.array() <= start_hi.array()).all() &&
-                                    overlapsVehicle(mg, c, set.origin);
-            b = !near_start;
-          }
+          std::uint8_t b =
+              (inside && map.occupied(i)) || (unknown_blocked && !(inside && map.known(i)));
+          if (b && (c.array() >= start_lo.array()).all() && (c.array() <= start_hi.array()).all() &&
+              overlapsVehicle(mg, c, set.origin))
+            b = 0;
           local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = b;
         }
     return checkBlocked(local, set);
