@@ -220,4 +220,20 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
   return r;
 }
 
+void FeasibilityChecker::leaveStartContact(const GridGeometry& g, const std::vector<Vec3i>& cells,
+                                           const CandidateSet& set,
+                                           FeasibilityResult& result) const {
+  for (std::size_t k = 0; k < set.candidates.size(); ++k) {
+    if (!result.candidate_ok[k] || set.candidates[k].hover) continue;
+    const Vec3& end = set.edges[static_cast<std::size_t>(set.candidates[k].end_edge)].end_p;
+    for (const Vec3i& c : cells) {
+      if (overlapsVehicle(g, c, end)) {
+        result.candidate_ok[k] = 0;
+        --result.num_feasible;
+        break;
+      }
+    }
+  }
+}
+
 }  // namespace mmx

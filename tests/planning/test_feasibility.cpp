@@ -281,16 +281,9 @@ TEST(Feasibility, StopAndHoverAlwaysRemains) {
     EXPECT_GE(r.num_feasible, 1);
     EXPECT_EQ(r.candidate_ok.back(), 1);
     EXPECT_TRUE(set.candidates.back().hover);
-    // In solid rock only the cells the vehicle already overlaps are exempt: a feasible
-    // candidate other than hover never leaves its start position (it turns on the spot).
-    for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
-      if (!r.candidate_ok[k]) continue;
-      for (int e : set.chain(static_cast<int>(k))) {
-        const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
-        for (int q = edge.sample_begin; q < edge.sample_end; ++q)
-          EXPECT_LT((set.samples[static_cast<size_t>(q)] - s.p).norm(), 1e-6) << "candidate " << k;
-      }
-    }
+    // In solid rock the cells the vehicle overlaps at the start may be crossed but must be
+    // left, which no candidate can: only hover remains.
+    EXPECT_EQ(r.num_feasible, 1);
   }
 }
 

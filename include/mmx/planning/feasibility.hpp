@@ -93,11 +93,12 @@ class FeasibilityChecker {
     const Vec3i& d = local.geometry.dims;
     const bool unknown_blocked = config_.unknown_is_blocked;
     // Copy the cells' state once; outside the map counts as unknown. Cells the vehicle
-    // overlaps at the start never block: it is there (unknown cells there are free space),
-    // and an occupied cell it already overlaps (a cell is coarser than the surface in it,
-    // and tracking is not exact) must not pin it in place: it may move wherever it overlaps
-    // no further blocked cell, i.e. away from the obstacle.
+    // overlaps at the start do not block its way: it is there (unknown cells there are free
+    // space), and an occupied cell it already overlaps (a cell is coarser than the surface in
+    // it, and tracking is not exact) must not pin it in place. Such an occupied cell must be
+    // left, though: a candidate is only feasible if its end is clear of them (below).
     const Vec3i start_lo = mg.cellOf(set.origin - axes_), start_hi = mg.cellOf(set.origin + axes_);
+    std::vector<Vec3i> start_occupied;
     for (int z = 0; z < d.z(); ++z)
       for (int y = 0; y < d.y(); ++y)
         for (int x = 0; x < d.x(); ++x) {
@@ -107,11 +108,15 @@ class FeasibilityChecker {
           std::uint8_t b =
               (inside && map.occupied(i)) || (unknown_blocked && !(inside && map.known(i)));
           if (b && (c.array() >= start_lo.array()).all() && (c.array() <= start_hi.array()).all() &&
-              overlapsVehicle(mg, c, set.origin))
+              overlapsVehicle(mg, c, set.origin)) {
+            if (inside && map.occupied(i)) start_occupied.push_back(c);
             b = 0;
+          }
           local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = b;
         }
-    return checkBlocked(local, set);
+    FeasibilityResult result = checkBlocked(local, set);
+    if (!start_occupied.empty()) leaveStartContact(mg, start_occupied, set, result);
+    return result;
   }
 
   /// The box of map cells that covers every sample of `set` with a margin of the semi-axes
@@ -121,6 +126,11 @@ class FeasibilityChecker {
   /// Whether cell c of grid g overlaps the vehicle's ellipsoid centred at p (the collision
   /// test of the header comment).
   bool overlapsVehicle(const GridGeometry& g, const Vec3i& c, const Vec3& p) const;
+
+  /// Rejects the candidates (hover excepted) whose end still overlaps one of the occupied
+  /// cells the vehicle overlapped at the start, so that such contact is only ever left.
+  void leaveStartContact(const GridGeometry& g, const std::vector<Vec3i>& cells,
+                         const CandidateSet& set, FeasibilityResult& result) const;
 
   /// The check proper, on a filled local grid.
   FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set) const;
