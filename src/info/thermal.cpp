@@ -13,20 +13,8 @@ double occupancyAfterHit(double p, double delta) {
 }
 
 double thermalNoiseVariance(const ThermalModel& m, double p, double range_m) {
-  const double sensor_sigma = m.noise_sigma0 + m.noise_sigma_per_m * range_m;
-  double v = 0.0;
-  switch (m.noise) {
-    case ThermalNoiseKind::kOccupancy:
-      v = 1.0 - p;  // eq. (9)'s sigma_r^2
-      break;
-    case ThermalNoiseKind::kOccupancyPlusSensor:
-      v = 1.0 - p + sensor_sigma * sensor_sigma;
-      break;
-    case ThermalNoiseKind::kSensor:
-      v = sensor_sigma * sensor_sigma;
-      break;
-  }
-  return std::max(v, m.min_noise_variance);
+  return thermalNoiseVariance(m.noise, m.noise_sigma0, m.noise_sigma_per_m, m.min_noise_variance, p,
+                              range_m);
 }
 
 double gaussianMiBits(double var, double noise_var) {

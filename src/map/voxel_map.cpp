@@ -183,21 +183,9 @@ double VoxelMap::thermalEntropyFull() const {
 }
 
 double VoxelMap::thermalMeasurementVariance(double p_occupied, double r_m) const {
-  const double sensor_sigma =
-      config_.thermal_noise_sigma0 + config_.thermal_noise_sigma_per_m * r_m;
-  double var = 0.0;
-  switch (config_.thermal_noise) {
-    case ThermalNoise::kOccupancy:  // eq. (9): sigma_r^2 = 1 - p(o)
-      var = 1.0 - p_occupied;
-      break;
-    case ThermalNoise::kOccupancyPlusSensor:
-      var = 1.0 - p_occupied + sensor_sigma * sensor_sigma;
-      break;
-    case ThermalNoise::kSensor:
-      var = sensor_sigma * sensor_sigma;
-      break;
-  }
-  return std::max(var, config_.thermal_min_variance);
+  return thermalNoiseVariance(config_.thermal_noise, config_.thermal_noise_sigma0,
+                              config_.thermal_noise_sigma_per_m, config_.thermal_min_variance,
+                              p_occupied, r_m);
 }
 
 void VoxelMap::nextStamp() {

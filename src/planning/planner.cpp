@@ -22,17 +22,7 @@ ViewGainConfig viewGainConfig(const PlannerConfig& c, const ThermalModel& therma
 
 ThermalModel thermalModelFromMap(const MapConfig& mc) {
   ThermalModel m;
-  switch (mc.thermal_noise) {
-    case ThermalNoise::kOccupancy:
-      m.noise = ThermalNoiseKind::kOccupancy;
-      break;
-    case ThermalNoise::kOccupancyPlusSensor:
-      m.noise = ThermalNoiseKind::kOccupancyPlusSensor;
-      break;
-    case ThermalNoise::kSensor:
-      m.noise = ThermalNoiseKind::kSensor;
-      break;
-  }
+  m.noise = mc.thermal_noise;
   m.noise_sigma0 = mc.thermal_noise_sigma0;
   m.noise_sigma_per_m = mc.thermal_noise_sigma_per_m;
   m.min_noise_variance = mc.thermal_min_variance;

@@ -302,7 +302,9 @@ TEST(Feasibility, AnOccupiedCellTheVehicleOverlapsDoesNotPinItDown) {
   const FeasibilityResult rf = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, facing);
   for (std::size_t k = 0; k + 1 < facing.candidates.size(); ++k) {
     const Vec3 end = facing.edges[static_cast<size_t>(facing.candidates[k].end_edge)].end_p;
-    if (end.x() > 0.1) EXPECT_FALSE(rf.candidate_ok[k]) << "candidate " << k << " into the wall";
+    if (end.x() > 0.1) {
+      EXPECT_FALSE(rf.candidate_ok[k]) << "candidate " << k << " into the wall";
+    }
   }
   int away = 0, into = 0;
   for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {

@@ -17,14 +17,12 @@
 // Thread-safety: every function is reentrant and keeps no state.
 #include <cstdint>
 
+#include "mmx/map/voxel_map.hpp"
+
 namespace mmx {
 
-/// sigma_r^2 of a thermal observation, as the map computes it (MapConfig::thermal_noise).
-enum class ThermalNoiseKind {
-  kOccupancy,            // 1 - p(o)                       (eq. 9)
-  kOccupancyPlusSensor,  // 1 - p(o) + (sigma0 + sigma_per_m * r)^2
-  kSensor,               // (sigma0 + sigma_per_m * r)^2
-};
+/// sigma_r^2 of a thermal observation: the map's model (MapConfig::thermal_noise).
+using ThermalNoiseKind = ThermalNoise;
 
 /// Which form of MI scores the mi_mi thermal term of one Gaussian cell.
 enum class ThermalMiForm {

@@ -37,6 +37,27 @@ enum class ThermalNoise {
   kSensor,               // sigma_r^2 = (sigma0 + sigma_per_m * r)^2
 };
 
+/// sigma_r^2 of a thermal observation of a cell with occupancy p at range r_m (m) from the
+/// thermal camera, floored at min_variance: the one formula the map's update and the
+/// planner's prediction share.
+inline double thermalNoiseVariance(ThermalNoise kind, double sigma0, double sigma_per_m,
+                                   double min_variance, double p, double r_m) {
+  const double sensor_sigma = sigma0 + sigma_per_m * r_m;
+  double var = 0.0;
+  switch (kind) {
+    case ThermalNoise::kOccupancy:  // eq. (9): sigma_r^2 = 1 - p(o)
+      var = 1.0 - p;
+      break;
+    case ThermalNoise::kOccupancyPlusSensor:
+      var = 1.0 - p + sensor_sigma * sensor_sigma;
+      break;
+    case ThermalNoise::kSensor:
+      var = sensor_sigma * sensor_sigma;
+      break;
+  }
+  return var > min_variance ? var : min_variance;
+}
+
 /// Config section `map`. Log-odds values are natural-log odds, eq. (1).
 struct MapConfig {
   double resolution = 0.1;  // cell edge (m)
