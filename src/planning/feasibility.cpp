@@ -172,12 +172,17 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
     return false;
   };
 
+  // Altitude band: [z_min, z_max], widened to the start's altitude if the vehicle is outside
+  // it (a stop from a descent can overshoot), so that it can always climb back.
+  const double z_lo = std::min(config_.z_min, set.origin.z());
+  const double z_hi = std::max(config_.z_max, set.origin.z());
+
   // Own samples of an edge.
   auto ownOk = [&](const LatticeEdge& edge, std::int64_t& n_exact) -> std::uint8_t {
     if (!edge.within_limits) return 0;
     for (int s = edge.sample_begin; s < edge.sample_end; ++s) {
       const Vec3& p = set.samples[static_cast<size_t>(s)];
-      if (p.z() < config_.z_min || p.z() > config_.z_max) return 0;
+      if (p.z() < z_lo || p.z() > z_hi) return 0;
       if (!any_blocked) continue;
       Vec3i c = g.cellOf(p);
       for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k], 0, dims[k] - 1);

@@ -400,3 +400,34 @@ TEST(Feasibility, VoxelMapWallSeenByTheToFCamera) {
 
 }  // namespace
 }  // namespace mmx
+
+namespace mmx {
+namespace {
+
+TEST(Feasibility, BelowTheAltitudeBandTheVehicleCanClimbBack) {
+  // The vehicle at z = 0.27, below z_min = 0.33 (a stop from a descent overshot): candidates
+  // that do not go lower stay feasible; the band is not widened when it starts inside.
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  const CandidateSet low = lattice(1).expand(startAt(Vec3(0.0, 0.0, 0.27), 0.0));
+  const FeasibilityResult r = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, low);
+  int up = 0;
+  for (std::size_t k = 0; k + 1 < low.candidates.size(); ++k) {
+    const Vec3 end = low.edges[static_cast<size_t>(low.candidates[k].end_edge)].end_p;
+    if (end.z() < 0.27 - 1e-6) {
+      EXPECT_FALSE(r.candidate_ok[k]) << "candidate " << k;
+    }
+    if (end.z() > 0.5 && r.candidate_ok[k]) ++up;
+  }
+  EXPECT_GT(up, 0);
+  const CandidateSet mid = lattice(1).expand(startAt(Vec3(0.0, 0.0, 0.5), 0.0));
+  const FeasibilityResult rm = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, mid);
+  for (std::size_t k = 0; k + 1 < mid.candidates.size(); ++k) {
+    const Vec3 end = mid.edges[static_cast<size_t>(mid.candidates[k].end_edge)].end_p;
+    if (end.z() < 0.33) {
+      EXPECT_FALSE(rm.candidate_ok[k]) << "candidate " << k;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mmx
