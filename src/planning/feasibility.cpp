@@ -45,10 +45,21 @@ FeasibilityChecker::FeasibilityChecker(const FeasibilityConfig& config,
 
 LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg,
                                               const CandidateSet& set) const {
+  // Only edges that can be feasible count: a root edge refitted from a fast mid-edge state
+  // may violate the limits wildly (samples km away), and is rejected in ownOk anyway.
+  // Children inherit the flag (parents come first).
   Vec3 lo = set.origin, hi = set.origin;
-  for (const Vec3& p : set.samples) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
+  std::vector<std::uint8_t> usable(set.edges.size(), 0);
+  for (std::size_t k = 0; k < set.edges.size(); ++k) {
+    const LatticeEdge& e = set.edges[k];
+    usable[k] = e.within_limits && (e.parent < 0 || usable[static_cast<size_t>(e.parent)]);
+    if (!usable[k]) continue;
+    for (int s = e.sample_begin; s < e.sample_end; ++s) {
+      const Vec3& p = set.samples[static_cast<size_t>(s)];
+      if (!p.allFinite()) continue;  // infeasible too (ownOk)
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
   }
   const Vec3 margin = axes_ + Vec3::Constant(mg.resolution);
   const Vec3i c_lo = mg.cellOf(lo - margin);
@@ -182,7 +193,7 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
     if (!edge.within_limits) return 0;
     for (int s = edge.sample_begin; s < edge.sample_end; ++s) {
       const Vec3& p = set.samples[static_cast<size_t>(s)];
-      if (p.z() < z_lo || p.z() > z_hi) return 0;
+      if (!p.allFinite() || p.z() < z_lo || p.z() > z_hi) return 0;
       if (!any_blocked) continue;
       Vec3i c = g.cellOf(p);
       for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k], 0, dims[k] - 1);

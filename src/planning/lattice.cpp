@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -358,14 +359,25 @@ PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, 
   bc.start = start;
   bc.end = FlatState{};
   bc.end.yaw = start.yaw;
+  // A start on a limit (a minimum-duration primitive runs at its limits) can never get
+  // strictly inside them, so the limits may be touched; and T is bounded: past ~20 s the
+  // stop only gets longer, never gentler at its start. Keep the best piece seen.
   double T = duration;
-  for (int iter = 0; iter < 60; ++iter) {
+  PolyPiece best;
+  double best_ratio = std::numeric_limits<double>::infinity();
+  for (int iter = 0; iter < 60 && T <= std::max(20.0, duration); ++iter) {
     bc.end.p = start.p + 0.5 * T * start.v;
     PolyPiece piece = solvePiece(bc, T);
-    if (limitRatio(piece, limits, 256) <= 1.0 - 2e-3) return piece;
+    const double ratio = limitRatio(piece, limits, 256);
+    if (ratio <= 1.0 - 2e-3) return piece;
+    if (ratio < best_ratio - 1e-9) {
+      best_ratio = ratio;
+      best = piece;
+    }
+    if (ratio <= 1.0 + 1e-6) return piece;
     T *= 1.25;
   }
-  return solvePiece(bc, T);
+  return best;
 }
 
 void appendEdgeSamples(const PolyPiece& piece, double max_speed, double spacing, bool include_start,

@@ -237,3 +237,31 @@ TEST(Lattice, ExpandFromTheMiddleOfAnEdgeStartsInThatState) {
 
 }  // namespace
 }  // namespace mmx
+
+namespace mmx {
+namespace {
+
+// A mid-edge start at the speed limit (minimum-duration primitives run at their limits):
+// the stop must stay short and end at rest, not run away (it once took 650,000 s).
+TEST(StopAndHover, FromAStartOnTheLimitsIsShortAndEndsAtRest) {
+  const MotionLimits limits;
+  FlatState s;
+  s.p = Vec3(1, 2, 1.2);
+  s.v = Vec3(0.27, -0.64, -0.64).normalized() * limits.max_speed;
+  s.a = Vec3(0.1, -0.45, -0.47);
+  s.yaw = 12.4;
+  const PolyPiece piece = stopAndHoverPiece(s, limits, 1.0);
+  EXPECT_LE(piece.duration, 25.0);
+  const FlatState end = piece.sample(piece.duration);
+  EXPECT_LT(end.v.norm(), 1e-9);
+  EXPECT_LT((end.p - s.p).norm(), 0.5 * piece.duration * limits.max_speed + 1e-9);
+  // Speeding up at the speed limit, the start itself leaves the limits for a moment: the
+  // stop is the gentlest found, only a little over them.
+  EXPECT_LE(limitRatio(piece, limits, 256), 1.1);
+  FlatState calm = s;
+  calm.a = Vec3::Zero();
+  EXPECT_LE(limitRatio(stopAndHoverPiece(calm, limits, 1.0), limits, 256), 1.0 + 1e-6);
+}
+
+}  // namespace
+}  // namespace mmx
