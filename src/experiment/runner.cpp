@@ -133,6 +133,9 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   Quadrotor quad(vc, Quadrotor(vc).hoverState(config.run.start_position,
                                               config.run.start_yaw_deg * kDegToRad));
   const SE3Controller controller(vc, config.controller);
+  const Vec3 vehicle_volume =
+      Vec3(vc.collision_radius, vc.collision_radius, vc.collision_half_height) +
+      Vec3::Constant(config.feasibility.safety_margin);
   const auto seed = static_cast<std::uint64_t>(config.run.seed);
   const bool noise = config.sensors.noise;
 
@@ -175,10 +178,11 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       {
         StageTimer timer(times.map);
         map.integrate(depth, &heat);
-        // Where the vehicle is, is free: it can always fly back the way it came.
+        // Where the vehicle is, is free: it can always fly back the way it came. The volume
+        // is the one the planner checks (with the safety margin), so that the cells right
+        // beside the vehicle, outside both cameras' view, do not pin it down.
         if (config.run.mark_vehicle_free) {
-          map.markFree(T_world_body.translation(),
-                       Vec3(vc.collision_radius, vc.collision_radius, vc.collision_half_height));
+          map.markFree(T_world_body.translation(), vehicle_volume);
         }
       }
       StageTimer timer(times.metrics);
