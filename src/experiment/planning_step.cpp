@@ -11,13 +11,7 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
 
 PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FlatState& start) const {
   const CandidateSet set = lattice_.expand(start);
-  FeasibilityResult feasible = checker_.check(map, set);
-  // The stop-and-hover candidate is always there, but it is only chosen by rate when its
-  // own path is clear; otherwise it is the fallback when nothing else is feasible.
-  if (!feasible.hover_clear && feasible.num_feasible > 1) {
-    feasible.candidate_ok[static_cast<std::size_t>(set.hover_candidate)] = 0;
-    --feasible.num_feasible;
-  }
+  const FeasibilityResult feasible = checker_.check(map, set);
   const PlanResult r = planner_.plan(map, set, feasible.candidate_ok);
   PlanOutcome out;
   out.candidates = static_cast<int>(set.candidates.size());

@@ -359,15 +359,10 @@ PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, 
   bc.start = start;
   bc.end = FlatState{};
   bc.end.yaw = start.yaw;
-  // From rest: hold for `duration`. Moving: the shortest stop within the limits (from
-  // |v| / max_accel up), since its length v T / 2 is how far the vehicle coasts on: a stop
-  // of the whole hover duration from 0.25 m/s coasts 12 cm, into whatever was ahead.
   // A start on a limit (a minimum-duration primitive runs at its limits) can never get
   // strictly inside them, so the limits may be touched; and T is bounded: past ~20 s the
   // stop only gets longer, never gentler at its start. Keep the best piece seen.
-  if (start.v.norm() < 1e-9 && start.a.norm() < 1e-9 && std::abs(start.yaw_rate) < 1e-9)
-    return PolyPiece::constant(start.p, start.yaw, duration);
-  double T = std::min(duration, std::max(0.2, 1.5 * start.v.norm() / limits.max_accel));
+  double T = duration;
   PolyPiece best;
   double best_ratio = std::numeric_limits<double>::infinity();
   for (int iter = 0; iter < 60 && T <= std::max(20.0, duration); ++iter) {

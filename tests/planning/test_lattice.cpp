@@ -155,13 +155,7 @@ TEST(Lattice, ExpandPlacesTheTreeAtTheStartAndAddsHover) {
   EXPECT_LT(end.v.norm(), 1e-9);
   EXPECT_LT(end.a.norm(), 1e-9);
   EXPECT_NEAR(end.yaw, start.yaw, 1e-9);
-  // From rest it holds for hover_duration; moving, it is the shortest stop within the limits
-  // (it coasts v T / 2, at most the distance of a stop over hover_duration).
-  if (start.v.norm() < 1e-9) {
-    EXPECT_GE(hover.duration, cfg.hover_duration);
-  } else {
-    EXPECT_LE((end.p - start.p).norm(), 0.5 * cfg.hover_duration * start.v.norm() + 1e-9);
-  }
+  EXPECT_GE(hover.duration, cfg.hover_duration);
   EXPECT_LE(limitRatio(set.edges[static_cast<size_t>(hover.end_edge)].piece, cfg.limits, 5001),
             1.0);
 }

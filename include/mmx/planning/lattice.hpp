@@ -195,9 +195,8 @@ class Lattice {
   std::vector<LatticeTree> trees_;
 };
 
-/// Stop-and-hover piece (world frame in, world frame out): from rest, a hold of `duration` s;
-/// moving, the shortest deceleration along the velocity to rest within `limits` (it coasts
-/// v T / 2 before it stops), after which the runner replans.
+/// Stop-and-hover piece from a lattice state: decelerates along the heading to rest
+/// and holds, at least `duration` s, within `limits` (world frame in, world frame out).
 PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, double duration);
 
 /// Appends the feasibility samples of one edge piece to `out` (see LatticeEdge): uniform
