@@ -157,3 +157,14 @@ def write_sweep(root, strategies=("mi", "mi_mi", "cmi_mi"), seeds=(1, 2, 3), dur
             write_run(d, s, seed, duration, **kw)
             paths.append(d)
     return paths
+
+
+def capture_main(main, args):
+    """Runs a script's main(argv) with stdout and stderr captured: (code, out, err)."""
+    import io
+    from contextlib import redirect_stderr, redirect_stdout
+
+    out, err = io.StringIO(), io.StringIO()
+    with redirect_stdout(out), redirect_stderr(err):
+        code = main(list(args))
+    return code, out.getvalue(), err.getvalue()

@@ -1,13 +1,11 @@
 """scripts/plot_entropy.py: the common-grid mean, the figures, the documented errors."""
 
 import csv
-import io
 import os
 import subprocess
 import sys
 import tempfile
 import unittest
-from contextlib import redirect_stderr, redirect_stdout
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -22,10 +20,7 @@ import synth_runs  # noqa: E402
 
 
 def run_main(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        code = plot_entropy.main(list(args))
-    return code, out.getvalue(), err.getvalue()
+    return synth_runs.capture_main(plot_entropy.main, args)
 
 
 class CommonGridTest(unittest.TestCase):

@@ -1,12 +1,10 @@
 """scripts/plot_trajectories.py: scene sources, projection, figure, documented errors."""
 
-import io
 import json
 import os
 import sys
 import tempfile
 import unittest
-from contextlib import redirect_stderr, redirect_stdout
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -20,10 +18,7 @@ import synth_runs  # noqa: E402
 
 
 def run_main(*args):
-    out, err = io.StringIO(), io.StringIO()
-    with redirect_stdout(out), redirect_stderr(err):
-        code = plot_trajectories.main(list(args))
-    return code, out.getvalue(), err.getvalue()
+    return synth_runs.capture_main(plot_trajectories.main, args)
 
 
 class ProjectionTest(unittest.TestCase):
