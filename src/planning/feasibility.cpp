@@ -41,7 +41,9 @@ void minConvolve(const Vec3i& dims, int axis, const std::vector<float>& kernel,
 
 FeasibilityChecker::FeasibilityChecker(const FeasibilityConfig& config,
                                        const Vec3& collision_semi_axes)
-    : config_(config), axes_(collision_semi_axes + Vec3::Constant(config.safety_margin)) {}
+    : config_(config),
+      axes_(collision_semi_axes + Vec3::Constant(config.safety_margin)),
+      overlap_(config.touching_blocks ? 1.0 : 1.0 - 1e-9) {}
 
 LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg,
                                               const CandidateSet& set) const {
@@ -80,7 +82,7 @@ bool FeasibilityChecker::overlapsVehicle(const GridGeometry& g, const Vec3i& c,
     const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
     sum += (gap / axes_[k]) * (gap / axes_[k]);
   }
-  return sum < 1.0;
+  return sum < overlap_;
 }
 
 bool FeasibilityChecker::collidesBruteForce(const LocalBlockedGrid& local, const Vec3& p) const {
@@ -93,7 +95,7 @@ bool FeasibilityChecker::collidesBruteForce(const LocalBlockedGrid& local, const
       const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
       sum += (gap / axes_[k]) * (gap / axes_[k]);
     }
-    if (sum < 1.0) return true;
+    if (sum < overlap_) return true;
   }
   return false;
 }
@@ -170,13 +172,13 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
         const double ly = g.origin.y() + y * res;
         const double gy = std::max({0.0, ly - p.y(), p.y() - (ly + res)}) / axes_.y();
         const double yz = gy * gy + gz * gz;
-        if (yz >= 1.0) continue;
+        if (yz >= overlap_) continue;
         const std::uint8_t* row = &local.blocked[static_cast<size_t>(g.index(0, y, z))];
         for (int x = lo_c.x(); x <= hi_c.x(); ++x) {
           if (!row[x]) continue;
           const double lx = g.origin.x() + x * res;
           const double gx = std::max({0.0, lx - p.x(), p.x() - (lx + res)}) / axes_.x();
-          if (gx * gx + yz < 1.0) return true;
+          if (gx * gx + yz < overlap_) return true;
         }
       }
     }

@@ -431,3 +431,34 @@ TEST(Feasibility, BelowTheAltitudeBandTheVehicleCanClimbBack) {
 
 }  // namespace
 }  // namespace mmx
+
+namespace mmx {
+namespace {
+
+TEST(Feasibility, TouchingACellFaceBlocksUnlessConfiguredClear) {
+  // Unknown cells (blocked) in the layer z in [0.9, 1.0); the vehicle with half height 0.1 at
+  // z = 1.1 (less a rounding error, as in a run) touches its top face. Known free above.
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  for (int y = 0; y < 60; ++y)
+    for (int x = 0; x < 60; ++x) map.state[static_cast<size_t>(map.g.index(x, y, 9))] = 0;
+  FeasibilityConfig touching;
+  touching.unknown_is_blocked = true;
+  FeasibilityConfig clear = touching;
+  clear.touching_blocks = false;
+  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.05, 0.05, 1.1 - 1e-12), 0.0));
+  const FeasibilityResult a = FeasibilityChecker(touching, kAxes).check(map, set);
+  const FeasibilityResult b = FeasibilityChecker(clear, kAxes).check(map, set);
+  // Level moves forward: blocked by the touched layer, clear when touching is clear.
+  int level_a = 0, level_b = 0;
+  for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
+    const Vec3 end = set.edges[static_cast<size_t>(set.candidates[k].end_edge)].end_p;
+    if (std::abs(end.z() - 1.1) > 1e-6 || end.x() < 0.5) continue;
+    level_a += a.candidate_ok[k];
+    level_b += b.candidate_ok[k];
+  }
+  EXPECT_EQ(level_a, 0);
+  EXPECT_GT(level_b, 0);
+}
+
+}  // namespace
+}  // namespace mmx

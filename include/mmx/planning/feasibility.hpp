@@ -41,6 +41,7 @@ struct FeasibilityConfig {
   double z_max = 3.0;               // m
   bool unknown_is_blocked = false;  // treat unknown cells (and outside the map) as occupied
   double safety_margin = 0.0;       // added to the vehicle's collision semi-axes (m)
+  bool touching_blocks = true;      // an ellipsoid exactly touching a blocked cell's face
 
   template <class V>
   void visit(V& v) {
@@ -50,6 +51,9 @@ struct FeasibilityConfig {
             "paths must also keep clear of unknown cells (and of the outside of the map)");
     v.field("safety_margin", safety_margin, "margin added to the vehicle's collision size (m)",
             Range::nonNegative());
+    v.field("touching_blocks", touching_blocks,
+            "a vehicle volume exactly touching a blocked cell's face collides (lattice altitudes "
+            "put it on cell faces; false: touching is clear, see results/README.md)");
     v.check(z_max > z_min, "z_max", "must be greater than z_min");
   }
 };
@@ -142,6 +146,10 @@ class FeasibilityChecker {
  private:
   FeasibilityConfig config_;
   Vec3 axes_;
+  // Normalised squared distance below which a cell overlaps the vehicle: 1, or just under 1
+  // when touching is clear (lattice altitudes put the volume exactly on cell faces, where
+  // rounding decided either way and an unseen layer below the vehicle could block every move).
+  double overlap_ = 1.0;
 };
 
 }  // namespace mmx
