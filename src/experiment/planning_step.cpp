@@ -6,7 +6,8 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
     : lattice_(config.lattice),
       checker_(config.feasibility,
                Vec3(config.vehicle.collision_radius, config.vehicle.collision_radius,
-                    config.vehicle.collision_half_height)),
+                    config.vehicle.collision_half_height),
+               config.lattice.hover_duration),
       planner_(config.planner, config.sensors.tof, config.sensors.thermal, config.map) {}
 
 PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FlatState& start) const {

@@ -40,10 +40,11 @@ void minConvolve(const Vec3i& dims, int axis, const std::vector<float>& kernel,
 }  // namespace
 
 FeasibilityChecker::FeasibilityChecker(const FeasibilityConfig& config,
-                                       const Vec3& collision_semi_axes)
+                                       const Vec3& collision_semi_axes, double stop_duration)
     : config_(config),
       axes_(collision_semi_axes + Vec3::Constant(config.safety_margin)),
-      overlap_(config.touching_blocks ? 1.0 : 1.0 - 1e-9) {}
+      overlap_(config.touching_blocks ? 1.0 : 1.0 - 1e-9),
+      stop_duration_(stop_duration) {}
 
 LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg,
                                               const CandidateSet& set) const {
@@ -56,6 +57,15 @@ LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg,
     const LatticeEdge& e = set.edges[k];
     usable[k] = e.within_limits && (e.parent < 0 || usable[static_cast<size_t>(e.parent)]);
     if (!usable[k]) continue;
+    if (config_.braking_check) {
+      // The braking check looks along the coast from the edge's end as well.
+      const FlatState end = e.piece.sample(e.duration);
+      const Vec3 p = end.p + 0.5 * stop_duration_ * end.v;
+      if (p.allFinite()) {
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+    }
     for (int s = e.sample_begin; s < e.sample_end; ++s) {
       const Vec3& p = set.samples[static_cast<size_t>(s)];
       if (!p.allFinite()) continue;  // infeasible too (ownOk)
@@ -83,6 +93,57 @@ bool FeasibilityChecker::overlapsVehicle(const GridGeometry& g, const Vec3i& c,
     sum += (gap / axes_[k]) * (gap / axes_[k]);
   }
   return sum < overlap_;
+}
+
+// Exact test against the blocked cells whose box can be within reach of p: per axis the
+// cells overlapping [p - a, p + a].
+bool FeasibilityChecker::collidesNear(const LocalBlockedGrid& local, const Vec3& p) const {
+  const GridGeometry& g = local.geometry;
+  const Vec3i& dims = g.dims;
+  const double res = g.resolution;
+  Vec3i lo_c = g.cellOf(p - axes_), hi_c = g.cellOf(p + axes_);
+  for (int k = 0; k < 3; ++k) {
+    lo_c[k] = std::max(lo_c[k], 0);
+    hi_c[k] = std::min(hi_c[k], dims[k] - 1);
+  }
+  for (int z = lo_c.z(); z <= hi_c.z(); ++z) {
+    const double lz = g.origin.z() + z * res;
+    const double gz = std::max({0.0, lz - p.z(), p.z() - (lz + res)}) / axes_.z();
+    for (int y = lo_c.y(); y <= hi_c.y(); ++y) {
+      const double ly = g.origin.y() + y * res;
+      const double gy = std::max({0.0, ly - p.y(), p.y() - (ly + res)}) / axes_.y();
+      const double yz = gy * gy + gz * gz;
+      if (yz >= overlap_) continue;
+      const std::uint8_t* row = &local.blocked[static_cast<size_t>(g.index(0, y, z))];
+      for (int x = lo_c.x(); x <= hi_c.x(); ++x) {
+        if (!row[x]) continue;
+        const double lx = g.origin.x() + x * res;
+        const double gx = std::max({0.0, lx - p.x(), p.x() - (lx + res)}) / axes_.x();
+        if (gx * gx + yz < overlap_) return true;
+      }
+    }
+  }
+  return false;
+}
+
+void FeasibilityChecker::brakingClear(const LocalBlockedGrid& local, const CandidateSet& set,
+                                      double spacing, FeasibilityResult& result) const {
+  for (std::size_t k = 0; k < set.candidates.size(); ++k) {
+    if (!result.candidate_ok[k] || set.candidates[k].hover) continue;
+    const LatticeEdge& e = set.edges[static_cast<std::size_t>(set.candidates[k].end_edge)];
+    const FlatState end = e.piece.sample(e.duration);
+    // The stop-and-hover piece from the end state coasts v T / 2 along the velocity.
+    const Vec3 coast = 0.5 * stop_duration_ * end.v;
+    const int n = static_cast<int>(std::ceil(coast.norm() / spacing));
+    for (int q = 1; q <= n; ++q) {
+      const Vec3 p = end.p + coast * (static_cast<double>(q) / n);
+      if (!local.geometry.inside(local.geometry.cellOf(p)) || collidesNear(local, p)) {
+        result.candidate_ok[k] = 0;
+        --result.num_feasible;
+        break;
+      }
+    }
+  }
 }
 
 bool FeasibilityChecker::collidesBruteForce(const LocalBlockedGrid& local, const Vec3& p) const {
@@ -157,33 +218,7 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
     inflate(true, surely);
   }
 
-  // Exact test against the blocked cells whose box can be within reach of p: per axis the
-  // cells overlapping [p - a, p + a].
-  auto exact = [&](const Vec3& p) {
-    Vec3i lo_c = g.cellOf(p - axes_), hi_c = g.cellOf(p + axes_);
-    for (int k = 0; k < 3; ++k) {
-      lo_c[k] = std::max(lo_c[k], 0);
-      hi_c[k] = std::min(hi_c[k], dims[k] - 1);
-    }
-    for (int z = lo_c.z(); z <= hi_c.z(); ++z) {
-      const double lz = g.origin.z() + z * res;
-      const double gz = std::max({0.0, lz - p.z(), p.z() - (lz + res)}) / axes_.z();
-      for (int y = lo_c.y(); y <= hi_c.y(); ++y) {
-        const double ly = g.origin.y() + y * res;
-        const double gy = std::max({0.0, ly - p.y(), p.y() - (ly + res)}) / axes_.y();
-        const double yz = gy * gy + gz * gz;
-        if (yz >= overlap_) continue;
-        const std::uint8_t* row = &local.blocked[static_cast<size_t>(g.index(0, y, z))];
-        for (int x = lo_c.x(); x <= hi_c.x(); ++x) {
-          if (!row[x]) continue;
-          const double lx = g.origin.x() + x * res;
-          const double gx = std::max({0.0, lx - p.x(), p.x() - (lx + res)}) / axes_.x();
-          if (gx * gx + yz < overlap_) return true;
-        }
-      }
-    }
-    return false;
-  };
+  auto exact = [&](const Vec3& p) { return collidesNear(local, p); };
 
   // Altitude band: [z_min, z_max], widened to the start's altitude if the vehicle is outside
   // it (a stop from a descent can overshoot), so that it can always climb back.

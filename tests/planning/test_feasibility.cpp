@@ -167,7 +167,8 @@ TEST_P(WallTest, WallRemovesExactlyTheCandidatesThatCrossIt) {
       map.state[static_cast<size_t>(map.g.index(wall_x, y, z))] = 2;
   const double x_lo = origin.x() + wall_x * res, x_hi = x_lo + res;
 
-  FeasibilityConfig cfg;  // altitude bounds out of the way
+  FeasibilityConfig cfg;      // altitude bounds out of the way
+  cfg.braking_check = false;  // the sweep alone here (the braking check has its own test)
   cfg.z_min = -10.0;
   cfg.z_max = 10.0;
   const FeasibilityChecker checker(cfg, kAxes);
@@ -443,6 +444,7 @@ TEST(Feasibility, TouchingACellFaceBlocksUnlessConfiguredClear) {
     for (int x = 0; x < 60; ++x) map.state[static_cast<size_t>(map.g.index(x, y, 9))] = 0;
   FeasibilityConfig touching;
   touching.unknown_is_blocked = true;
+  touching.touching_blocks = true;
   FeasibilityConfig clear = touching;
   clear.touching_blocks = false;
   const CandidateSet set = lattice(1).expand(startAt(Vec3(0.05, 0.05, 1.1 - 1e-12), 0.0));
@@ -458,6 +460,43 @@ TEST(Feasibility, TouchingACellFaceBlocksUnlessConfiguredClear) {
   }
   EXPECT_EQ(level_a, 0);
   EXPECT_GT(level_b, 0);
+}
+
+}  // namespace
+}  // namespace mmx
+
+namespace mmx {
+namespace {
+
+TEST(Feasibility, ACandidateEndingAtSpeedMustBeAbleToStop) {
+  // A wall 0.75 + 0.39 + 0.06 m ahead: the straight forward primitive to x = 0.75 clears it
+  // at rest, but ending at 0.25 m/s it would coast 0.125 m into it.
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  for (int z = 0; z < 35; ++z)
+    for (int y = 0; y < 60; ++y) map.state[static_cast<size_t>(map.g.index(42, y, z))] = 2;
+  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.05, 1.55), 0.0));
+  FeasibilityConfig no_braking;
+  no_braking.braking_check = false;
+  const FeasibilityResult with = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
+  const FeasibilityResult without = FeasibilityChecker(no_braking, kAxes).check(map, set);
+  int rest = 0, moving = 0;
+  for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
+    const LatticeEdge& e = set.edges[static_cast<size_t>(set.candidates[k].end_edge)];
+    const FlatState end = e.piece.sample(e.duration);
+    if (std::abs(end.p.x() - 0.75) > 1e-6 || std::abs(end.p.y() - 0.05) > 1e-6 ||
+        std::abs(end.p.z() - 1.55) > 1e-6 || std::abs(end.yaw) > 1e-6)
+      continue;
+    if (end.v.norm() < 1e-9) {
+      EXPECT_TRUE(with.candidate_ok[k]);
+      ++rest;
+    } else {
+      EXPECT_TRUE(without.candidate_ok[k]);
+      EXPECT_FALSE(with.candidate_ok[k]);
+      ++moving;
+    }
+  }
+  EXPECT_EQ(rest, 1);
+  EXPECT_EQ(moving, 1);
 }
 
 }  // namespace

@@ -41,7 +41,8 @@ struct FeasibilityConfig {
   double z_max = 3.0;               // m
   bool unknown_is_blocked = false;  // treat unknown cells (and outside the map) as occupied
   double safety_margin = 0.0;       // added to the vehicle's collision semi-axes (m)
-  bool touching_blocks = true;      // an ellipsoid exactly touching a blocked cell's face
+  bool touching_blocks = false;     // an ellipsoid exactly touching a blocked cell's face
+  bool braking_check = true;        // a candidate ending at speed must be able to stop
 
   template <class V>
   void visit(V& v) {
@@ -51,6 +52,9 @@ struct FeasibilityConfig {
             "paths must also keep clear of unknown cells (and of the outside of the map)");
     v.field("safety_margin", safety_margin, "margin added to the vehicle's collision size (m)",
             Range::nonNegative());
+    v.field("braking_check", braking_check,
+            "a candidate that ends at speed is feasible only if the stop from its end (coasting "
+            "v * lattice.hover_duration / 2) is clear too");
     v.field("touching_blocks", touching_blocks,
             "a vehicle volume exactly touching a blocked cell's face collides (lattice altitudes "
             "put it on cell faces; false: touching is clear, see results/README.md)");
@@ -80,7 +84,10 @@ class FeasibilityChecker {
  public:
   /// collision_semi_axes: the vehicle's ellipsoid (r, r, h), normally
   /// (collision_radius, collision_radius, collision_half_height) of QuadrotorConfig.
-  FeasibilityChecker(const FeasibilityConfig& config, const Vec3& collision_semi_axes);
+  /// stop_duration: of the stop-and-hover piece from speed (LatticeConfig::hover_duration),
+  /// for the braking check.
+  FeasibilityChecker(const FeasibilityConfig& config, const Vec3& collision_semi_axes,
+                     double stop_duration = 1.0);
 
   const FeasibilityConfig& config() const { return config_; }
   /// Semi-axes including the safety margin (m).
@@ -120,6 +127,7 @@ class FeasibilityChecker {
         }
     FeasibilityResult result = checkBlocked(local, set);
     if (!start_occupied.empty()) leaveStartContact(mg, start_occupied, set, result);
+    if (config_.braking_check) brakingClear(local, set, 0.5 * mg.resolution, result);
     return result;
   }
 
@@ -130,6 +138,15 @@ class FeasibilityChecker {
   /// Whether cell c of grid g overlaps the vehicle's ellipsoid centred at p (the collision
   /// test of the header comment).
   bool overlapsVehicle(const GridGeometry& g, const Vec3i& c, const Vec3& p) const;
+
+  /// Exact collision of the vehicle at p with the blocked cells of `local` near it.
+  bool collidesNear(const LocalBlockedGrid& local, const Vec3& p) const;
+
+  /// Rejects the candidates (hover excepted) that end at speed and could not stop: the
+  /// straight coast of the stop-and-hover piece from their end, sampled every `spacing` m,
+  /// must be clear of blocked cells (and inside the local box).
+  void brakingClear(const LocalBlockedGrid& local, const CandidateSet& set, double spacing,
+                    FeasibilityResult& result) const;
 
   /// Rejects the candidates (hover excepted) whose end still overlaps one of the occupied
   /// cells the vehicle overlapped at the start, so that such contact is only ever left.
@@ -150,6 +167,7 @@ class FeasibilityChecker {
   // when touching is clear (lattice altitudes put the volume exactly on cell faces, where
   // rounding decided either way and an unseen layer below the vehicle could block every move).
   double overlap_ = 1.0;
+  double stop_duration_ = 1.0;
 };
 
 }  // namespace mmx
