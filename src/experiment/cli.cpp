@@ -25,13 +25,12 @@ std::string defaultConfigFile() {
   return std::filesystem::exists(f, ec) ? f : std::string();
 }
 
-/// Loads the config named by the common options (and extra overrides placed before the
-/// user's, so that the user's --set wins). Prints problems and sets the exit code on failure.
-std::optional<ExperimentConfig> loadOrReport(const CommonOptions& common,
-                                             const std::vector<Override>& extra, std::ostream& err,
+/// Loads the config named by the common options. Prints problems and sets the exit code on
+/// failure.
+std::optional<ExperimentConfig> loadOrReport(const CommonOptions& common, std::ostream& err,
                                              int& code) {
   try {
-    std::vector<Override> all = extra;
+    std::vector<Override> all;
     for (const std::string& s : common.overrides) all.push_back(parseOverride(s));
     const std::string file = common.config_file.empty() ? defaultConfigFile() : common.config_file;
     return loadConfig(file, all);
@@ -49,7 +48,7 @@ std::optional<ExperimentConfig> loadOrReport(const CommonOptions& common,
 
 int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& err) {
   int code = kExitOk;
-  const auto config = loadOrReport(common, {}, err, code);
+  const auto config = loadOrReport(common, err, code);
   if (!config) return code;
   out << configToYaml(*config);
   return kExitOk;
@@ -58,7 +57,7 @@ int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& er
 int runRender(const CommonOptions& common, const RenderRequest& req, std::ostream& out,
               std::ostream& err) {
   int code = kExitOk;
-  const auto config = loadOrReport(common, {}, err, code);
+  const auto config = loadOrReport(common, err, code);
   if (!config) return code;
   RenderOptions options;
   options.upscale = req.upscale;
@@ -125,7 +124,7 @@ int runExperimentCommand(const CommonOptions& common, const RunRequest& req, std
     all.overrides.push_back("run.duration=" + d.str());
   }
   int code = kExitOk;
-  const auto config = loadOrReport(all, {}, err, code);
+  const auto config = loadOrReport(all, err, code);
   if (!config) return code;
 
   RunOptions options;

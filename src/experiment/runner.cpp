@@ -133,9 +133,8 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   Quadrotor quad(vc, Quadrotor(vc).hoverState(config.run.start_position,
                                               config.run.start_yaw_deg * kDegToRad));
   const SE3Controller controller(vc, config.controller);
-  const Vec3 vehicle_volume =
-      Vec3(vc.collision_radius, vc.collision_radius, vc.collision_half_height) +
-      Vec3::Constant(config.feasibility.safety_margin);
+  const Vec3 contact_axes(vc.collision_radius, vc.collision_radius, vc.collision_half_height);
+  const Vec3 vehicle_volume = contact_axes + Vec3::Constant(config.feasibility.safety_margin);
   const auto seed = static_cast<std::uint64_t>(config.run.seed);
   const bool noise = config.sensors.noise;
 
@@ -242,8 +241,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
                                 << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ',' << fmt(yaw_rate)
                                 << ',' << fmt(roll) << ',' << fmt(pitch) << '\n';
       }
-      const Vec3 semi_axes(vc.collision_radius, vc.collision_radius, vc.collision_half_height);
-      if (!result.crashed && scene.touchesEllipsoid(s.p, semi_axes)) {
+      if (!result.crashed && scene.touchesEllipsoid(s.p, contact_axes)) {
         result.crashed = true;
         crash_reason = "contact with the mesh at t = " + fmt(t + dt, 3) + " s, position (" +
                        fmt(s.p.x(), 3) + ", " + fmt(s.p.y(), 3) + ", " + fmt(s.p.z(), 3) + ")";

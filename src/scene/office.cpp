@@ -30,35 +30,33 @@ float wallTemperature(const Vec3& p) {
   return static_cast<float>(19.0 + strat + warm - cool);
 }
 
+// A box of the given size centred at c in the frame T (axes along T's).
+void partBox(MeshBuilder& b, const Isometry3& T, const Vec3& c, const Vec3& size,
+             const TemperatureField& temp) {
+  Isometry3 P = T;
+  P.translation() = T * c;
+  b.box(P, size, temp);
+}
+
 void desk(MeshBuilder& b, double x, double y, double yaw_deg) {
   b.setShade(120, 80);
   const Isometry3 T = at(x, y, 0.0, yaw_deg);
   const TemperatureField t = constantTemperature(21.0f);
-  Isometry3 top = T;
-  top.translation() = T * Vec3(0, 0, 0.74);
-  b.box(top, Vec3(1.4, 0.7, 0.04), t);
-  for (int sx : {-1, 1}) {
-    for (int sy : {-1, 1}) {
-      Isometry3 leg = T;
-      leg.translation() = T * Vec3(sx * 0.65, sy * 0.3, 0.36);
-      b.box(leg, Vec3(0.05, 0.05, 0.72), t);
-    }
-  }
+  partBox(b, T, Vec3(0, 0, 0.74), Vec3(1.4, 0.7, 0.04), t);
+  for (int sx : {-1, 1})
+    for (int sy : {-1, 1})
+      partBox(b, T, Vec3(sx * 0.65, sy * 0.3, 0.36), Vec3(0.05, 0.05, 0.72), t);
 }
 
 void screen(MeshBuilder& b, double x, double y, double yaw_deg) {
   // A monitor facing -x of its frame: warm panel, warmer electronics at the back.
   b.setShade(40, 40);
   const Isometry3 T = at(x, y, 0.0, yaw_deg);
-  Isometry3 panel = T;
-  panel.translation() = T * Vec3(0, 0, 1.03);
-  b.box(panel, Vec3(0.04, 0.56, 0.34), [&](const Vec3& p) {
+  partBox(b, T, Vec3(0, 0, 1.03), Vec3(0.04, 0.56, 0.34), [&](const Vec3& p) {
     const Vec3 local = T.inverse() * p;
     return static_cast<float>(local.x() < 0.0 ? 34.0 : 38.0);
   });
-  Isometry3 stand = T;
-  stand.translation() = T * Vec3(0.02, 0, 0.82);
-  b.box(stand, Vec3(0.03, 0.06, 0.12), constantTemperature(27.0f));
+  partBox(b, T, Vec3(0.02, 0, 0.82), Vec3(0.03, 0.06, 0.12), constantTemperature(27.0f));
 }
 
 void chair(MeshBuilder& b, double x, double y, double yaw_deg) {
@@ -66,12 +64,8 @@ void chair(MeshBuilder& b, double x, double y, double yaw_deg) {
   b.setShade(60, 60);
   const Isometry3 T = at(x, y, 0.0, yaw_deg);
   const TemperatureField t = constantTemperature(21.0f);
-  Isometry3 seat = T;
-  seat.translation() = T * Vec3(0, 0, 0.45);
-  b.box(seat, Vec3(0.46, 0.46, 0.06), t);
-  Isometry3 back = T;
-  back.translation() = T * Vec3(-0.23, 0, 0.75);
-  b.box(back, Vec3(0.05, 0.44, 0.5), t);
+  partBox(b, T, Vec3(0, 0, 0.45), Vec3(0.46, 0.46, 0.06), t);
+  partBox(b, T, Vec3(-0.23, 0, 0.75), Vec3(0.05, 0.44, 0.5), t);
   Isometry3 column = T;
   column.translation() = T * Vec3(0, 0, 0.06);
   b.cylinder(column, 0.03, 0.36, t);
@@ -89,9 +83,7 @@ void shelf(MeshBuilder& b, double x, double y, double yaw_deg) {
   const Isometry3 T = at(x, y, 0.0, yaw_deg);
   const TemperatureField t = constantTemperature(20.0f);
   const auto part = [&](const Vec3& c, const Vec3& size, const TemperatureField& temp) {
-    Isometry3 P = T;
-    P.translation() = T * c;
-    b.box(P, size, temp);
+    partBox(b, T, c, size, temp);
   };
   part(Vec3(-0.165, 0, 0.95), Vec3(0.02, 1.0, 1.9), t);  // back panel
   part(Vec3(0, 0.49, 0.95), Vec3(0.35, 0.02, 1.9), t);   // sides
