@@ -35,7 +35,6 @@ scene:
       temperature: 50
       falloff: 0.1
 feasibility:
-  safety_margin: 0.05        # keeps the vehicle off surfaces it is already next to (0: crashes seen)
-  unknown_is_blocked: true       # fly through observed free space only
+  safety_margin: 0.05
 run:
   start_position: [0.5, -0.5, 1.2]

@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "mmx/common/random.hpp"
 #include "mmx/dynamics/controller.hpp"
 #include "mmx/dynamics/quadrotor.hpp"
 #include "mmx/experiment/io.hpp"
@@ -59,6 +61,83 @@ Isometry3 bodyPose(const QuadState& s) {
   T.linear() = s.R_world_body();
   T.translation() = s.p;
   return T;
+}
+
+/// Safety events of a run, for summary.json.
+struct SafetyStats {
+  double min_clearance = std::numeric_limits<double>::infinity();  // m, true ellipsoid to mesh
+  double pinned_seconds = 0.0;  // time after plans with no feasible translation
+  int fallbacks = 0;            // plans that found nothing and kept the committed motion
+  int emergencies = 0;          // emergency stops: nothing feasible, committed motion blocked
+};
+
+struct StartPose {
+  Vec3 position;
+  double yaw = 0.0;  // rad
+};
+
+// The take-off pose: run.start_position / start_yaw_deg, or with run.start_jitter a draw
+// from the seed around them. A pose is usable when it lies inside the scene's bounds and the
+// altitude band and the inflated vehicle, grown by a cell's diagonal, touches no triangle
+// (its cells are then marked free). Throws ConfigError naming the values otherwise.
+// The take-off volume known to be empty: the inflated vehicle, taller by up to 0.2 m and
+// wider up to run.takeoff_clear_radius as far as it stays clear of the mesh (a cell's
+// diagonal to spare), in 5 cm steps. Its cells are marked free at take-off: the operator's
+// survey of the spot. A forward-looking camera never sees the cells right beside, above and
+// below the vehicle, so without it the vehicle could not set off.
+Vec3 takeoffVolume(const ExperimentConfig& config, const Scene& scene, const Vec3& p,
+                   const Vec3& axes, double resolution) {
+  const Vec3 spare = Vec3::Constant(resolution * std::sqrt(3.0));
+  Vec3 volume = axes;
+  for (double h = axes.z() + 0.2; h > axes.z() + 1e-9; h -= 0.05) {
+    if (!scene.touchesEllipsoid(p, Vec3(axes.x(), axes.y(), h) + spare)) {
+      volume.z() = h;
+      break;
+    }
+  }
+  for (double r = axes.x() + 0.05; r <= config.run.takeoff_clear_radius + 1e-9; r += 0.05) {
+    const Vec3 wider(r, r, volume.z());
+    if (scene.touchesEllipsoid(p, wider + spare)) break;
+    volume = wider;
+  }
+  return volume;
+}
+
+StartPose chooseStart(const ExperimentConfig& config, const Scene& scene, const Vec3& axes,
+                      double resolution) {
+  const RunConfig& rc = config.run;
+  const Vec3 grown = axes + Vec3::Constant(resolution * std::sqrt(3.0));
+  auto usable = [&](const Vec3& p) {
+    return (p.array() >= scene.boundsMin().array()).all() &&
+           (p.array() <= scene.boundsMax().array()).all() && p.z() >= config.feasibility.z_min &&
+           p.z() <= config.feasibility.z_max && !scene.touchesEllipsoid(p, grown);
+  };
+  StartPose pose{rc.start_position, rc.start_yaw_deg * kDegToRad};
+  const bool jitter = (rc.start_jitter.array() > 0.0).any() || rc.start_yaw_jitter_deg > 0.0;
+  if (jitter) {
+    constexpr std::uint64_t kStartStream = 0x5354415254ull;  // "START"
+    Rng rng(streamSeed(static_cast<std::uint64_t>(rc.seed), kStartStream, 0));
+    for (int attempt = 0; attempt < 1000; ++attempt) {
+      const Vec3 u(rng.uniform(), rng.uniform(), rng.uniform());
+      const Vec3 p = rc.start_position + (2.0 * u - Vec3::Ones()).cwiseProduct(rc.start_jitter);
+      const double yaw =
+          (rc.start_yaw_deg + (2.0 * rng.uniform() - 1.0) * rc.start_yaw_jitter_deg) * kDegToRad;
+      if (usable(p)) return {p, yaw};
+    }
+    throw ConfigError(
+        {"run.start_jitter: no clear take-off pose found in 1000 draws around "
+         "run.start_position"});
+  }
+  if (!usable(pose.position)) {
+    const Vec3& p = pose.position;
+    throw ConfigError({"run.start_position: [" + fmt(p.x(), 3) + ", " + fmt(p.y(), 3) + ", " +
+                       fmt(p.z(), 3) +
+                       "] is not a clear take-off pose: it must lie inside the scene bounds and "
+                       "feasibility.z_min..z_max, with the inflated vehicle (collision "
+                       "ellipsoid + safety_margin + tracking_bound + one cell diagonal) clear "
+                       "of the mesh"});
+  }
+  return pose;
 }
 
 const char* strategyName(Strategy s) {
@@ -130,13 +209,18 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
         {"vehicle.physics_rate_hz: must be a whole multiple of sensors.tof.rate_hz (" +
          fmt(config.sensors.tof.rate_hz, 3) + " Hz)"});
   }
-  Quadrotor quad(vc, Quadrotor(vc).hoverState(config.run.start_position,
-                                              config.run.start_yaw_deg * kDegToRad));
-  const SE3Controller controller(vc, config.controller);
   const Vec3 contact_axes(vc.collision_radius, vc.collision_radius, vc.collision_half_height);
-  const Vec3 vehicle_volume = contact_axes + Vec3::Constant(config.feasibility.safety_margin);
   const auto seed = static_cast<std::uint64_t>(config.run.seed);
   const bool noise = config.sensors.noise;
+  const StartPose start =
+      chooseStart(config, scene, planner.checker().semiAxes(), map.geometry().resolution);
+  Quadrotor quad(vc, Quadrotor(vc).hoverState(start.position, start.yaw));
+  const SE3Controller controller(vc, config.controller);
+  // The take-off volume is known to be empty (checked against the mesh with a cell's
+  // diagonal to spare): its cells are free, so that the vehicle can set off.
+  const Vec3 takeoff = takeoffVolume(config, scene, start.position, planner.checker().semiAxes(),
+                                     map.geometry().resolution);
+  map.markFree(start.position, takeoff, VoxelMap::FreeCells::kOverlapping);
 
   // Outputs, streamed to temporary names and renamed at the end.
   AtomicFile entropy_csv(dir + "entropy.csv");
@@ -145,20 +229,33 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   entropy_csv.stream() << "t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
                           "surface_coverage,thermal_coverage,thermal_rmse,sources_found\n";
   trajectory_csv.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
-  plans_csv.stream() << "t,candidates,feasible,chosen,hover,gain_spatial,gain_thermal_mi,"
-                        "gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,rate,wall_ms\n";
+  plans_csv.stream() << "t,mode,candidates,feasible,moves,chosen,hover,start_depth,gain_spatial,"
+                        "gain_thermal_mi,gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,"
+                        "rate,wall_ms\n";
   const double h0_spatial = map.spatialEntropy();
   const double h0_thermal = map.thermalEntropy();
 
   // The reference the controller follows: a piece of trajectory from t_ref0 on.
   Trajectory reference;
   double t_ref0 = 0.0;
+  double next_plan_t = 0.0;
+  bool replan_now = false;
   FlatState plan_start;
-  plan_start.p = config.run.start_position;
-  plan_start.yaw = config.run.start_yaw_deg * kDegToRad;
+  plan_start.p = start.position;
+  plan_start.yaw = start.yaw;
+  PilotState pilot;
+  SafetyStats safety;
+  bool stuck = false;     // the last plan had no feasible translation
+  bool braking = false;   // flying an emergency stop
+  bool escaping = false;  // flying a recovery's escape path
   std::int64_t frame = 0;
   std::string crash_reason;
   double t = 0.0;
+  // Clearance of the true ellipsoid to the mesh, at 100 Hz (1 cm of flight at most between
+  // two), up to 0.5 m.
+  constexpr double kClearanceCap = 0.5;
+  const std::int64_t safety_every =
+      std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / 100));
   // Progress: every simulated second on a terminal, every simulated minute in a log.
   const std::int64_t progress_every = std::max<std::int64_t>(
       1, std::llround(vc.physics_rate_hz * (options.progress_in_place ? 1.0 : 60.0)));
@@ -177,12 +274,13 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       {
         StageTimer timer(times.map);
         map.integrate(depth, &heat);
-        // Where the vehicle is, is free: it can always fly back the way it came. The volume
-        // is the one the planner checks (with the safety margin), so that the cells right
-        // beside the vehicle, outside both cameras' view, do not pin it down.
-        if (config.run.mark_vehicle_free) {
-          map.markFree(T_world_body.translation(), vehicle_volume);
-        }
+        // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
+        if (config.run.mark_vehicle_free) map.markFree(T_world_body.translation(), contact_axes);
+      }
+      // The motion flown now must stay clear on the new map; if not, replan at once.
+      if (!reference.empty()) {
+        StageTimer timer(times.planning);
+        if (!planner.committedClear(map, reference, t - t_ref0, escaping)) replan_now = true;
       }
       StageTimer timer(times.metrics);
       const MapMetrics& m = tracker.update(map, t);
@@ -201,21 +299,49 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
     }
     if (k == total_steps) break;
 
-    // Receding horizon: replan every replan_period, or when the executed primitive ends,
-    // from the reference state at that time, so that every second the path ahead is checked
-    // against what the cameras have seen meanwhile.
-    const double horizon = std::min(reference.duration(), config.planner.replan_period);
-    if (reference.empty() || t - t_ref0 >= horizon - 1e-9) {
+    // Receding horizon: replan every replan_period (at the latest where the first primitive
+    // ends), or at once when the committed motion got blocked, from the reference state then.
+    if (reference.empty() || replan_now || t >= next_plan_t - 1e-9) {
       if (!reference.empty()) plan_start = reference.sample(t - t_ref0);
       StageTimer timer(times.planning);
       const auto w0 = Clock::now();
-      const PlanOutcome plan = planner.plan(map, plan_start);
+      PlanOutcome plan = planner.plan(map, plan_start, pilot);
+      if (!plan.committed.empty()) {
+        braking = false;
+        escaping = plan.escape;
+        reference = plan.committed;
+        t_ref0 = t;
+        // An escape is flown to its end (it is re-checked every frame all the same).
+        next_plan_t = t + (escaping ? reference.duration() - 0.5 * config.lattice.hover_duration
+                                    : std::min(config.planner.replan_period,
+                                               reference.pieces().front().duration));
+      } else if (!reference.empty() &&
+                 planner.committedClear(map, reference, t - t_ref0, escaping)) {
+        // Nothing feasible: the committed motion, still clear, goes on.
+        plan.mode = FlightMode::kFallback;
+        ++safety.fallbacks;
+        next_plan_t = t + config.planner.replan_period;
+      } else {
+        // Nothing feasible and the committed motion is blocked: brake as hard as the limits
+        // allow, once (braking again from the braking state would never end), replanning
+        // each frame until a candidate is feasible again.
+        plan.mode = FlightMode::kEmergency;
+        if (!braking) {
+          ++safety.emergencies;
+          escaping = false;
+          reference = Trajectory({plan.stop_now});
+          t_ref0 = t;
+          braking = true;
+        }
+        next_plan_t = t + config.planner.replan_period;
+      }
+      replan_now = false;
+      stuck = plan.moves == 0 && !plan.escape;
       const double wall_ms = 1e3 * secondsSince(w0);
-      reference = plan.executed;
-      t_ref0 = t;
       ++result.plans;
-      plans_csv.stream() << fmt(t, 3) << ',' << plan.candidates << ',' << plan.feasible << ','
-                         << plan.chosen << ',' << (plan.hover ? 1 : 0) << ','
+      plans_csv.stream() << fmt(t, 3) << ',' << flightModeName(plan.mode) << ',' << plan.candidates
+                         << ',' << plan.feasible << ',' << plan.moves << ',' << plan.chosen << ','
+                         << (plan.hover ? 1 : 0) << ',' << fmt(plan.start_depth, 4) << ','
                          << fmt(plan.gain.occupancy) << ',' << fmt(plan.gain.thermal_mi) << ','
                          << fmt(plan.gain.m_z_given_o) << ',' << fmt(plan.gain.m_o_given_z) << ','
                          << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4) << ','
@@ -241,6 +367,10 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
                                 << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ',' << fmt(yaw_rate)
                                 << ',' << fmt(roll) << ',' << fmt(pitch) << '\n';
       }
+      if (stuck) safety.pinned_seconds += dt;
+      if (k % safety_every == 0)
+        safety.min_clearance = std::min(safety.min_clearance,
+                                        scene.ellipsoidClearance(s.p, contact_axes, kClearanceCap));
       if (!result.crashed && scene.touchesEllipsoid(s.p, contact_axes)) {
         result.crashed = true;
         crash_reason = "contact with the mesh at t = " + fmt(t + dt, 3) + " s, position (" +
@@ -300,6 +430,14 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   j["realtime_factor"] = result.wall_seconds > 0 ? result.sim_seconds / result.wall_seconds : 0.0;
   j["frames"] = result.frames;
   j["plans"] = result.plans;
+  j["start"] = {{"position", {start.position.x(), start.position.y(), start.position.z()}},
+                {"yaw_deg", start.yaw / kDegToRad},
+                {"clear_volume", {takeoff.x(), takeoff.y(), takeoff.z()}}};
+  j["min_clearance"] = safety.min_clearance;
+  j["recoveries"] = pilot.recoveries;
+  j["fallbacks"] = safety.fallbacks;
+  j["emergency_stops"] = safety.emergencies;
+  j["pinned_seconds"] = safety.pinned_seconds;
   j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
                         {"map", times.map},           {"metrics", times.metrics},
                         {"planning", times.planning}, {"physics", times.physics},

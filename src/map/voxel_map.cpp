@@ -428,7 +428,7 @@ void VoxelMap::updateThermal(const ThermalObservation* obs, std::size_t n) {
   thermal_entropy_q_ += thermalQuanta(var) - before;
 }
 
-std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes) {
+std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes, FreeCells which) {
   const Vec3i lo = geometry_.cellOf(center - semi_axes).cwiseMax(Vec3i::Zero());
   const Vec3i hi = geometry_.cellOf(center + semi_axes).cwiseMin(geometry_.dims - Vec3i::Ones());
   const double half = 0.5 * geometry_.resolution;
@@ -438,10 +438,15 @@ std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
         const std::int64_t i = geometry_.index(x, y, z);
         if (flags_[idx(i)] & kKnown) continue;
-        // Closest point of the cell to the centre, in the ellipsoid's unit space.
+        // Overlapping: the cell's closest point to the centre is inside the ellipsoid;
+        // contained: its farthest point (a corner) is.
         const Vec3 c = geometry_.center(Vec3i(x, y, z));
-        const Vec3 d = (center - c).cwiseMax(-Vec3::Constant(half)).cwiseMin(Vec3::Constant(half));
-        if (((c + d - center).cwiseQuotient(semi_axes)).squaredNorm() >= 1.0) continue;
+        const Vec3 off = (c - center).cwiseAbs();
+        const Vec3 q = which == FreeCells::kOverlapping
+                           ? Vec3((off - Vec3::Constant(half)).cwiseMax(Vec3::Zero()))
+                           : Vec3(off + Vec3::Constant(half));
+        const double s = q.cwiseQuotient(semi_axes).squaredNorm();
+        if (which == FreeCells::kOverlapping ? s >= 1.0 : s > 1.0) continue;
         flags_[idx(i)] |= kKnown;
         float& l = log_odds_[idx(i)];
         const std::int64_t before = spatialQuantaMemo(l);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace mmx {
 namespace {
@@ -37,42 +38,61 @@ void minConvolve(const Vec3i& dims, int axis, const std::vector<float>& kernel,
     }
 }
 
+// Walks the samples of a path, keeping `cur`, the contact depth so far (1 = clear): while in
+// contact the depth may not decrease; once clear it must stay clear. depth_at(p, in_contact)
+// gives the depth at p (it may answer 0 for "surely colliding" when not in contact).
+template <class DepthAt>
+bool walkSamples(const Vec3* samples, int n, double z_lo, double z_hi, double& cur,
+                 DepthAt&& depth_at) {
+  for (int k = 0; k < n; ++k) {
+    const Vec3& p = samples[k];
+    if (!p.allFinite() || p.z() < z_lo || p.z() > z_hi) return false;
+    const double d = depth_at(p, cur < 1.0);
+    if (d >= 1.0) {
+      cur = 1.0;
+    } else if (cur < 1.0 && d >= cur - 1e-12) {
+      cur = d;
+    } else {
+      return false;
+    }
+  }
+  return true;
+}
+
+// Normalised squared gap of the ellipsoid `axes` at p to the box of cell c of g.
+inline double cellGap(const GridGeometry& g, const Vec3i& c, const Vec3& p, const Vec3& axes) {
+  const Vec3 lo = g.origin + c.cast<double>() * g.resolution;
+  double sum = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)}) / axes[k];
+    sum += gap * gap;
+  }
+  return sum;
+}
+
 }  // namespace
 
 FeasibilityChecker::FeasibilityChecker(const FeasibilityConfig& config,
-                                       const Vec3& collision_semi_axes, double stop_duration)
+                                       const Vec3& collision_semi_axes)
     : config_(config),
-      axes_(collision_semi_axes + Vec3::Constant(config.safety_margin)),
-      overlap_(config.touching_blocks ? 1.0 : 1.0 - 1e-9),
-      stop_duration_(stop_duration) {}
+      axes_(collision_semi_axes + Vec3::Constant(config.safety_margin + config.tracking_bound)),
+      rest_axes_(collision_semi_axes + Vec3::Constant(config.tracking_bound)) {}
 
-LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg,
-                                              const CandidateSet& set) const {
-  // Only edges that can be feasible count: a root edge refitted from a fast mid-edge state
-  // may violate the limits wildly (samples km away), and is rejected in ownOk anyway.
-  // Children inherit the flag (parents come first).
-  Vec3 lo = set.origin, hi = set.origin;
-  std::vector<std::uint8_t> usable(set.edges.size(), 0);
-  for (std::size_t k = 0; k < set.edges.size(); ++k) {
-    const LatticeEdge& e = set.edges[k];
-    usable[k] = e.within_limits && (e.parent < 0 || usable[static_cast<size_t>(e.parent)]);
-    if (!usable[k]) continue;
-    if (config_.braking_check) {
-      // The braking check looks along the coast from the edge's end as well.
-      const FlatState end = e.piece.sample(e.duration);
-      const Vec3 p = end.p + 0.5 * stop_duration_ * end.v;
-      if (p.allFinite()) {
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
-    }
-    for (int s = e.sample_begin; s < e.sample_end; ++s) {
-      const Vec3& p = set.samples[static_cast<size_t>(s)];
-      if (!p.allFinite()) continue;  // infeasible too (ownOk)
+LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg, const Vec3& origin,
+                                              const std::vector<Vec3>& samples,
+                                              const std::vector<Vec3>& more_samples) const {
+  // Samples far outside any sensible box (a root edge refitted from a fast state may fail
+  // its limits wildly) are infeasible anyway (walkSamples rejects them by their altitude or
+  // the edge by within_limits); the box is capped at 8 m around the origin so that they
+  // never size it.
+  constexpr double kReach = 8.0;
+  Vec3 lo = origin, hi = origin;
+  for (const auto* list : {&samples, &more_samples})
+    for (const Vec3& p : *list) {
+      if (!p.allFinite() || (p - origin).cwiseAbs().maxCoeff() > kReach) continue;
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
-  }
   const Vec3 margin = axes_ + Vec3::Constant(mg.resolution);
   const Vec3i c_lo = mg.cellOf(lo - margin);
   const Vec3i c_hi = mg.cellOf(hi + margin);
@@ -80,85 +100,47 @@ LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg,
   local.map_offset = c_lo;
   local.geometry = GridGeometry(mg.origin + c_lo.cast<double>() * mg.resolution, mg.resolution,
                                 c_hi - c_lo + Vec3i::Ones());
-  local.blocked.assign(static_cast<size_t>(local.geometry.numCells()), 0);
+  local.blocked.assign(static_cast<size_t>(local.geometry.numCells()), kCellClear);
   return local;
 }
 
-bool FeasibilityChecker::overlapsVehicle(const GridGeometry& g, const Vec3i& c,
-                                         const Vec3& p) const {
-  const Vec3 lo = g.origin + c.cast<double>() * g.resolution;
-  double sum = 0.0;
-  for (int k = 0; k < 3; ++k) {
-    const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
-    sum += (gap / axes_[k]) * (gap / axes_[k]);
-  }
-  return sum < overlap_;
-}
-
-// Exact test against the blocked cells whose box can be within reach of p: per axis the
-// cells overlapping [p - a, p + a].
-bool FeasibilityChecker::collidesNear(const LocalBlockedGrid& local, const Vec3& p) const {
+double FeasibilityChecker::depthNear(const LocalBlockedGrid& local, const Vec3& p, const Vec3& axes,
+                                     std::uint8_t min_state) {
+  // Cells whose box can overlap the ellipsoid: per axis those overlapping [p - a, p + a].
+  // Outside the local box counts as blocked (the box covers every sample with a margin, so
+  // only a sample outside it reaches there).
   const GridGeometry& g = local.geometry;
   const Vec3i& dims = g.dims;
+  const Vec3i lo_c = g.cellOf(p - axes), hi_c = g.cellOf(p + axes);
+  if ((lo_c.array() < 0).any() || (hi_c.array() >= dims.array()).any()) return 0.0;
   const double res = g.resolution;
-  Vec3i lo_c = g.cellOf(p - axes_), hi_c = g.cellOf(p + axes_);
-  for (int k = 0; k < 3; ++k) {
-    lo_c[k] = std::max(lo_c[k], 0);
-    hi_c[k] = std::min(hi_c[k], dims[k] - 1);
-  }
+  auto gap = [&](int c, int k) {
+    const double lo = g.origin[k] + c * res;
+    const double d = std::max({0.0, lo - p[k], p[k] - (lo + res)}) / axes[k];
+    return d * d;
+  };
+  double best = 1.0;
   for (int z = lo_c.z(); z <= hi_c.z(); ++z) {
-    const double lz = g.origin.z() + z * res;
-    const double gz = std::max({0.0, lz - p.z(), p.z() - (lz + res)}) / axes_.z();
+    const double gz = gap(z, 2);
     for (int y = lo_c.y(); y <= hi_c.y(); ++y) {
-      const double ly = g.origin.y() + y * res;
-      const double gy = std::max({0.0, ly - p.y(), p.y() - (ly + res)}) / axes_.y();
-      const double yz = gy * gy + gz * gz;
-      if (yz >= overlap_) continue;
+      const double yz = gap(y, 1) + gz;
+      if (yz >= best) continue;
       const std::uint8_t* row = &local.blocked[static_cast<size_t>(g.index(0, y, z))];
-      for (int x = lo_c.x(); x <= hi_c.x(); ++x) {
-        if (!row[x]) continue;
-        const double lx = g.origin.x() + x * res;
-        const double gx = std::max({0.0, lx - p.x(), p.x() - (lx + res)}) / axes_.x();
-        if (gx * gx + yz < overlap_) return true;
-      }
+      for (int x = lo_c.x(); x <= hi_c.x(); ++x)
+        if (row[x] >= min_state) best = std::min(best, gap(x, 0) + yz);
     }
   }
-  return false;
+  return best;
 }
 
-void FeasibilityChecker::brakingClear(const LocalBlockedGrid& local, const CandidateSet& set,
-                                      double spacing, FeasibilityResult& result) const {
-  for (std::size_t k = 0; k < set.candidates.size(); ++k) {
-    if (!result.candidate_ok[k] || set.candidates[k].hover) continue;
-    const LatticeEdge& e = set.edges[static_cast<std::size_t>(set.candidates[k].end_edge)];
-    const FlatState end = e.piece.sample(e.duration);
-    // The stop-and-hover piece from the end state coasts v T / 2 along the velocity.
-    const Vec3 coast = 0.5 * stop_duration_ * end.v;
-    const int n = static_cast<int>(std::ceil(coast.norm() / spacing));
-    for (int q = 1; q <= n; ++q) {
-      const Vec3 p = end.p + coast * (static_cast<double>(q) / n);
-      if (!local.geometry.inside(local.geometry.cellOf(p)) || collidesNear(local, p)) {
-        result.candidate_ok[k] = 0;
-        --result.num_feasible;
-        break;
-      }
-    }
-  }
-}
-
-bool FeasibilityChecker::collidesBruteForce(const LocalBlockedGrid& local, const Vec3& p) const {
+double FeasibilityChecker::depthBruteForce(const LocalBlockedGrid& local, const Vec3& p,
+                                           const Vec3& axes, std::uint8_t min_state) {
   const GridGeometry& g = local.geometry;
-  for (std::int64_t i = 0; i < g.numCells(); ++i) {
-    if (!local.blocked[static_cast<size_t>(i)]) continue;
-    const Vec3 lo = g.origin + g.coords(i).cast<double>() * g.resolution;
-    double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
-      sum += (gap / axes_[k]) * (gap / axes_[k]);
-    }
-    if (sum < overlap_) return true;
-  }
-  return false;
+  double best = 1.0;
+  for (std::int64_t i = 0; i < g.numCells(); ++i)
+    if (local.blocked[static_cast<size_t>(i)] >= min_state)
+      best = std::min(best, cellGap(g, g.coords(i), p, axes));
+  return best;
 }
 
 FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local,
@@ -218,36 +200,34 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
     inflate(true, surely);
   }
 
-  auto exact = [&](const Vec3& p) { return collidesNear(local, p); };
+  // Depth at a sample: the masks decide all but the thin shell between them; "surely
+  // colliding" is final only when the path is not backing out of contact.
+  auto depthAt = [&](const Vec3& p, bool in_contact, std::int64_t& n_exact) -> double {
+    if (!any_blocked) return 1.0;
+    Vec3i c = g.cellOf(p);
+    if (!g.inside(c)) return 0.0;
+    const size_t i = static_cast<size_t>(g.index(c));
+    if (maybe[i] >= 1.0f + kMaskEps) return 1.0;
+    if (!in_contact && surely[i] < 1.0f - kMaskEps) return 0.0;
+    ++n_exact;
+    return depthNear(local, p, axes_);
+  };
 
-  // Altitude band: [z_min, z_max], widened to the start's altitude if the vehicle is outside
-  // it (a stop from a descent can overshoot), so that it can always climb back.
   const double z_lo = std::min(config_.z_min, set.origin.z());
   const double z_hi = std::max(config_.z_max, set.origin.z());
-
-  // Own samples of an edge.
-  auto ownOk = [&](const LatticeEdge& edge, std::int64_t& n_exact) -> std::uint8_t {
-    if (!edge.within_limits) return 0;
-    for (int s = edge.sample_begin; s < edge.sample_end; ++s) {
-      const Vec3& p = set.samples[static_cast<size_t>(s)];
-      if (!p.allFinite() || p.z() < z_lo || p.z() > z_hi) return 0;
-      if (!any_blocked) continue;
-      Vec3i c = g.cellOf(p);
-      for (int k = 0; k < 3; ++k) c[k] = std::clamp(c[k], 0, dims[k] - 1);
-      const size_t i = static_cast<size_t>(g.index(c));
-      if (maybe[i] >= 1.0f + kMaskEps) continue;
-      if (surely[i] < 1.0f - kMaskEps) return 0;
-      ++n_exact;
-      if (exact(p)) return 0;
-    }
-    return 1;
-  };
+  FeasibilityResult r;
+  r.start_depth = depthNear(local, set.origin, axes_);
+  // At rest, staying in the occupied volume (yaw in place, hover) needs only the true
+  // ellipsoid plus the tracking bound clear of occupied cells.
+  const bool rest_ok =
+      set.start_at_rest && depthNear(local, set.origin, rest_axes_, kCellOccupied) >= 1.0;
 
   // Depth by depth, so that the children of an infeasible edge are never checked; the
   // edges of one depth are independent (parallel, deterministic: one result per edge).
   const int n_edges = static_cast<int>(set.edges.size());
-  FeasibilityResult r;
   r.edge_ok.assign(static_cast<size_t>(n_edges), 0);
+  r.stop_ok.assign(static_cast<size_t>(n_edges), 0);
+  std::vector<double> depth_end(static_cast<size_t>(n_edges), 1.0);
   std::vector<std::int64_t> exact_count(static_cast<size_t>(n_edges), 0);
   int max_depth = 0;
   for (const LatticeEdge& e : set.edges) max_depth = std::max(max_depth, e.depth);
@@ -255,38 +235,77 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
 #pragma omp parallel for schedule(dynamic, 64)
     for (int e = 0; e < n_edges; ++e) {
       const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
-      if (edge.depth != depth) continue;
+      if (edge.depth != depth || !edge.within_limits) continue;
       if (edge.parent >= 0 && !r.edge_ok[static_cast<size_t>(edge.parent)]) continue;
-      r.edge_ok[static_cast<size_t>(e)] = ownOk(edge, exact_count[static_cast<size_t>(e)]);
+      const Vec3* s = set.samples.data() + edge.sample_begin;
+      const int n = edge.sample_end - edge.sample_begin;
+      double cur = edge.parent >= 0 ? depth_end[static_cast<size_t>(edge.parent)] : r.start_depth;
+      std::int64_t& n_exact = exact_count[static_cast<size_t>(e)];
+      auto at = [&](const Vec3& p, bool in_contact) { return depthAt(p, in_contact, n_exact); };
+      bool ok;
+      const bool stays = std::all_of(
+          s, s + n, [&](const Vec3& p) { return (p - set.origin).squaredNorm() < 1e-12; });
+      if (stays && set.start_at_rest) {
+        ok = rest_ok;  // cur stays the start's depth
+      } else {
+        ok = walkSamples(s, n, z_lo, z_hi, cur, at);
+      }
+      r.edge_ok[static_cast<size_t>(e)] = ok;
+      depth_end[static_cast<size_t>(e)] = cur;
+      if (ok && edge.parent < 0) {
+        // The committed stop from the end of a root edge; where it comes to rest the vehicle
+        // must be clear (a path backing out of contact must get out).
+        const Vec3* ss = set.stop_samples.data() + edge.stop_begin;
+        r.stop_ok[static_cast<size_t>(e)] =
+            walkSamples(ss, edge.stop_end - edge.stop_begin, z_lo, z_hi, cur, at) &&
+            (cur >= 1.0 || (stays && set.start_at_rest));
+      }
     }
   }
   for (std::int64_t n : exact_count) r.exact_tests += n;
-  r.samples_checked = static_cast<std::int64_t>(set.samples.size());
+  r.samples_checked = static_cast<std::int64_t>(set.samples.size() + set.stop_samples.size());
   r.candidate_ok.resize(set.candidates.size());
   for (size_t c = 0; c < set.candidates.size(); ++c) {
     const Candidate& cand = set.candidates[c];
-    const bool ok = r.edge_ok[static_cast<size_t>(cand.end_edge)];
-    if (cand.hover) r.hover_clear = ok;
-    r.candidate_ok[c] = ok || cand.hover;
+    int root = cand.end_edge;
+    while (set.edges[static_cast<size_t>(root)].parent >= 0)
+      root = set.edges[static_cast<size_t>(root)].parent;
+    r.candidate_ok[c] =
+        r.edge_ok[static_cast<size_t>(cand.end_edge)] && r.stop_ok[static_cast<size_t>(root)];
     r.num_feasible += r.candidate_ok[c];
+    if (r.candidate_ok[c] && !cand.hover && set.translates(static_cast<int>(c))) ++r.num_moves;
   }
   return r;
 }
 
-void FeasibilityChecker::leaveStartContact(const GridGeometry& g, const std::vector<Vec3i>& cells,
-                                           const CandidateSet& set,
-                                           FeasibilityResult& result) const {
-  for (std::size_t k = 0; k < set.candidates.size(); ++k) {
-    if (!result.candidate_ok[k] || set.candidates[k].hover) continue;
-    const Vec3& end = set.edges[static_cast<std::size_t>(set.candidates[k].end_edge)].end_p;
-    for (const Vec3i& c : cells) {
-      if (overlapsVehicle(g, c, end)) {
-        result.candidate_ok[k] = 0;
-        --result.num_feasible;
-        break;
-      }
-    }
-  }
+bool FeasibilityChecker::pathClearLocal(const LocalBlockedGrid& local,
+                                        const std::vector<Vec3>& samples, bool at_rest) const {
+  const Vec3& p0 = samples.front();
+  const bool stays = std::all_of(samples.begin(), samples.end(),
+                                 [&](const Vec3& p) { return (p - p0).squaredNorm() < 1e-12; });
+  if (stays && at_rest) return depthNear(local, p0, rest_axes_, kCellOccupied) >= 1.0;
+  double cur = depthNear(local, p0, axes_);
+  const double z_lo = std::min(config_.z_min, p0.z());
+  const double z_hi = std::max(config_.z_max, p0.z());
+  return walkSamples(samples.data(), static_cast<int>(samples.size()), z_lo, z_hi, cur,
+                     [&](const Vec3& p, bool) { return depthNear(local, p, axes_); }) &&
+         cur >= 1.0;
+}
+
+bool FeasibilityChecker::escapeClearLocal(const LocalBlockedGrid& local,
+                                          const std::vector<Vec3>& samples) const {
+  const GridGeometry& g = local.geometry;
+  const Vec3i first = g.cellOf(samples.front());
+  double cur = depthNear(local, samples.front(), rest_axes_, kCellOccupied);
+  const double inf = std::numeric_limits<double>::infinity();
+  // A sample outside a known-free cell (the start's excepted) is refused outright (-1).
+  return walkSamples(
+      samples.data(), static_cast<int>(samples.size()), -inf, inf, cur, [&](const Vec3& p, bool) {
+        const Vec3i c = g.cellOf(p);
+        if (!g.inside(c)) return -1.0;
+        if (c != first && local.blocked[static_cast<size_t>(g.index(c))] != kCellClear) return -1.0;
+        return depthNear(local, p, rest_axes_, kCellOccupied);
+      });
 }
 
 }  // namespace mmx

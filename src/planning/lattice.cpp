@@ -95,6 +95,31 @@ Lattice::Lattice(const LatticeConfig& config) : config_(config) {
             }
   }
   for (int s0 = 0; s0 < num_speeds; ++s0) trees_.push_back(buildTree(s0));
+  // The stop from a lattice state depends only on its speed: built once per speed.
+  for (int s = 0; s < num_speeds; ++s) {
+    const FlatState from = latticeState(Vec3::Zero(), 0.0, speeds[static_cast<size_t>(s)]);
+    stops_.push_back(stopAndHoverPiece(from, config_.limits, config_.hover_duration));
+    std::vector<Vec3> samples;
+    if (speeds[static_cast<size_t>(s)] > 0.0)
+      appendEdgeSamples(stops_.back(), pieceMaxSpeed(stops_.back()), config_.sample_spacing, false,
+                        samples);
+    stop_samples_.push_back(std::move(samples));
+  }
+}
+
+void Lattice::addStops(CandidateSet& out) const {
+  out.stop_samples.clear();
+  for (LatticeEdge& e : out.edges) {
+    e.stop_begin = e.stop_end = static_cast<int>(out.stop_samples.size());
+    if (e.parent >= 0) continue;
+    const auto s = static_cast<size_t>(e.end_speed);
+    e.stop = stops_[s].transformed(e.end_p, e.end_yaw);
+    const double c = std::cos(e.end_yaw), sn = std::sin(e.end_yaw);
+    for (const Vec3& b : stop_samples_[s])
+      out.stop_samples.push_back(e.end_p +
+                                 Vec3(c * b.x() - sn * b.y(), sn * b.x() + c * b.y(), b.z()));
+    e.stop_end = static_cast<int>(out.stop_samples.size());
+  }
 }
 
 LatticeTree Lattice::buildTree(int start_speed) const {
@@ -285,6 +310,9 @@ CandidateSet Lattice::expand(const FlatState& start_world) const {
   out.hover_candidate = static_cast<int>(out.candidates.size());
   out.candidates.push_back(
       {static_cast<int>(out.edges.size()) - 1, hover.duration, hover.cost, true});
+  out.start_at_rest =
+      out.start_on_lattice && config_.speed_values[static_cast<size_t>(out.start_speed)] == 0.0;
+  addStops(out);
   return out;
 }
 
@@ -350,6 +378,20 @@ Trajectory CandidateSet::trajectory(int candidate) const {
   Trajectory t;
   for (int e : chain(candidate)) t.append(edges[static_cast<size_t>(e)].piece);
   return t;
+}
+
+Trajectory CandidateSet::committed(int candidate) const {
+  const LatticeEdge& first = edges[static_cast<size_t>(chain(candidate).front())];
+  return Trajectory({first.piece, first.stop});
+}
+
+bool CandidateSet::translates(int candidate, double tol) const {
+  for (int e : chain(candidate)) {
+    const LatticeEdge& edge = edges[static_cast<size_t>(e)];
+    for (int s = edge.sample_begin; s < edge.sample_end; ++s)
+      if ((samples[static_cast<size_t>(s)] - origin).norm() > tol) return true;
+  }
+  return false;
 }
 
 PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, double duration) {

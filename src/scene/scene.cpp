@@ -249,4 +249,16 @@ bool Scene::touchesEllipsoid(const Vec3& center, const Vec3& semi_axes) const {
   return data.touched;
 }
 
+double Scene::ellipsoidClearance(const Vec3& center, const Vec3& semi_axes, double cap,
+                                 double tol) const {
+  if (!touchesEllipsoid(center, semi_axes + Vec3::Constant(cap))) return cap;
+  if (touchesEllipsoid(center, semi_axes)) return 0.0;
+  double lo = 0.0, hi = cap;  // clear at lo, touching at hi
+  while (hi - lo > tol) {
+    const double mid = 0.5 * (lo + hi);
+    (touchesEllipsoid(center, semi_axes + Vec3::Constant(mid)) ? hi : lo) = mid;
+  }
+  return lo;
+}
+
 }  // namespace mmx

@@ -21,6 +21,7 @@ struct OfficeMap {
   std::vector<std::uint8_t> state;  // 0 unknown, 1 free, 2 occupied
   const GridGeometry& geometry() const { return g; }
   bool known(std::int64_t i) const { return state[static_cast<size_t>(i)] != 0; }
+  bool free(std::int64_t i) const { return state[static_cast<size_t>(i)] == 1; }
   bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
 };
 
@@ -120,11 +121,10 @@ void BM_Expand(benchmark::State& state) {
 }
 BENCHMARK(BM_Expand)->DenseRange(1, 3)->Unit(benchmark::kMillisecond);
 
-// One planning step: expand + feasibility (occupied only, or unknown blocked too).
+// One planning step: expand + feasibility (everything but known-free cells blocks).
 void BM_ExpandAndCheck(benchmark::State& state) {
   const Lattice& l = latticeOfDepth(static_cast<int>(state.range(0)));
   FeasibilityConfig cfg;
-  cfg.unknown_is_blocked = state.range(1) != 0;
   const FeasibilityChecker checker(cfg, kAxes);
   const FlatState s = officeStart();
   FeasibilityResult r;
@@ -141,37 +141,37 @@ void BM_ExpandAndCheck(benchmark::State& state) {
   state.counters["samples"] = static_cast<double>(n_samples);
   state.counters["exact_tests"] = static_cast<double>(r.exact_tests);
 }
-BENCHMARK(BM_ExpandAndCheck)->ArgsProduct({{1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExpandAndCheck)->DenseRange(1, 3)->Unit(benchmark::kMillisecond);
 
 // The check alone on an expanded set (mask build + samples), to split the step's time.
 void BM_CheckOnly(benchmark::State& state) {
   const Lattice& l = latticeOfDepth(static_cast<int>(state.range(0)));
   FeasibilityConfig cfg;
-  cfg.unknown_is_blocked = state.range(1) != 0;
   const FeasibilityChecker checker(cfg, kAxes);
   const CandidateSet set = l.expand(officeStart());
-  const LocalBlockedGrid local = checker.localBox(office().geometry(), set);
+  const LocalBlockedGrid local =
+      checker.localBox(office().geometry(), set.origin, set.samples, set.stop_samples);
   for (auto _ : state) {
     FeasibilityResult r = checker.check(office(), set);
     benchmark::DoNotOptimize(r.edge_ok.data());
   }
   state.counters["local_cells"] = static_cast<double>(local.geometry.numCells());
 }
-BENCHMARK(BM_CheckOnly)->ArgsProduct({{1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CheckOnly)->DenseRange(1, 3)->Unit(benchmark::kMillisecond);
 
 // The alternative without inflated masks: every sample scans the blocked cells of its
 // window exactly (same local grid, same answer).
 void BM_ExpandAndCheckNoMasks(benchmark::State& state) {
   const Lattice& l = latticeOfDepth(static_cast<int>(state.range(0)));
   FeasibilityConfig cfg;
-  cfg.unknown_is_blocked = state.range(1) != 0;
   const FeasibilityChecker checker(cfg, kAxes);
   const FlatState s = officeStart();
   const OfficeMap& map = office();
   int feasible = 0;
   for (auto _ : state) {
     const CandidateSet set = l.expand(s);
-    LocalBlockedGrid local = checker.localBox(map.geometry(), set);
+    LocalBlockedGrid local =
+        checker.localBox(map.geometry(), set.origin, set.samples, set.stop_samples);
     const GridGeometry& g = local.geometry;
     const Vec3i& d = g.dims;
     for (int z = 0; z < d.z(); ++z)
@@ -179,8 +179,7 @@ void BM_ExpandAndCheckNoMasks(benchmark::State& state) {
         for (int x = 0; x < d.x(); ++x) {
           const Vec3i c = local.map_offset + Vec3i(x, y, z);
           const std::int64_t i = map.g.index(c);
-          local.blocked[static_cast<size_t>(g.index(x, y, z))] =
-              map.occupied(i) || (cfg.unknown_is_blocked && !map.known(i));
+          local.blocked[static_cast<size_t>(g.index(x, y, z))] = !map.free(i);
         }
     const Vec3& a = checker.semiAxes();
     int K[3];

@@ -204,13 +204,13 @@ TEST(Occupancy, RoomWallsBecomeOccupiedAndTheInsideFree) {
 namespace mmx {
 namespace {
 
-TEST(MarkFree, UnknownCellsInTheVehicleVolumeBecomeFreeObservedOnesStay) {
+TEST(MarkFree, UnknownCellsOverlappingTheVolumeBecomeFreeObservedOnesStay) {
   MapConfig c;
   c.resolution = 0.1;
   c.margin = 0.0;
   VoxelMap map(c, Vec3(0, 0, 0), Vec3(2, 2, 2));
   const Vec3 center(1.0, 1.0, 1.0), axes(0.34, 0.34, 0.1);
-  const std::int64_t n = map.markFree(center, axes);
+  const std::int64_t n = map.markFree(center, axes, VoxelMap::FreeCells::kOverlapping);
   EXPECT_GT(n, 0);
   EXPECT_EQ(map.spatialEntropy(), map.spatialEntropyFull());
   const GridGeometry& g = map.geometry();
@@ -219,7 +219,34 @@ TEST(MarkFree, UnknownCellsInTheVehicleVolumeBecomeFreeObservedOnesStay) {
   EXPECT_FALSE(map.known(g.index(g.cellOf(center + Vec3(0, 0, 0.25)))));  // above the volume
   EXPECT_FALSE(map.known(g.index(g.cellOf(center + Vec3(0.45, 0, 0)))));  // beside it
   // A second call marks nothing: every cell is known now.
-  EXPECT_EQ(map.markFree(center, axes), 0);
+  EXPECT_EQ(map.markFree(center, axes, VoxelMap::FreeCells::kOverlapping), 0);
+  EXPECT_EQ(map.spatialEntropy(), map.spatialEntropyFull());
+}
+
+TEST(MarkFree, ContainedMarksExactlyTheCellsWhollyInsideTheEllipsoid) {
+  MapConfig c;
+  c.resolution = 0.1;
+  c.margin = 0.0;
+  VoxelMap map(c, Vec3(0, 0, 0), Vec3(2, 2, 2));
+  // The map's cell centres sit at bounds + (k + 1/2) res - half a cell of margin: compute the
+  // expectation by brute force over the corners of every cell.
+  const Vec3 center(1.03, 0.98, 1.01), axes(0.34, 0.34, 0.2);
+  const GridGeometry& g = map.geometry();
+  std::int64_t expected = 0;
+  for (std::int64_t i = 0; i < g.numCells(); ++i) {
+    const Vec3 lo = g.origin + g.coords(i).cast<double>() * g.resolution;
+    bool inside = true;
+    for (int corner = 0; corner < 8 && inside; ++corner) {
+      const Vec3 q = lo + g.resolution * Vec3(corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+      inside = (q - center).cwiseQuotient(axes).squaredNorm() <= 1.0;
+    }
+    expected += inside;
+  }
+  EXPECT_GT(expected, 0);
+  EXPECT_EQ(map.markFree(center, axes), expected);
+  // No cell that the ellipsoid only partly covers is marked: the one beside the centre at
+  // 0.3 m (its far face at 0.35 > 0.34) stays unknown.
+  EXPECT_FALSE(map.known(g.index(g.cellOf(center + Vec3(0.3, 0, 0)))));
   EXPECT_EQ(map.spatialEntropy(), map.spatialEntropyFull());
 }
 

@@ -1,8 +1,11 @@
 // Plan-time feasibility: the inflated-mask check against brute force over every sample and
-// every blocked cell, a wall that removes exactly the candidates that cross it, altitude
-// bounds, unknown space, and the stop-and-hover candidate that always remains.
+// every blocked cell, a wall that removes exactly the candidates that cross it (or whose
+// committed stop would), altitude bounds, unknown and uncertain space blocking, the rest rule
+// for turning in place, backing out of contact, and the re-check of a committed motion.
 #include <gtest/gtest.h>
+
 #include <omp.h>
+#include "state_map.hpp"
 
 #include "mmx/common/random.hpp"
 #include "mmx/map/voxel_map.hpp"
@@ -11,16 +14,7 @@
 namespace mmx {
 namespace {
 
-// A map with a cell-state array we control: 0 unknown, 1 free, 2 occupied.
-struct TestMap {
-  GridGeometry g;
-  std::vector<std::uint8_t> state;
-  TestMap(const Vec3& origin, double res, const Vec3i& dims, std::uint8_t fill)
-      : g(origin, res, dims), state(static_cast<size_t>(g.numCells()), fill) {}
-  const GridGeometry& geometry() const { return g; }
-  bool known(std::int64_t i) const { return state[static_cast<size_t>(i)] != 0; }
-  bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
-};
+using TestMap = test::StateMap;
 
 const Vec3 kAxes(0.34, 0.34, 0.1);
 
@@ -45,104 +39,155 @@ FlatState startAt(const Vec3& p, double yaw) {
   return s;
 }
 
-// Reference: every sample against every cell whose box meets the sample's bounding box of
-// the ellipsoid (no cell farther away can be within reach), straight from the map's
-// queries; cells outside the map count as unknown. Unknown cells that overlap the
-// vehicle's ellipsoid at the start are free (the vehicle is there).
+// Reference, straight from the map's queries: the contact depth of a sample is the minimum
+// of sum_i (gap_i / a_i)^2 over every blocked cell (not known free; outside the map too)
+// whose box meets the sample's bounding box of the ellipsoid, capped at 1. A path is fine iff
+// its samples stay in the altitude band and, from the start's depth on, the depth never
+// decreases while below 1 and stays 1 once reached; the first edge's stop continues the walk
+// and must end clear. At rest, a path that does not leave the start needs only the true
+// ellipsoid plus the tracking bound clear of occupied cells.
 template <class Map>
-std::vector<std::uint8_t> referenceEdges(const Map& map, const FeasibilityConfig& cfg,
-                                         const Vec3& axes, const CandidateSet& set) {
-  const GridGeometry& g = map.geometry();
-  auto gapSum = [&](const Vec3i& c, const Vec3& p) {
-    const Vec3 lo = g.origin + c.cast<double>() * g.resolution;
-    double sum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double gap = std::max({0.0, lo[k] - p[k], p[k] - (lo[k] + g.resolution)});
-      sum += (gap / axes[k]) * (gap / axes[k]);
-    }
-    return sum;
-  };
-  auto collides = [&](const Vec3& p) {
-    const Vec3i lo = g.cellOf(p - axes), hi = g.cellOf(p + axes);
+struct Reference {
+  const Map& map;
+  FeasibilityConfig cfg;
+  Vec3 axes, rest_axes;
+
+  double depth(const Vec3& p, const Vec3& a, bool occupied_only) const {
+    const GridGeometry& g = map.geometry();
+    double best = 1.0;
+    const Vec3i lo = g.cellOf(p - a), hi = g.cellOf(p + a);
     for (int z = lo.z(); z <= hi.z(); ++z)
       for (int y = lo.y(); y <= hi.y(); ++y)
         for (int x = lo.x(); x <= hi.x(); ++x) {
           const Vec3i c(x, y, z);
-          bool blocked;
-          if (g.inside(c)) {
-            const std::int64_t i = g.index(c);
-            blocked = map.occupied(i) ||
-                      (cfg.unknown_is_blocked && !map.known(i) && gapSum(c, set.origin) >= 1.0);
-          } else {
-            blocked = cfg.unknown_is_blocked && gapSum(c, set.origin) >= 1.0;
+          const bool inside = g.inside(c);
+          const bool blocked = occupied_only ? inside && map.occupied(g.index(c))
+                                             : !(inside && map.free(g.index(c)));
+          if (!blocked) continue;
+          const Vec3 clo = g.origin + c.cast<double>() * g.resolution;
+          double sum = 0.0;
+          for (int k = 0; k < 3; ++k) {
+            const double gap = std::max({0.0, clo[k] - p[k], p[k] - (clo[k] + g.resolution)});
+            sum += (gap / a[k]) * (gap / a[k]);
           }
-          if (blocked && gapSum(c, p) < 1.0) return true;
+          best = std::min(best, sum);
         }
-    return false;
-  };
-  // Own samples of each edge, inherited from the parent.
-  std::vector<std::uint8_t> ok(set.edges.size());
-  for (size_t e = 0; e < set.edges.size(); ++e) {
-    const LatticeEdge& edge = set.edges[e];
-    bool own = true;
-    for (int s = edge.sample_begin; s < edge.sample_end && own; ++s) {
-      const Vec3& p = set.samples[static_cast<size_t>(s)];
-      own = p.z() >= cfg.z_min && p.z() <= cfg.z_max && !collides(p);
-    }
-    ok[e] = own && (edge.parent < 0 || ok[static_cast<size_t>(edge.parent)]);
+    return best;
   }
-  return ok;
+  bool walk(const std::vector<Vec3>& path, double& cur, double z_lo, double z_hi) const {
+    for (const Vec3& p : path) {
+      if (p.z() < z_lo || p.z() > z_hi) return false;
+      const double d = depth(p, axes, false);
+      if (d >= 1.0) {
+        cur = 1.0;
+      } else if (cur < 1.0 && d >= cur - 1e-12) {
+        cur = d;
+      } else {
+        return false;
+      }
+    }
+    return true;
+  }
+  // Per candidate of `set`.
+  std::vector<std::uint8_t> candidates(const CandidateSet& set) const {
+    const double z_lo = std::min(cfg.z_min, set.origin.z());
+    const double z_hi = std::max(cfg.z_max, set.origin.z());
+    std::vector<std::uint8_t> ok(set.candidates.size());
+    for (size_t c = 0; c < set.candidates.size(); ++c) {
+      std::vector<Vec3> path, stop;
+      const std::vector<int> chain = set.chain(static_cast<int>(c));
+      for (int e : chain) {
+        const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
+        path.insert(path.end(), set.samples.begin() + edge.sample_begin,
+                    set.samples.begin() + edge.sample_end);
+      }
+      const LatticeEdge& first = set.edges[static_cast<size_t>(chain.front())];
+      stop.assign(set.stop_samples.begin() + first.stop_begin,
+                  set.stop_samples.begin() + first.stop_end);
+      // The chain's first edge, its stop, then the rest of the chain from the first edge's
+      // end depth (the stop and the rest are alternatives after the first edge).
+      const int n_first = first.sample_end - first.sample_begin;
+      std::vector<Vec3> head(path.begin(), path.begin() + n_first);
+      std::vector<Vec3> tail(path.begin() + n_first, path.end());
+      const bool stays = std::all_of(head.begin(), head.end(), [&](const Vec3& p) {
+        return (p - set.origin).squaredNorm() < 1e-12;
+      });
+      double cur = depth(set.origin, axes, false);
+      bool good = stays && set.start_at_rest ? depth(set.origin, rest_axes, true) >= 1.0
+                                             : walk(head, cur, z_lo, z_hi);
+      double after_first = cur;
+      good = good && walk(stop, cur, z_lo, z_hi) && (cur >= 1.0 || (stays && set.start_at_rest));
+      good = good && walk(tail, after_first, z_lo, z_hi);
+      ok[c] = good;
+    }
+    return ok;
+  }
+};
+
+template <class Map>
+Reference<Map> referenceFor(const Map& map, const FeasibilityConfig& cfg,
+                            const FeasibilityChecker& checker) {
+  return {map, cfg, checker.semiAxes(), checker.restAxes()};
 }
 
 struct RandomCase {
   double resolution;
   Vec3 axes;
-  bool unknown_blocked;
+  bool contact;  // an occupied box overlaps the inflated vehicle at the start
 };
 
 class RandomMapTest : public ::testing::TestWithParam<RandomCase> {};
 
-TEST_P(RandomMapTest, EqualsBruteForceOnEverySample) {
+TEST_P(RandomMapTest, EqualsBruteForceOnEveryCandidate) {
   const RandomCase& rc = GetParam();
   // 3.6 x 3.6 x 3 m around the start.
   const Vec3 origin(-0.3, -0.3, 0.0);
   const Vec3i dims = (Vec3(3.6, 3.6, 3.0) / rc.resolution).array().round().cast<int>();
   TestMap map(origin, rc.resolution, dims, 1);
   // Random boxes (metric sizes, so the scene is the same at every resolution): 14
-  // occupied, 10 unknown, 0.1-0.5 m on a side, fixed seed.
+  // occupied, 6 unknown, 6 uncertain, 0.1-0.5 m on a side, fixed seed.
   Rng rng(streamSeed(42, 7, 0));
+  auto paint = [&](const Vec3& lo, const Vec3& hi, std::uint8_t v) { map.paint(lo, hi, v); };
   auto paintBox = [&](std::uint8_t value) {
     const Vec3 lo(origin.x() + 3.6 * rng.uniform(), origin.y() + 3.6 * rng.uniform(),
                   3.0 * rng.uniform());
     const Vec3 hi =
         lo + Vec3(0.1 + 0.4 * rng.uniform(), 0.1 + 0.4 * rng.uniform(), 0.1 + 0.4 * rng.uniform());
-    for (std::int64_t i = 0; i < map.g.numCells(); ++i) {
-      const Vec3 c = map.g.center(map.g.coords(i));
-      if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all())
-        map.state[static_cast<size_t>(i)] = value;
-    }
+    paint(lo, hi, value);
   };
   for (int k = 0; k < 14; ++k) paintBox(2);
-  for (int k = 0; k < 10; ++k) paintBox(0);
+  for (int k = 0; k < 6; ++k) paintBox(0);
+  for (int k = 0; k < 6; ++k) paintBox(3);
+  const Vec3 start(1.5, 1.5, 1.5);
+  // The start's own surroundings clear, except the contact box beside it.
+  paint(start - Vec3(0.7, 0.7, 0.45), start + Vec3(0.7, 0.7, 0.45), 1);
+  if (rc.contact) paint(start + Vec3(-0.25, 0.2, -0.1), start + Vec3(0.25, 0.6, 0.1), 2);
   FeasibilityConfig cfg;
-  cfg.unknown_is_blocked = rc.unknown_blocked;
   cfg.z_min = 0.0;
   const FeasibilityChecker checker(cfg, rc.axes);
-  std::int64_t exact = 0, feasible_edges = 0, edges = 0;
-  for (double yaw : {0.0, 0.9}) {
-    const CandidateSet set = lattice(1).expand(startAt(Vec3(1.5, 1.5, 1.5), yaw));
-    const FeasibilityResult r = checker.check(map, set);
-    const std::vector<std::uint8_t> ref = referenceEdges(map, cfg, checker.semiAxes(), set);
-    ASSERT_EQ(r.edge_ok.size(), ref.size());
-    for (size_t e = 0; e < ref.size(); ++e) EXPECT_EQ(r.edge_ok[e], ref[e]) << "edge " << e;
-    exact += r.exact_tests;
-    edges += static_cast<std::int64_t>(ref.size());
-    for (auto ok : ref) feasible_edges += ok;
+  const auto ref = referenceFor(map, cfg, checker);
+  std::int64_t exact = 0, feasible = 0, total = 0;
+  for (double yaw : {0.0, 0.9, 2.5}) {
+    for (double speed : {0.0, 0.25}) {
+      FlatState s = startAt(start, yaw);
+      s.v = speed * Vec3(std::cos(yaw), std::sin(yaw), 0.0);
+      // Depth 2 for one heading (children of static and backing-out edges), 1 for the rest.
+      const CandidateSet set = lattice(yaw == 0.0 ? 2 : 1).expand(s);
+      const FeasibilityResult r = checker.check(map, set);
+      const std::vector<std::uint8_t> expected = ref.candidates(set);
+      ASSERT_EQ(r.candidate_ok.size(), expected.size());
+      for (size_t c = 0; c < expected.size(); ++c)
+        EXPECT_EQ(r.candidate_ok[c], expected[c]) << "candidate " << c << " yaw " << yaw;
+      EXPECT_EQ(r.start_depth < 1.0, rc.contact);
+      exact += r.exact_tests;
+      total += static_cast<std::int64_t>(expected.size());
+      for (auto ok : expected) feasible += ok;
+    }
   }
   // Non-trivial: both outcomes occur and the exact path was exercised.
   EXPECT_GT(exact, 0);
-  EXPECT_GT(feasible_edges, 0);
-  EXPECT_LT(feasible_edges, edges);
+  EXPECT_GT(feasible, 0);
+  EXPECT_LT(feasible, total);
 }
 
 INSTANTIATE_TEST_SUITE_P(Sizes, RandomMapTest,
@@ -153,13 +198,15 @@ INSTANTIATE_TEST_SUITE_P(Sizes, RandomMapTest,
                                            RandomCase{0.15, Vec3(0.3, 0.3, 0.15), true}));
 
 // A wall of occupied cells across the whole map at x in [x_w, x_w + res): exactly the
-// candidates whose path comes within the vehicle's radius of it disappear.
+// candidates whose path, or the stop after their first edge, comes within the inflated
+// vehicle's radius of it disappear.
 class WallTest : public ::testing::TestWithParam<double> {};
 
 TEST_P(WallTest, WallRemovesExactlyTheCandidatesThatCrossIt) {
   const double res = GetParam();
-  const Vec3 origin(-2.0, -3.0, 0.0);
-  const Vec3i dims = (Vec3(6.0, 6.0, 3.5) / res).array().round().cast<int>();
+  // Large enough that no path's inflated volume leaves the map (outside blocks).
+  const Vec3 origin(-2.0, -3.0, -1.5);
+  const Vec3i dims = (Vec3(6.0, 6.0, 6.0) / res).array().round().cast<int>();
   TestMap map(origin, res, dims, 1);
   const int wall_x = static_cast<int>(std::lround((1.2 - origin.x()) / res));
   for (int z = 0; z < dims.z(); ++z)
@@ -167,42 +214,43 @@ TEST_P(WallTest, WallRemovesExactlyTheCandidatesThatCrossIt) {
       map.state[static_cast<size_t>(map.g.index(wall_x, y, z))] = 2;
   const double x_lo = origin.x() + wall_x * res, x_hi = x_lo + res;
 
-  FeasibilityConfig cfg;      // altitude bounds out of the way
-  cfg.braking_check = false;  // the sweep alone here (the braking check has its own test)
+  FeasibilityConfig cfg;  // altitude bounds out of the way
   cfg.z_min = -10.0;
   cfg.z_max = 10.0;
   const FeasibilityChecker checker(cfg, kAxes);
+  const double a = checker.semiAxes().x();
   const CandidateSet set = lattice(2).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
   const FeasibilityResult r = checker.check(map, set);
 
-  // Expected, from the wall's geometry alone: a path is removed iff one of its samples is
-  // within r (in x) of the slab [x_lo, x_hi].
-  int removed = 0, beyond = 0;
+  // Expected, from the wall's geometry alone: a path is removed iff one of its samples, or
+  // of its first edge's stop, is within the inflated radius (in x) of the slab.
+  int removed = 0, beyond = 0, by_stop = 0;
+  auto near = [&](const Vec3& p) { return std::max({0.0, x_lo - p.x(), p.x() - x_hi}) < a; };
   for (size_t c = 0; c < set.candidates.size(); ++c) {
-    bool crosses = false, ends_beyond = false;
-    for (int e : set.chain(static_cast<int>(c))) {
+    bool crosses = false, ends_beyond = false, stop_crosses = false;
+    const std::vector<int> chain = set.chain(static_cast<int>(c));
+    for (int e : chain) {
       const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
       for (int s = edge.sample_begin; s < edge.sample_end; ++s) {
-        const double x = set.samples[static_cast<size_t>(s)].x();
-        const double gap = std::max({0.0, x_lo - x, x - x_hi});
-        crosses = crosses || gap < kAxes.x();
-        ends_beyond = ends_beyond || x > x_hi;
+        crosses = crosses || near(set.samples[static_cast<size_t>(s)]);
+        ends_beyond = ends_beyond || set.samples[static_cast<size_t>(s)].x() > x_hi;
       }
     }
-    if (set.candidates[c].hover) {
-      EXPECT_FALSE(crosses);
-      EXPECT_EQ(r.candidate_ok[c], 1);
-      continue;
-    }
-    EXPECT_EQ(r.candidate_ok[c], crosses ? 0 : 1) << "candidate " << c;
+    const LatticeEdge& first = set.edges[static_cast<size_t>(chain.front())];
+    for (int s = first.stop_begin; s < first.stop_end; ++s)
+      stop_crosses = stop_crosses || near(set.stop_samples[static_cast<size_t>(s)]);
+    const bool out = crosses || stop_crosses;
+    EXPECT_EQ(r.candidate_ok[c], out ? 0 : 1) << "candidate " << c;
     if (ends_beyond) {
       EXPECT_TRUE(crosses);
     }
-    removed += crosses;
+    removed += out;
     beyond += ends_beyond;
+    by_stop += stop_crosses && !crosses;
   }
   EXPECT_GT(removed, 0);
   EXPECT_GT(beyond, 0);
+  EXPECT_GT(by_stop, 0);  // some candidates are clear themselves but could not stop
   EXPECT_LT(removed, static_cast<int>(set.candidates.size()) - 1);
   EXPECT_EQ(r.num_feasible, static_cast<int>(set.candidates.size()) - removed);
 
@@ -241,80 +289,138 @@ TEST(Feasibility, AltitudeBoundsRemoveExactlyThePathsThatLeaveThem) {
   EXPECT_GT(removed, 0);
 }
 
-TEST(Feasibility, UnknownSpaceBlocksOnlyWhenConfigured) {
-  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 0);  // all unknown
-  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
-  FeasibilityConfig cfg;
-  const FeasibilityResult open = FeasibilityChecker(cfg, kAxes).check(map, set);
-  EXPECT_EQ(open.num_feasible, static_cast<int>(set.candidates.size()));
-  cfg.unknown_is_blocked = true;
-  const FeasibilityResult closed = FeasibilityChecker(cfg, kAxes).check(map, set);
-  // Only the space the vehicle is in counts as free: what remains are the turns on the spot
-  // that end at rest (yaw -pi/2, -pi/4, pi/4, pi/2) and the stop-and-hover candidate.
-  EXPECT_EQ(closed.num_feasible, 5);
-  for (size_t c = 0; c < set.candidates.size(); ++c) {
-    if (!closed.candidate_ok[c]) continue;
-    for (int e : set.chain(static_cast<int>(c))) {
-      const LatticeEdge& edge = set.edges[static_cast<size_t>(e)];
-      for (int s = edge.sample_begin; s < edge.sample_end; ++s)
-        EXPECT_LT((set.samples[static_cast<size_t>(s)] - set.origin).norm(), 1e-9);
-    }
+TEST(Feasibility, UnknownAndUncertainSpaceBlock) {
+  for (std::uint8_t fill : {0, 3}) {  // all unknown; all observed but uncertain
+    TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), fill);
+    const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
+    const FeasibilityResult r = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
+    // At rest only what keeps the vehicle where it is remains: the turns on the spot (yaw
+    // -pi/2, -pi/4, pi/4, pi/2) and hover; nothing translates.
+    EXPECT_EQ(r.num_feasible, 5);
+    EXPECT_EQ(r.num_moves, 0);
+    EXPECT_EQ(r.candidate_ok[static_cast<size_t>(set.hover_candidate)], 1);
+    for (size_t c = 0; c < set.candidates.size(); ++c)
+      if (r.candidate_ok[c]) {
+        EXPECT_FALSE(set.translates(static_cast<int>(c), 1e-9));
+      }
+    // Moving, even the stop is a translation into unknown space: nothing is feasible, and
+    // the runner falls back on its committed motion.
+    FlatState moving = startAt(Vec3(0.05, 0.0, 1.5), 0.0);
+    moving.v = Vec3(0.25, 0.0, 0.0);
+    const CandidateSet set2 = lattice(1).expand(moving);
+    const FeasibilityResult r2 = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set2);
+    EXPECT_EQ(r2.num_feasible, 0);
   }
-  EXPECT_EQ(closed.candidate_ok[static_cast<size_t>(set.hover_candidate)], 1);
-  EXPECT_TRUE(closed.hover_clear);
-  // Moved a little, the vehicle's volume leaves the free start space: only hover remains
-  // (it is then reported as not clear, but always kept).
-  FlatState moved = startAt(Vec3(0.05, 0.0, 1.5), 0.0);
-  moved.v = Vec3(0.25, 0.0, 0.0);
-  const CandidateSet set2 = lattice(1).expand(moved);
-  const FeasibilityResult r2 = FeasibilityChecker(cfg, kAxes).check(map, set2);
-  EXPECT_EQ(r2.num_feasible, 1);
-  EXPECT_FALSE(r2.hover_clear);
 }
 
-TEST(Feasibility, StopAndHoverAlwaysRemains) {
-  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 2);  // solid
+TEST(Feasibility, StopAndHoverIsCheckedLikeAnyOther) {
+  // In solid rock nothing is feasible, hover included, at rest or moving.
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 2);
   for (int speed = 0; speed < 2; ++speed) {
     FlatState s = startAt(Vec3(0.0, 0.0, 1.5), 1.0);
     s.v = 0.25 * speed * Vec3(std::cos(1.0), std::sin(1.0), 0.0);
     const CandidateSet set = lattice(2).expand(s);
     const FeasibilityResult r = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
-    EXPECT_GE(r.num_feasible, 1);
-    EXPECT_EQ(r.candidate_ok.back(), 1);
     EXPECT_TRUE(set.candidates.back().hover);
-    // In solid rock the cells the vehicle overlaps at the start may be crossed but must be
-    // left, which no candidate can: only hover remains.
-    EXPECT_EQ(r.num_feasible, 1);
+    EXPECT_EQ(r.num_feasible, 0);
   }
+  // Moving at 0.8 m/s towards a wall whose inflated face is 0.3 m ahead: the stop from here
+  // coasts farther than that, so hover is not a candidate; at rest it is.
+  TestMap open(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  for (int z = 0; z < 35; ++z)
+    for (int y = 0; y < 60; ++y) open.state[static_cast<size_t>(open.g.index(37, y, z))] = 2;
+  const FeasibilityChecker checker(FeasibilityConfig{}, kAxes);
+  const double face = 0.7 - checker.semiAxes().x();  // cells x in [0.7, 0.8)
+  FlatState fast = startAt(Vec3(face - 0.3, 0.0, 1.5), 0.0);
+  fast.v = Vec3(0.8, 0.0, 0.0);
+  const CandidateSet set = lattice(1).expand(fast);
+  const FeasibilityResult r = checker.check(open, set);
+  const LatticeEdge& stop = set.edges[static_cast<size_t>(set.candidates.back().end_edge)];
+  EXPECT_GT(stop.end_p.x(), face);  // the stop itself would end in the wall
+  EXPECT_EQ(r.candidate_ok.back(), 0);
+  const CandidateSet rest = lattice(1).expand(startAt(Vec3(face - 0.3, 0.0, 1.5), 0.0));
+  EXPECT_EQ(checker.check(open, rest).candidate_ok.back(), 1);
 }
 
-TEST(Feasibility, AnOccupiedCellTheVehicleOverlapsDoesNotPinItDown) {
-  // A wall in the cells x in [0.3, 0.4): the vehicle (radius 0.34) at the origin overlaps
-  // them by 4 cm, as after a tracking error next to a wall. Moving away from the wall or along it
-  // at a distance stays possible; moving into the wall does not.
+TEST(Feasibility, AtRestTurningInPlaceNeedsOnlyTheTrueVolumeClear) {
+  // Unknown cells 0.4 m beside the vehicle: inside the inflated radius (0.42), outside the true
+  // one plus the tracking bound (0.37). Turning in place is allowed (the ellipsoid is
+  // symmetric about z: the volume does not change); an occupied cell there still does not
+  // block it, one inside the true volume does.
+  const FeasibilityChecker checker(FeasibilityConfig{}, kAxes);
+  for (std::uint8_t beside : {0, 2}) {
+    TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+    for (int z = 0; z < 35; ++z) map.state[static_cast<size_t>(map.g.index(34, 30, z))] = beside;
+    const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.05, 1.55), 0.0));
+    const FeasibilityResult r = checker.check(map, set);
+    int turns = 0;
+    for (size_t c = 0; c < set.candidates.size(); ++c)
+      if (r.candidate_ok[c] && !set.translates(static_cast<int>(c), 1e-9)) ++turns;
+    EXPECT_EQ(turns, 5) << "state " << int(beside);  // 4 turns + hover
+    EXPECT_LT(r.start_depth, 1.0);
+  }
+  TestMap inside(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  for (int z = 0; z < 35; ++z) inside.state[static_cast<size_t>(inside.g.index(33, 30, z))] = 2;
+  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.05, 1.55), 0.0));
+  const FeasibilityResult r = checker.check(inside, set);
+  for (size_t c = 0; c < set.candidates.size(); ++c)
+    if (!set.translates(static_cast<int>(c), 1e-9)) {
+      EXPECT_EQ(r.candidate_ok[c], 0);
+    }
+}
+
+TEST(Feasibility, BackingOutOfContactIsPossibleAndOnlyThat) {
+  // A wall in the cells x in [0.3, 0.4): the inflated vehicle (radius 0.42) at the origin
+  // overlaps them by 12 cm, as after a new observation next to a wall. Moving away from the
+  // wall stays possible; moving into it or along it (never getting clear) does not.
   TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);  // free
   for (int z = 0; z < 35; ++z)
     for (int y = 0; y < 60; ++y)
       map.state[static_cast<size_t>(map.g.index(33, y, z))] = 2;  // cells x in [0.3, 0.4)
+  const FeasibilityChecker checker(FeasibilityConfig{}, kAxes);
   // Facing away from the wall (the lattice only moves forward and sideways), and facing it.
-  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), kPi));
-  const FeasibilityResult r = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
+  const CandidateSet away_set = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), kPi));
+  const FeasibilityResult r = checker.check(map, away_set);
+  EXPECT_LT(r.start_depth, 1.0);
   const CandidateSet facing = lattice(1).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
-  const FeasibilityResult rf = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, facing);
+  const FeasibilityResult rf = checker.check(map, facing);
   for (std::size_t k = 0; k + 1 < facing.candidates.size(); ++k) {
     const Vec3 end = facing.edges[static_cast<size_t>(facing.candidates[k].end_edge)].end_p;
-    if (end.x() > 0.1) {
-      EXPECT_FALSE(rf.candidate_ok[k]) << "candidate " << k << " into the wall";
+    if (end.x() > 0.1 || (std::abs(end.x()) < 1e-9 && end.norm() > 0.1)) {
+      EXPECT_FALSE(rf.candidate_ok[k]) << "candidate " << k << " into or along the wall";
     }
   }
   int away = 0, into = 0;
-  for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
-    const Vec3 end = set.edges[static_cast<size_t>(set.candidates[k].end_edge)].end_p;
-    if (r.candidate_ok[k] && end.x() < -0.1) ++away;
+  for (std::size_t k = 0; k + 1 < away_set.candidates.size(); ++k) {
+    const Vec3 end = away_set.edges[static_cast<size_t>(away_set.candidates[k].end_edge)].end_p;
+    if (away_set.translates(static_cast<int>(k)) && r.candidate_ok[k]) {
+      EXPECT_LT(end.x(), -0.1) << "candidate " << k;
+      ++away;
+    }
     if (r.candidate_ok[k] && end.x() > 0.1) ++into;
   }
   EXPECT_GT(away, 0);
   EXPECT_EQ(into, 0);
+  EXPECT_GT(r.num_moves, 0);
+}
+
+TEST(Feasibility, ACommittedMotionIsReCheckedAgainstTheNewMap) {
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  const FeasibilityChecker checker(FeasibilityConfig{}, kAxes);
+  std::vector<Vec3> path;
+  for (int k = 0; k <= 30; ++k) path.push_back(Vec3(0.05 * k, 0.05, 1.55));
+  EXPECT_TRUE(checker.pathClear(map, path, false));
+  // A cell turns uncertain 1 m ahead, beside the path: blocked.
+  map.state[static_cast<size_t>(map.g.index(40, 33, 15))] = 3;
+  EXPECT_FALSE(checker.pathClear(map, path, false));
+  // Hovering at rest in the same place (all samples equal) only needs the true volume clear
+  // of occupied cells: the uncertain cell 0.35 m beside it does not end the hover.
+  map.state[static_cast<size_t>(map.g.index(30, 33, 15))] = 3;  // x in [0, 0.1), y [0.3, 0.4)
+  const std::vector<Vec3> hover(5, Vec3(0.05, 0.05, 1.55));
+  EXPECT_FALSE(checker.pathClear(map, hover, false));
+  EXPECT_TRUE(checker.pathClear(map, hover, true));
+  map.state[static_cast<size_t>(map.g.index(30, 33, 15))] = 2;
+  EXPECT_FALSE(checker.pathClear(map, hover, true));
 }
 
 TEST(Feasibility, SamplesAreDenseEnough) {
@@ -379,24 +485,18 @@ TEST(Feasibility, VoxelMapWallSeenByTheToFCamera) {
     map.integrate(frame, nullptr);
   }
 
+  // The take-off volume known free, as the runner marks it.
+  map.markFree(Vec3(0.0, 0.0, 1.5), Vec3(0.6, 0.6, 0.35), VoxelMap::FreeCells::kOverlapping);
   const FlatState start = startAt(Vec3(0.0, 0.0, 1.5), 0.0);
   const CandidateSet set = lattice(2).expand(start);
-  int previous = -1;
-  for (bool unknown_blocked : {false, true}) {
-    FeasibilityConfig cfg;
-    cfg.unknown_is_blocked = unknown_blocked;
-    const FeasibilityChecker checker(cfg, kAxes);
-    const FeasibilityResult r = checker.check(map, set);
-    const std::vector<std::uint8_t> ref = referenceEdges(map, cfg, checker.semiAxes(), set);
-    for (size_t e = 0; e < ref.size(); ++e) ASSERT_EQ(r.edge_ok[e], ref[e]) << "edge " << e;
-    // The wall removes candidates; unknown space, when blocked, removes more.
-    EXPECT_LT(r.num_feasible, static_cast<int>(set.candidates.size()));
-    EXPECT_GT(r.num_feasible, 1);
-    if (previous >= 0) {
-      EXPECT_LT(r.num_feasible, previous);
-    }
-    previous = r.num_feasible;
-  }
+  const FeasibilityConfig cfg;
+  const FeasibilityChecker checker(cfg, kAxes);
+  const FeasibilityResult r = checker.check(map, set);
+  const std::vector<std::uint8_t> ref = referenceFor(map, cfg, checker).candidates(set);
+  for (size_t c = 0; c < ref.size(); ++c) ASSERT_EQ(r.candidate_ok[c], ref[c]) << "candidate " << c;
+  // The wall and the unseen space remove candidates, and some moves remain.
+  EXPECT_LT(r.num_feasible, static_cast<int>(set.candidates.size()));
+  EXPECT_GT(r.num_moves, 0);
 }
 
 }  // namespace
@@ -436,37 +536,28 @@ TEST(Feasibility, BelowTheAltitudeBandTheVehicleCanClimbBack) {
 namespace mmx {
 namespace {
 
-TEST(Feasibility, TouchingACellFaceBlocksUnlessConfiguredClear) {
-  // Unknown cells (blocked) in the layer z in [0.9, 1.0); the vehicle with half height 0.1 at
-  // z = 1.1 (less a rounding error, as in a run) touches its top face. Known free above.
+TEST(Feasibility, TouchingAFaceIsTheExactBoundary) {
+  // Unknown cells (blocked) in the layer z in [0.9, 1.0), known free above: level moves are
+  // feasible exactly when the inflated ellipsoid stays above the layer's top face, with no
+  // tolerance either way (touching the face is not overlapping the cell).
   TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
   for (int y = 0; y < 60; ++y)
     for (int x = 0; x < 60; ++x) map.state[static_cast<size_t>(map.g.index(x, y, 9))] = 0;
-  FeasibilityConfig touching;
-  touching.unknown_is_blocked = true;
-  touching.touching_blocks = true;
-  FeasibilityConfig clear = touching;
-  clear.touching_blocks = false;
-  const CandidateSet set = lattice(1).expand(startAt(Vec3(0.05, 0.05, 1.1 - 1e-12), 0.0));
-  const FeasibilityResult a = FeasibilityChecker(touching, kAxes).check(map, set);
-  const FeasibilityResult b = FeasibilityChecker(clear, kAxes).check(map, set);
-  // Level moves forward: blocked by the touched layer, clear when touching is clear.
-  int level_a = 0, level_b = 0;
-  for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
-    const Vec3 end = set.edges[static_cast<size_t>(set.candidates[k].end_edge)].end_p;
-    if (std::abs(end.z() - 1.1) > 1e-6 || end.x() < 0.5) continue;
-    level_a += a.candidate_ok[k];
-    level_b += b.candidate_ok[k];
-  }
-  EXPECT_EQ(level_a, 0);
-  EXPECT_GT(level_b, 0);
+  const FeasibilityChecker checker(FeasibilityConfig{}, kAxes);
+  auto level = [&](double z) {
+    const CandidateSet set = lattice(1).expand(startAt(Vec3(0.05, 0.05, z), 0.0));
+    const FeasibilityResult r = checker.check(map, set);
+    int n = 0;
+    for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
+      const Vec3 end = set.edges[static_cast<size_t>(set.candidates[k].end_edge)].end_p;
+      if (std::abs(end.z() - z) < 1e-6 && end.x() > 0.5) n += r.candidate_ok[k];
+    }
+    return n;
+  };
+  const double h = checker.semiAxes().z();
+  EXPECT_GT(level(1.0 + h + 1e-6), 0);
+  EXPECT_EQ(level(1.0 + h - 1e-6), 0);
 }
-
-}  // namespace
-}  // namespace mmx
-
-namespace mmx {
-namespace {
 
 TEST(Feasibility, ACandidateEndingAtSpeedMustBeAbleToStop) {
   // A wall 0.75 + 0.39 + 0.06 m ahead: the straight forward primitive to x = 0.75 clears it
@@ -475,10 +566,11 @@ TEST(Feasibility, ACandidateEndingAtSpeedMustBeAbleToStop) {
   for (int z = 0; z < 35; ++z)
     for (int y = 0; y < 60; ++y) map.state[static_cast<size_t>(map.g.index(42, y, z))] = 2;
   const CandidateSet set = lattice(1).expand(startAt(Vec3(0.0, 0.05, 1.55), 0.0));
-  FeasibilityConfig no_braking;
-  no_braking.braking_check = false;
-  const FeasibilityResult with = FeasibilityChecker(FeasibilityConfig{}, kAxes).check(map, set);
-  const FeasibilityResult without = FeasibilityChecker(no_braking, kAxes).check(map, set);
+  FeasibilityConfig bare;  // the true ellipsoid alone, for the geometry above
+  bare.safety_margin = 0.0;
+  bare.tracking_bound = 0.0;
+  const FeasibilityChecker checker(bare, kAxes);
+  const FeasibilityResult with = checker.check(map, set);
   int rest = 0, moving = 0;
   for (std::size_t k = 0; k + 1 < set.candidates.size(); ++k) {
     const LatticeEdge& e = set.edges[static_cast<size_t>(set.candidates[k].end_edge)];
@@ -490,7 +582,9 @@ TEST(Feasibility, ACandidateEndingAtSpeedMustBeAbleToStop) {
       EXPECT_TRUE(with.candidate_ok[k]);
       ++rest;
     } else {
-      EXPECT_TRUE(without.candidate_ok[k]);
+      // The edge itself is clear; its stop is not.
+      EXPECT_TRUE(with.edge_ok[static_cast<size_t>(set.candidates[k].end_edge)]);
+      EXPECT_FALSE(with.stop_ok[static_cast<size_t>(set.candidates[k].end_edge)]);
       EXPECT_FALSE(with.candidate_ok[k]);
       ++moving;
     }

@@ -26,9 +26,12 @@ struct RunConfig {
   double trajectory_rate_hz = 10.0;  // rows per second in trajectory.csv
   Vec3 start_position = Vec3(1.0, 2.5, 1.2);
   double start_yaw_deg = 0.0;
+  Vec3 start_jitter = Vec3::Zero();   // half-widths of the seeded start box (m); 0: off
+  double start_yaw_jitter_deg = 0.0;  // half-width of the seeded start heading (deg)
   enum class OnCrash { kEnd, kHover };
   OnCrash on_crash = OnCrash::kEnd;
   bool mark_vehicle_free = true;
+  double takeoff_clear_radius = 0.9;  // m: horizontal radius of the surveyed take-off volume
 
   template <class V>
   void visit(V& v) {
@@ -38,11 +41,47 @@ struct RunConfig {
             Range::positive());
     v.field("start_position", start_position, "take-off position [x, y, z] (m, world)");
     v.field("start_yaw_deg", start_yaw_deg, "take-off heading (deg)");
+    v.field("start_jitter", start_jitter,
+            "half-widths [x, y, z] of the box the take-off position is drawn from by the seed, "
+            "around start_position (m); each draw is checked clear of the mesh; 0: off");
+    v.field("start_yaw_jitter_deg", start_yaw_jitter_deg,
+            "half-width of the interval the take-off heading is drawn from by the seed (deg)",
+            Range::closed(0.0, 180.0));
+    bool jitter_ok = (start_jitter.array() >= 0.0).all();
+    v.check(jitter_ok, "start_jitter", "half-widths must be >= 0");
     v.choice("on_crash", on_crash, {{"end", OnCrash::kEnd}, {"hover", OnCrash::kHover}},
              "contact with the mesh: end the run, or stop and hover");
     v.field("mark_vehicle_free", mark_vehicle_free,
-            "each frame, unknown cells within the vehicle's collision volume become free (it "
-            "is there), so that it can fly back the way it came");
+            "each frame, unknown cells lying wholly inside the vehicle's true collision "
+            "ellipsoid become free (it is there, and nothing touched it); at take-off the "
+            "inflated volume, checked clear of the mesh, is free");
+    v.field("takeoff_clear_radius", takeoff_clear_radius,
+            "largest horizontal radius of the take-off volume known to be empty (the operator's "
+            "survey: as wide as it stays clear of the mesh, a cell's diagonal to spare); a "
+            "forward-looking camera never sees the cells right beside and below the vehicle (m)",
+            Range::nonNegative());
+  }
+};
+
+/// Section `recovery`: what the pilot does when no candidate moves the vehicle.
+struct RecoveryConfig {
+  int after_plans = 3;         // plans without a feasible translation before a recovery starts
+  int turns = 4;               // turns in place (by the lattice's largest yaw) of one recovery
+  double escape_radius = 1.5;  // m: how far the escape looks for a clear pose
+
+  template <class V>
+  void visit(V& v) {
+    v.field("after_plans", after_plans,
+            "plans without a feasible translation before a recovery (turn in place) starts",
+            Range::atLeast(1));
+    v.field("turns", turns,
+            "turns in place, each by the lattice's largest yaw, of one recovery (4 x 90 deg: a "
+            "full turn)",
+            Range::atLeast(1));
+    v.field("escape_radius", escape_radius,
+            "after the turns, how far the escape searches for the nearest clear pose through "
+            "known-free cells (m)",
+            Range::positive());
   }
 };
 
@@ -56,6 +95,7 @@ struct ExperimentConfig {
   LatticeConfig lattice;
   FeasibilityConfig feasibility;
   PlannerConfig planner;
+  RecoveryConfig recovery;
   RunConfig run;
 
   template <class V>
@@ -69,6 +109,7 @@ struct ExperimentConfig {
     v.section("lattice", lattice, "state-lattice motion primitives (Table I)");
     v.section("feasibility", feasibility, "plan-time feasibility of candidates");
     v.section("planner", planner, "information-gain planner (Sect. III-D)");
+    v.section("recovery", recovery, "what the pilot does when no candidate moves the vehicle");
     v.section("run", run, "the experiment");
     v.check(std::abs(sensors.tof.rate_hz - sensors.thermal.rate_hz) < 1e-9, "sensors",
             "tof.rate_hz and thermal.rate_hz must be equal (frames are integrated in pairs)");

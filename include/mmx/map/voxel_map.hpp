@@ -254,11 +254,16 @@ class VoxelMap {
   /// thermal camera, by config.thermal_noise, floored at thermal_min_variance.
   double thermalMeasurementVariance(double p_occupied, double r_m) const;
 
-  /// The vehicle's own volume is free space: every still-unknown cell overlapping the
-  /// axis-aligned ellipsoid (centre, semi-axes, m) gets one miss update (eq. (3)), so that
-  /// the vehicle can always fly back through where it has been. Observed cells are left as
-  /// they are. Returns the number of cells marked.
-  std::int64_t markFree(const Vec3& center, const Vec3& semi_axes);
+  /// Which cells markFree() marks: those overlapping the ellipsoid, or only those lying
+  /// wholly inside it.
+  enum class FreeCells { kOverlapping, kContained };
+  /// Space known to be empty: every still-unknown cell overlapping (or wholly inside) the
+  /// axis-aligned ellipsoid (centre, semi-axes, m) gets one miss update (eq. (3)). The runner
+  /// marks the take-off volume (checked clear of the mesh) overlapping, and along the flight
+  /// only the cells wholly inside the vehicle's true ellipsoid, which nothing touched.
+  /// Observed cells are left as they are. Returns the number of cells marked.
+  std::int64_t markFree(const Vec3& center, const Vec3& semi_axes,
+                        FreeCells which = FreeCells::kContained);
 
   /// Number of integrate() calls so far.
   std::int64_t framesIntegrated() const { return frames_; }

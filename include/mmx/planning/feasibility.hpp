@@ -1,31 +1,40 @@
 #pragma once
-// Plan-time feasibility of the candidates (Sect. IV-A, III-C): every feasibility sample of a
-// path (lattice.hpp: at most sample_spacing apart) must lie within z in [z_min, z_max] and
-// keep the vehicle's collision ellipsoid (semi-axes r, r, h) clear of every blocked cell:
-// occupied, and by config unknown (cells outside the map count as unknown; unknown cells
-// that overlap the vehicle at the start are free, since the vehicle is there). A sample p
-// collides with cell b (the closed box [lo, hi]) iff
-//     sum_i (gap_i / a_i)^2 < 1,   gap_i = max(0, lo_i - p_i, p_i - hi_i),  a = (r, r, h),
-// i.e. the ellipsoid around p overlaps the box: "cells inflated by the robot radius".
+// Plan-time feasibility of the candidates (Sect. IV-A, III-C), conservative by design.
+//
+// Map view: a cell is clear only when it is known free (observed, p(o) < free_probability).
+// Occupied, unknown and uncertain cells block, and so does the outside of the map. The
+// vehicle is its collision ellipsoid (semi-axes r, r, h) inflated by safety_margin plus
+// tracking_bound on every axis. A position p collides with cell b (the closed box [lo, hi]) iff
+//     sum_i (gap_i / a_i)^2 < 1,   gap_i = max(0, lo_i - p_i, p_i - hi_i),
+// the inflated ellipsoid around p overlaps the box (touching a face is not overlapping; no
+// exception relies on surfaces lying on cell faces). The "contact depth" of p is that sum
+// minimised over the blocked cells, capped at 1 (1 = clear).
+//
+// What is checked: every sample (lattice.hpp: at most sample_spacing apart) of every edge
+// of a candidate's chain, and the stop from the end of its first edge: the vehicle executes
+// the first edge and then that stop unless a later plan replaces it, so edge + stop is the
+// committed fallback, verified before it is flown. The stop-and-hover candidate is checked
+// like any other; it is infeasible when its path is not clear.
+//
+// Three rules keep the vehicle from being pinned without exempting anything:
+//  - At rest, a candidate that does not translate (yaw in place, hover) keeps the vehicle in
+//    the volume it already occupies (the ellipsoid is symmetric about z): it is feasible iff
+//    no occupied cell overlaps the true ellipsoid inflated by tracking_bound alone.
+//  - Backing out of contact: when the start itself is in contact (depth d0 < 1, e.g. a cell
+//    turned uncertain after the vehicle got there), a path may begin in contact as long as
+//    its depth never decreases until it is clear, and once clear it must stay clear.
+//  - Altitude band [z_min, z_max], widened to the start's altitude when it is outside.
 //
 // How (chosen by measurement, tests/bench/bench_lattice.cpp): once per planning step the
-// cells around all candidates are copied into a local blocked mask, and two inflated
-// masks are built from it by separable min-convolutions (exact, O(cells * window)):
-//   - "maybe": some point of the cell may collide (box-to-box gaps),
-//   - "surely": every point of the cell collides (farthest-point gaps).
-// A sample is then one lookup, except in the thin shell between the two masks where the
-// exact test above runs over the few blocked cells of its window. The result equals the
-// brute-force test of every sample against every blocked cell (tested), at a cost per
-// sample that does not grow with the radius. The per-segment alternative (traverseSegment
-// between consecutive samples on the "maybe" mask) is measured in the benchmark too.
+// cells around all candidates are copied into a local state grid, and two inflated masks
+// are built by separable min-convolutions (exact): "maybe" (some point of the cell may
+// collide) and "surely" (every point of the cell collides). A sample is one lookup, except
+// in the thin shell between the masks where the exact depth is computed over the few
+// blocked cells in reach. Equal to the brute-force test (tested). Edges are checked once
+// and inherited down the tree.
 //
-// Edges are checked once and inherited down the tree: an edge is feasible iff its own
-// samples are and its parent is. The stop-and-hover candidate is always reported feasible
-// (so the planner always has an action); whether its path is actually clear is reported
-// separately.
-//
-// Thread-safety: a FeasibilityChecker keeps no state between calls; check() is const and
-// may run concurrently with other check() calls and with const use of the map.
+// Thread-safety: a FeasibilityChecker keeps no state between calls; its const methods may
+// run concurrently with each other and with const use of the map.
 #include <cstdint>
 #include <vector>
 
@@ -35,29 +44,24 @@
 
 namespace mmx {
 
-/// Config section `planning.feasibility`.
+/// Config section `feasibility`. The defaults are the safe ones.
 struct FeasibilityConfig {
-  double z_min = 0.33;              // m, world (Sect. IV-A)
-  double z_max = 3.0;               // m
-  bool unknown_is_blocked = false;  // treat unknown cells (and outside the map) as occupied
-  double safety_margin = 0.0;       // added to the vehicle's collision semi-axes (m)
-  bool touching_blocks = false;     // an ellipsoid exactly touching a blocked cell's face
-  bool braking_check = true;        // a candidate ending at speed must be able to stop
+  double z_min = 0.33;           // m, world (Sect. IV-A)
+  double z_max = 3.0;            // m
+  double safety_margin = 0.05;   // m, added to every semi-axis of the collision ellipsoid
+  double tracking_bound = 0.03;  // m, bound on the controller's position error (measured 9 mm)
 
   template <class V>
   void visit(V& v) {
     v.field("z_min", z_min, "lowest allowed altitude of a path (m)");
     v.field("z_max", z_max, "highest allowed altitude of a path (m)");
-    v.field("unknown_is_blocked", unknown_is_blocked,
-            "paths must also keep clear of unknown cells (and of the outside of the map)");
-    v.field("safety_margin", safety_margin, "margin added to the vehicle's collision size (m)",
+    v.field("safety_margin", safety_margin,
+            "margin added to every semi-axis of the vehicle's collision ellipsoid (m)",
             Range::nonNegative());
-    v.field("braking_check", braking_check,
-            "a candidate that ends at speed is feasible only if the stop from its end (coasting "
-            "v * lattice.hover_duration / 2) is clear too");
-    v.field("touching_blocks", touching_blocks,
-            "a vehicle volume exactly touching a blocked cell's face collides (lattice altitudes "
-            "put it on cell faces; false: touching is clear, see results/README.md)");
+    v.field("tracking_bound", tracking_bound,
+            "bound on the tracking error, added to the semi-axes as well (m); at rest it alone "
+            "inflates the vehicle for yaw in place and hover",
+            Range::nonNegative());
     v.check(z_max > z_min, "z_max", "must be greater than z_min");
   }
 };
@@ -65,15 +69,20 @@ struct FeasibilityConfig {
 /// Outcome of one planning step's check.
 struct FeasibilityResult {
   std::vector<std::uint8_t> edge_ok;       // per edge of the CandidateSet, inherited
-  std::vector<std::uint8_t> candidate_ok;  // per candidate; the hover candidate is always 1
-  bool hover_clear = true;                 // the hover path itself is clear
-  int num_feasible = 0;                    // candidates with candidate_ok, hover included
+  std::vector<std::uint8_t> stop_ok;       // per edge: its stop is clear (root edges)
+  std::vector<std::uint8_t> candidate_ok;  // per candidate: chain and committed stop clear
+  int num_feasible = 0;                    // candidates with candidate_ok
+  int num_moves = 0;       // feasible candidates that translate (not yaw/hover in place)
+  double start_depth = 1;  // contact depth of the start (1 = clear)
   std::int64_t samples_checked = 0;
   std::int64_t exact_tests = 0;  // samples that needed the exact per-cell test
 };
 
-/// The blocked cells around a planning step: a box of the map's cells (local coordinates,
-/// x fastest), 1 = blocked.
+/// Cell states of a local grid.
+enum : std::uint8_t { kCellClear = 0, kCellBlocked = 1, kCellOccupied = 2 };
+
+/// The cells around a planning step: a box of the map's cells (local coordinates, x
+/// fastest) holding kCellClear, kCellBlocked (unknown, uncertain, outside) or kCellOccupied.
 struct LocalBlockedGrid {
   GridGeometry geometry;             // aligned with the map's cells
   Vec3i map_offset = Vec3i::Zero();  // local cell (0,0,0) is map cell map_offset
@@ -82,92 +91,91 @@ struct LocalBlockedGrid {
 
 class FeasibilityChecker {
  public:
-  /// collision_semi_axes: the vehicle's ellipsoid (r, r, h), normally
+  /// collision_semi_axes: the vehicle's true ellipsoid (r, r, h), normally
   /// (collision_radius, collision_radius, collision_half_height) of QuadrotorConfig.
-  /// stop_duration: of the stop-and-hover piece from speed (LatticeConfig::hover_duration),
-  /// for the braking check.
-  FeasibilityChecker(const FeasibilityConfig& config, const Vec3& collision_semi_axes,
-                     double stop_duration = 1.0);
+  FeasibilityChecker(const FeasibilityConfig& config, const Vec3& collision_semi_axes);
 
   const FeasibilityConfig& config() const { return config_; }
-  /// Semi-axes including the safety margin (m).
+  /// Semi-axes of the inflated ellipsoid every translation is checked with (m).
   const Vec3& semiAxes() const { return axes_; }
+  /// Semi-axes of the vehicle at rest: the true ellipsoid plus tracking_bound (m).
+  const Vec3& restAxes() const { return rest_axes_; }
 
   /// Checks every candidate of `set` against `map`, any type with
-  ///   const GridGeometry& geometry() const; bool known(std::int64_t) const;
+  ///   const GridGeometry& geometry() const; bool free(std::int64_t) const;
   ///   bool occupied(std::int64_t) const;
-  /// (VoxelMap). Blocked = occupied, or unknown when unknown_is_blocked.
+  /// (VoxelMap).
   template <class Map>
   FeasibilityResult check(const Map& map, const CandidateSet& set) const {
-    LocalBlockedGrid local = localBox(map.geometry(), set);
+    LocalBlockedGrid local = localBox(map.geometry(), set.origin, set.samples, set.stop_samples);
+    fill(map, local);
+    return checkBlocked(local, set);
+  }
+
+  /// Whether the rest of a committed trajectory (its samples from now on, `samples[0]` the
+  /// current reference position) may still be flown on `map`, by the same rules.
+  template <class Map>
+  bool pathClear(const Map& map, const std::vector<Vec3>& samples, bool at_rest) const {
+    if (samples.empty()) return true;
+    LocalBlockedGrid local = localBox(map.geometry(), samples.front(), samples, {});
+    fill(map, local);
+    return pathClearLocal(local, samples, at_rest);
+  }
+
+  /// The box of map cells covering `origin` and every sample with a margin of the semi-axes
+  /// plus one cell, states still all clear (0). Non-finite samples are left out.
+  LocalBlockedGrid localBox(const GridGeometry& map_geometry, const Vec3& origin,
+                            const std::vector<Vec3>& samples,
+                            const std::vector<Vec3>& more_samples) const;
+
+  /// Copies the map's states into `local`: clear only when known free.
+  template <class Map>
+  static void fill(const Map& map, LocalBlockedGrid& local) {
     const GridGeometry& mg = map.geometry();
     const Vec3i& d = local.geometry.dims;
-    const bool unknown_blocked = config_.unknown_is_blocked;
-    // Copy the cells' state once; outside the map counts as unknown. Cells the vehicle
-    // overlaps at the start do not block its way: it is there (unknown cells there are free
-    // space), and an occupied cell it already overlaps (a cell is coarser than the surface in
-    // it, and tracking is not exact) must not pin it in place. Such an occupied cell must be
-    // left, though: a candidate is only feasible if its end is clear of them (below).
-    const Vec3i start_lo = mg.cellOf(set.origin - axes_), start_hi = mg.cellOf(set.origin + axes_);
-    std::vector<Vec3i> start_occupied;
     for (int z = 0; z < d.z(); ++z)
       for (int y = 0; y < d.y(); ++y)
         for (int x = 0; x < d.x(); ++x) {
           const Vec3i c = local.map_offset + Vec3i(x, y, z);
-          const bool inside = mg.inside(c);
-          const std::int64_t i = inside ? mg.index(c) : -1;
-          std::uint8_t b =
-              (inside && map.occupied(i)) || (unknown_blocked && !(inside && map.known(i)));
-          if (b && (c.array() >= start_lo.array()).all() && (c.array() <= start_hi.array()).all() &&
-              overlapsVehicle(mg, c, set.origin)) {
-            if (inside && map.occupied(i)) start_occupied.push_back(c);
-            b = 0;
+          std::uint8_t state = kCellBlocked;
+          if (mg.inside(c)) {
+            const std::int64_t i = mg.index(c);
+            state = map.occupied(i) ? kCellOccupied : map.free(i) ? kCellClear : kCellBlocked;
           }
-          local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = b;
+          local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = state;
         }
-    FeasibilityResult result = checkBlocked(local, set);
-    if (!start_occupied.empty()) leaveStartContact(mg, start_occupied, set, result);
-    if (config_.braking_check) brakingClear(local, set, 0.5 * mg.resolution, result);
-    return result;
   }
 
-  /// The box of map cells that covers every sample of `set` with a margin of the semi-axes
-  /// plus one cell, blocked mask still empty (all 0).
-  LocalBlockedGrid localBox(const GridGeometry& map_geometry, const CandidateSet& set) const;
+  /// Contact depth at p: min over cells of state >= min_state within reach of the
+  /// ellipsoid `axes` around p of sum_i (gap_i / a_i)^2, capped at 1 (1 = clear).
+  static double depthNear(const LocalBlockedGrid& local, const Vec3& p, const Vec3& axes,
+                          std::uint8_t min_state = kCellBlocked);
+  /// The same over every cell of the grid (the reference of the fast path, for tests).
+  static double depthBruteForce(const LocalBlockedGrid& local, const Vec3& p, const Vec3& axes,
+                                std::uint8_t min_state = kCellBlocked);
 
-  /// Whether cell c of grid g overlaps the vehicle's ellipsoid centred at p (the collision
-  /// test of the header comment).
-  bool overlapsVehicle(const GridGeometry& g, const Vec3i& c, const Vec3& p) const;
-
-  /// Exact collision of the vehicle at p with the blocked cells of `local` near it.
-  bool collidesNear(const LocalBlockedGrid& local, const Vec3& p) const;
-
-  /// Rejects the candidates (hover excepted) that end at speed and could not stop: the
-  /// straight coast of the stop-and-hover piece from their end, sampled every `spacing` m,
-  /// must be clear of blocked cells (and inside the local box).
-  void brakingClear(const LocalBlockedGrid& local, const CandidateSet& set, double spacing,
-                    FeasibilityResult& result) const;
-
-  /// Rejects the candidates (hover excepted) whose end still overlaps one of the occupied
-  /// cells the vehicle overlapped at the start, so that such contact is only ever left.
-  void leaveStartContact(const GridGeometry& g, const std::vector<Vec3i>& cells,
-                         const CandidateSet& set, FeasibilityResult& result) const;
+  /// The relaxed rule of an escape (escape.hpp) on `map`: occupied cells only, with the rest
+  /// axes, the depth never decreasing while in contact; every sample's cell but the first's
+  /// known free.
+  template <class Map>
+  bool escapeClear(const Map& map, const std::vector<Vec3>& samples) const {
+    if (samples.empty()) return true;
+    LocalBlockedGrid local = localBox(map.geometry(), samples.front(), samples, {});
+    fill(map, local);
+    return escapeClearLocal(local, samples);
+  }
+  bool escapeClearLocal(const LocalBlockedGrid& local, const std::vector<Vec3>& samples) const;
 
   /// The check proper, on a filled local grid.
   FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set) const;
-
-  /// Exact test of one point against every blocked cell of the local grid (the reference
-  /// the fast path must equal; O(cells), for tests).
-  bool collidesBruteForce(const LocalBlockedGrid& local, const Vec3& p) const;
+  /// pathClear on a filled local grid.
+  bool pathClearLocal(const LocalBlockedGrid& local, const std::vector<Vec3>& samples,
+                      bool at_rest) const;
 
  private:
   FeasibilityConfig config_;
   Vec3 axes_;
-  // Normalised squared distance below which a cell overlaps the vehicle: 1, or just under 1
-  // when touching is clear (lattice altitudes put the volume exactly on cell faces, where
-  // rounding decided either way and an unseen layer below the vehicle could block every move).
-  double overlap_ = 1.0;
-  double stop_duration_ = 1.0;
+  Vec3 rest_axes_;
 };
 
 }  // namespace mmx

@@ -112,6 +112,12 @@ struct LatticeEdge {
   double end_yaw = 0.0;       // continuous (not wrapped)
   int end_speed = 0;
   PolyPiece piece;
+  // Root edges of a CandidateSet only: the stop-and-hover piece from this edge's end (world
+  // frame), which the vehicle flies if no later plan replaces it, and its feasibility samples
+  // stop_samples[stop_begin, stop_end) (the end point itself excluded; empty for an end at
+  // rest, whose stop is holding the end).
+  PolyPiece stop;
+  int stop_begin = 0, stop_end = 0;
 };
 
 /// Pruned tree for one start speed, in the body frame of the start state.
@@ -142,13 +148,21 @@ struct CandidateSet {
   bool start_on_lattice = true;    // false: the root edges were refitted to the start state
   std::vector<LatticeEdge> edges;  // world frame; parents before children
   std::vector<Candidate> candidates;
-  std::vector<Vec3> samples;  // feasibility samples of all edges (world frame)
-  int hover_candidate = -1;   // index in candidates (the last one)
+  std::vector<Vec3> samples;       // feasibility samples of all edges (world frame)
+  std::vector<Vec3> stop_samples;  // feasibility samples of the root edges' stops (world)
+  int hover_candidate = -1;        // index in candidates (the last one)
+  bool start_at_rest = false;      // the start is a lattice state of speed 0
 
   /// Edge indices from the root to the candidate's end edge.
   std::vector<int> chain(int candidate) const;
   /// The candidate's full trajectory (world frame).
   Trajectory trajectory(int candidate) const;
+  /// What the vehicle commits to when it takes the candidate: its first edge followed by
+  /// that edge's stop (the verified fallback until the next plan replaces it).
+  Trajectory committed(int candidate) const;
+  /// Whether the candidate's path moves the vehicle (some sample farther than `tol` m from
+  /// the start); yaw-in-place and hover at rest do not.
+  bool translates(int candidate, double tol = 0.02) const;
 };
 
 class Lattice {
@@ -190,9 +204,15 @@ class Lattice {
   LatticeTree buildTree(int start_speed) const;
   void refitRootEdges(const FlatState& start_world, CandidateSet& out) const;
 
+  void addStops(CandidateSet& out) const;
+
   LatticeConfig config_;
   std::vector<Primitive> primitives_;
   std::vector<LatticeTree> trees_;
+  // The stop-and-hover piece from the lattice state at each speed (body frame: from the
+  // origin heading +x) and its feasibility samples without the start point.
+  std::vector<PolyPiece> stops_;
+  std::vector<std::vector<Vec3>> stop_samples_;
 };
 
 /// Stop-and-hover piece from a lattice state: decelerates along the heading to rest

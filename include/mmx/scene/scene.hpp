@@ -173,6 +173,12 @@ class Scene {
   /// Whether any triangle meets the axis-aligned ellipsoid with this centre and semi-axes
   /// (the vehicle's contact volume), exactly: a sphere test in the ellipsoid's unit space.
   bool touchesEllipsoid(const Vec3& center, const Vec3& semi_axes) const;
+  /// Clearance of that ellipsoid: the largest s in [0, cap] such that the ellipsoid with
+  /// semi-axes + s (on every axis) touches no triangle, to within tol (bisection on
+  /// touchesEllipsoid). 0 when the ellipsoid itself touches; cap when nothing is that near.
+  /// Along each axis it is the Euclidean gap; elsewhere it is at least the Euclidean gap.
+  double ellipsoidClearance(const Vec3& center, const Vec3& semi_axes, double cap,
+                            double tol = 5e-4) const;
 
  private:
   struct Embree;

@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""Safety table of one or more sweep folders (scripts/sweep.sh layout).
+
+    scripts/safety_summary.py SWEEP_DIR [SWEEP_DIR ...] [--pinned-share 0.1] [--markdown FILE]
+
+One row per sweep and strategy: runs, complete, crashed, pinned runs, recoveries, emergency
+stops, fallbacks, pinned seconds (median and max), min_clearance (min and median). A run is
+*pinned* when its pinned_seconds (time after plans in which no candidate could translate the
+vehicle) exceed --pinned-share of its simulated time. Exit 0 when every run is complete, none
+crashed, none is pinned and every min_clearance is > 0; 1 otherwise; 2 usage; 3 unreadable.
+"""
+import argparse
+import os
+import statistics
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import mmx_runs  # noqa: E402
+
+
+def main(argv):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("sweeps", nargs="+", help="sweep folders")
+    ap.add_argument("--pinned-share", type=float, default=0.1,
+                    help="share of a run's time above which it counts as pinned (default 0.1)")
+    ap.add_argument("--markdown", help="also write the table as Markdown to this file")
+    args = ap.parse_args(argv)
+    header = ["sweep", "strategy", "runs", "complete", "crashed", "pinned runs", "recoveries",
+              "emergency stops", "fallbacks", "pinned s (median / max)",
+              "min_clearance m (min / median)"]
+    rows, ok = [], True
+    for sweep in args.sweeps:
+        if not os.path.isdir(sweep):
+            mmx_runs.fail(f"{sweep}: not a folder", mmx_runs.EXIT_USAGE)
+        by_strategy = {}
+        for run_dir in mmx_runs.find_run_dirs(sweep):
+            s = mmx_runs.read_summary(run_dir)
+            by_strategy.setdefault(s["strategy"], []).append((run_dir, s))
+        if not by_strategy:
+            mmx_runs.fail(f"{sweep}: no run folders", mmx_runs.EXIT_USAGE)
+        for strategy in sorted(by_strategy):
+            runs = by_strategy[strategy]
+            complete = sum(1 for _, s in runs if s["complete"])
+            crashed = [d for d, s in runs if s.get("crashed")]
+            pinned = [d for d, s in runs
+                      if s.get("pinned_seconds", 0.0) > args.pinned_share * s.get("sim_seconds", 0)]
+            clear = [s.get("min_clearance", float("nan")) for _, s in runs]
+            pin_s = [s.get("pinned_seconds", 0.0) for _, s in runs]
+            rows.append([os.path.basename(os.path.normpath(sweep)), strategy, str(len(runs)),
+                         str(complete), str(len(crashed)), str(len(pinned)),
+                         str(sum(s.get("recoveries", 0) for _, s in runs)),
+                         str(sum(s.get("emergency_stops", 0) for _, s in runs)),
+                         str(sum(s.get("fallbacks", 0) for _, s in runs)),
+                         f"{statistics.median(pin_s):.1f} / {max(pin_s):.1f}",
+                         f"{min(clear):.3f} / {statistics.median(clear):.3f}"])
+            for d in crashed:
+                print(f"crashed: {d}", file=sys.stderr)
+            for d in pinned:
+                print(f"pinned: {d}", file=sys.stderr)
+            if complete < len(runs) or crashed or pinned or not all(c > 0 for c in clear):
+                ok = False
+    widths = [max(len(r[i]) for r in rows + [header]) for i in range(len(header))]
+    for r in [header] + rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)))
+    if args.markdown:
+        with open(args.markdown, "w", encoding="utf-8") as f:
+            f.write("| " + " | ".join(header) + " |\n")
+            f.write("|" + "---|" * len(header) + "\n")
+            for r in rows:
+                f.write("| " + " | ".join(r) + " |\n")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
