@@ -21,6 +21,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(octomap REQUIRED)  # map.bt export (run.write_octomap)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # image decoding for mesh textures
 
@@ -52,7 +53,7 @@ target_compile_definitions(mmx PRIVATE MMX_DATA_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(mmx
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX Threads::Threads
   PRIVATE mmx_options embree assimp::assimp yaml-cpp nlohmann_json::nlohmann_json PNG::PNG
-          PkgConfig::STB)
+          PkgConfig::STB octomap)
 
 add_subdirectory(apps)
 

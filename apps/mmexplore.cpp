@@ -49,6 +49,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 64));
   render->add_flag("--no-noise", render_req.no_noise, "exact ranges and temperatures");
 
+  SceneRequest scene_req;
+  CLI::App* scene = app.add_subcommand(
+      "scene", "measure a scene before a run: transform, floor, views, free start poses");
+  add_common(scene);
+  scene->add_option("--out", scene_req.out_dir, "output folder (top.png, side.png, scene.json)")
+      ->required();
+  scene->add_option("--clearance", scene_req.clearance, "free radius of a start pose (m)")
+      ->check(CLI::PositiveNumber);
+
   RunRequest run_req;
   CLI::App* run = app.add_subcommand("run", "run one exploration experiment");
   add_common(run);
@@ -76,6 +85,7 @@ int main(int argc, char** argv) {
   }
   if (*validate) return runValidate(common, std::cout, std::cerr);
   if (*render) return runRender(common, render_req, std::cout, std::cerr);
+  if (*scene) return runScene(common, scene_req, std::cout, std::cerr);
   if (*run) return runExperimentCommand(common, run_req, std::cerr);
   std::cerr << app.help();
   return kExitUsage;

@@ -11,6 +11,9 @@ foreach(module ${MMX_TEST_MODULES})
     if(module STREQUAL "scene")
       target_link_libraries(test_scene PRIVATE assimp::assimp)  # exporters make glTF/COLLADA inputs
     endif()
+    if(module STREQUAL "map")
+      target_link_libraries(test_map PRIVATE octomap)  # reads map.bt back
+    endif()
     target_compile_definitions(test_${module} PRIVATE
       MMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MMX_BINARY_DIR="${CMAKE_BINARY_DIR}")
     gtest_discover_tests(test_${module} DISCOVERY_TIMEOUT 120
@@ -21,7 +24,6 @@ endforeach()
 # Benchmarks: one program per tests/bench/*.cpp.
 if(MMX_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  find_package(octomap QUIET)
   file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
   foreach(src ${bench_sources})
     get_filename_component(name ${src} NAME_WE)
@@ -29,10 +31,9 @@ if(MMX_BUILD_BENCHMARKS)
     target_link_libraries(${name} PRIVATE mmx mmx_options benchmark::benchmark)
     target_compile_definitions(${name} PRIVATE MMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endforeach()
-  # OctoMap is a benchmark-only dependency (the reference the map is measured against).
-  if(TARGET bench_map AND octomap_FOUND)
-    target_include_directories(bench_map SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
-    target_link_libraries(bench_map PRIVATE ${OCTOMAP_LIBRARIES})
+  # OctoMap: the reference the map is measured against (found by the top-level CMakeLists).
+  if(TARGET bench_map)
+    target_link_libraries(bench_map PRIVATE octomap)
     target_compile_definitions(bench_map PRIVATE MMX_HAVE_OCTOMAP=1)
   endif()
 endif()

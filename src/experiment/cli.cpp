@@ -13,6 +13,7 @@
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/render.hpp"
 #include "mmx/experiment/runner.hpp"
+#include "mmx/experiment/scene_report.hpp"
 #include "mmx/map/voxel_map.hpp"
 
 namespace mmx {
@@ -78,6 +79,25 @@ int runRender(const CommonOptions& common, const RenderRequest& req, std::ostrea
         renderViews(*config, scene, Vec3(req.pose[0], req.pose[1], req.pose[2]),
                     req.pose[3] * kDegToRad, req.out_dir, options);
     out << req.out_dir << ": " << what << "\n";
+  } catch (const SceneError& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const std::exception& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+int runScene(const CommonOptions& common, const SceneRequest& req, std::ostream& out,
+             std::ostream& err) {
+  int code = kExitOk;
+  const auto config = loadOrReport(common, err, code);
+  if (!config) return code;
+  SceneReportOptions options;
+  options.clearance = req.clearance;
+  try {
+    out << formatSceneReport(analyseScene(*config, options, req.out_dir));
   } catch (const SceneError& e) {
     err << "mmexplore: " << e.what() << "\n";
     return kExitInput;

@@ -11,8 +11,10 @@
 #include "mmx/dynamics/controller.hpp"
 #include "mmx/dynamics/quadrotor.hpp"
 #include "mmx/experiment/io.hpp"
+#include "mmx/experiment/map_recorder.hpp"  // viewers: run.record_map_every
 #include "mmx/experiment/planning_step.hpp"
 #include "mmx/map/ground_truth.hpp"
+#include "mmx/map/octomap_export.hpp"  // viewers: run.write_octomap
 #include "mmx/map/ply.hpp"
 #include "mmx/map/voxel_map.hpp"
 #include "mmx/sensors/simulator.hpp"
@@ -83,8 +85,8 @@ void prepareRunFolder(const std::string& dir, bool force) {
           dir + ": the run folder exists and is not empty (use --force to overwrite it)");
     if (force) {
       // Drop the files of the earlier run, so that nothing stale looks like this run's.
-      for (const char* f :
-           {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv", "map.ply"})
+      for (const char* f : {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv", "map.ply",
+                            "map.bt", "map_changes.bin"})
         fs::remove(fs::path(dir) / f, ec);
     }
   }
@@ -147,6 +149,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   trajectory_csv.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
   plans_csv.stream() << "t,candidates,feasible,chosen,hover,gain_spatial,gain_thermal_mi,"
                         "gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,rate,wall_ms\n";
+  MapRecorder map_recorder(map, config.run.record_map_every, dir + "map_changes.bin");
   const double h0_spatial = map.spatialEntropy();
   const double h0_thermal = map.thermalEntropy();
 
@@ -183,6 +186,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
         if (config.run.mark_vehicle_free) {
           map.markFree(T_world_body.translation(), vehicle_volume);
         }
+        map_recorder.sample(map, t);
       }
       StageTimer timer(times.metrics);
       const MapMetrics& m = tracker.update(map, t);
@@ -283,6 +287,12 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
     AtomicFile ply(dir + "map.ply", true);
     writePly(map, ply.stream());
     ply.commit();
+    if (config.run.write_octomap) {
+      AtomicFile bt(dir + "map.bt", true);
+      writeOctomapBinary(map, bt.stream());
+      bt.commit();
+    }
+    map_recorder.commit(map, t);
   }
   result.wall_seconds = secondsSince(wall0);
 

@@ -36,9 +36,17 @@ struct RunRequest {
   bool quiet = false;
 };
 
+struct SceneRequest {
+  std::string out_dir;
+  double clearance = 0.6;  // m around a suggested start pose
+};
+
 int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& err);
 int runRender(const CommonOptions& common, const RenderRequest& req, std::ostream& out,
               std::ostream& err);
 int runExperimentCommand(const CommonOptions& common, const RunRequest& req, std::ostream& err);
+/// `mmexplore scene`: the scene report (experiment/scene_report.hpp) on `out`, files in out_dir.
+int runScene(const CommonOptions& common, const SceneRequest& req, std::ostream& out,
+             std::ostream& err);
 
 }  // namespace mmx

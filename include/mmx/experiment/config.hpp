@@ -29,6 +29,8 @@ struct RunConfig {
   enum class OnCrash { kEnd, kHover };
   OnCrash on_crash = OnCrash::kEnd;
   bool mark_vehicle_free = true;
+  double record_map_every = 0.0;  // s of simulated time between map records, 0 = off
+  bool write_octomap = false;
 
   template <class V>
   void visit(V& v) {
@@ -43,6 +45,12 @@ struct RunConfig {
     v.field("mark_vehicle_free", mark_vehicle_free,
             "each frame, unknown cells within the vehicle's collision volume become free (it "
             "is there), so that it can fly back the way it came");
+    v.field("record_map_every", record_map_every,
+            "write the map's changed cells every this many simulated seconds to "
+            "map_changes.bin (for scripts/animate_run.py); 0 = off",
+            Range::nonNegative());
+    v.field("write_octomap", write_octomap,
+            "also write the final occupancy map as map.bt (OctoMap binary tree, log-odds)");
   }
 };
 

@@ -1,0 +1,141 @@
+// `mmexplore scene` on generated meshes with known answers: a y-up centimetre room with its
+// floor off zero, and the same room already z-up in metres.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "mmx/experiment/io.hpp"
+#include "mmx/experiment/scene_report.hpp"
+#include "mmx/scene/mesh.hpp"
+#include "mmx/scene/scene.hpp"
+
+namespace mmx {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Box {
+  Vec3 lo, hi;
+};
+
+// An 8 x 6 x 2.8 m room (z up, metres, floor at 0) with a table, a cabinet and two stools.
+const std::vector<Box> kFurniture = {{Vec3(2.0, 1.0, 0.0), Vec3(3.5, 1.8, 0.75)},
+                                     {Vec3(6.5, 4.0, 0.0), Vec3(7.5, 5.5, 2.0)},
+                                     {Vec3(1.2, 1.2, 0.0), Vec3(1.6, 1.6, 0.45)},
+                                     {Vec3(4.0, 1.2, 0.0), Vec3(4.4, 1.6, 0.45)}};
+
+TriangleMesh room() {
+  MeshBuilder b(0.5);
+  const auto temp = constantTemperature(20.0f);
+  Isometry3 T = Isometry3::Identity();
+  T.translation() = Vec3(4.0, 3.0, 1.4);
+  b.box(T, Vec3(8.0, 6.0, 2.8), temp, 0x3F, true);
+  for (const Box& f : kFurniture) {
+    T.translation() = 0.5 * (f.lo + f.hi);
+    b.box(T, f.hi - f.lo, temp);
+  }
+  return b.take();
+}
+
+// Distance from p to the box (0 inside).
+double boxDistance(const Box& b, const Vec3& p) {
+  return (p.cwiseMax(b.lo).cwiseMin(b.hi) - p).norm();
+}
+
+ExperimentConfig configFor(const std::string& mesh) {
+  ExperimentConfig c;
+  c.scene.mesh = mesh;
+  c.scene.heat_sources.clear();
+  c.scene.heat_sources_file.clear();
+  c.run.start_position = Vec3(3.0, 1.4, 1.0);  // 0.25 m above the table: not free
+  return c;
+}
+
+TEST(SceneReport, YUpCentimetreMeshGetsScaleUpAxisAndFloor) {
+  // World (x, y, z) m -> file 100 * (x, z + 0.5, -y): y up, centimetres, floor at y = 50.
+  TriangleMesh m = room();
+  for (Vec3f& v : m.vertices) v = 100.0f * Vec3f(v.x(), v.z() + 0.5f, -v.y());
+  const fs::path dir = fs::temp_directory_path() / "mmx_test_scene_report";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string mesh = (dir / "room_yup_cm.ply").string();
+  writeMeshPly(mesh, m);
+  const ExperimentConfig config = configFor(mesh);
+  SceneReportOptions opt;
+  const SceneReport r = analyseScene(config, opt, (dir / "out").string());
+
+  EXPECT_EQ(r.up_name, "+y");
+  EXPECT_NEAR(r.floor_height, 50.0, 1.0);  // the file's units: centimetres
+  EXPECT_DOUBLE_EQ(r.unit_factor, 0.01);
+  EXPECT_NEAR(r.height, 2.8, 0.05);
+  EXPECT_FALSE(r.transform_ok);
+  EXPECT_DOUBLE_EQ(r.suggested.scale, 0.01);
+  EXPECT_EQ(r.suggested.up_axis, SceneTransformConfig::UpAxis::kY);
+  EXPECT_EQ(r.suggested.rpy_deg, Vec3::Zero());
+  EXPECT_NEAR(r.suggested.translation.x(), 0.0, 1e-9);
+  EXPECT_NEAR(r.suggested.translation.y(), 0.0, 1e-9);
+  EXPECT_NEAR(r.suggested.translation.z(), -0.5, 0.01);
+  EXPECT_NEAR(r.fixed_min.z(), 0.0, 0.01);
+  EXPECT_NEAR(r.fixed_max.x(), 8.0, 0.01);
+  EXPECT_NEAR(r.fixed_max.y(), 6.0, 0.01);
+
+  // The suggested start poses are free, inside the room, at altitude, with the clearance,
+  // in the frame of the suggested transform - checked against the boxes and the mesh loaded
+  // with that transform.
+  ASSERT_FALSE(r.start_poses.empty());
+  ExperimentConfig fixed = config;
+  fixed.scene.transform = r.suggested;
+  const Scene scene = loadScene(fixed.scene);
+  for (const SceneSpot& s : r.start_poses) {
+    const Vec3& p = s.position;
+    EXPECT_DOUBLE_EQ(p.z(), config.run.start_position.z());  // the flight altitude
+    EXPECT_GE(s.clearance, opt.clearance);
+    EXPECT_GE(scene.distanceToSurface(p, 10.0), opt.clearance - 1e-6);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_GE(p[k], opt.clearance);
+      EXPECT_LE(p[k], (k == 0 ? 8.0 : 6.0) - opt.clearance);
+    }
+    for (const Box& f : kFurniture) EXPECT_GE(boxDistance(f, p), opt.clearance) << p.transpose();
+  }
+  EXPECT_NEAR(r.configured_start_clearance, 0.25, 1e-3);
+  // Floor spots clear of the furniture, on the floor.
+  ASSERT_FALSE(r.standing_spots.empty());
+  ASSERT_FALSE(r.lying_spots.empty());
+  for (const SceneSpot& s : r.standing_spots) {
+    EXPECT_DOUBLE_EQ(s.position.z(), 0.0);
+    for (const Box& f : kFurniture)
+      EXPECT_GE(boxDistance(f, s.position + Vec3(0, 0, 0.5)), 0.2) << s.position.transpose();
+  }
+  // The files.
+  for (const char* f : {"top.png", "side.png", "scene.json"})
+    EXPECT_GT(fs::file_size(dir / "out" / f), 100u) << f;
+  std::ifstream in(dir / "out" / "scene.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["suggested_transform"]["up_axis"], "y");
+  EXPECT_EQ(j["start_poses"].size(), r.start_poses.size());
+  const std::string screen = formatSceneReport(r);
+  EXPECT_NE(screen.find("up_axis: y"), std::string::npos) << screen;
+  EXPECT_NE(screen.find("centimetres"), std::string::npos) << screen;
+}
+
+TEST(SceneReport, ARightMeshKeepsItsTransform) {
+  const fs::path dir = fs::temp_directory_path() / "mmx_test_scene_report_ok";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string mesh = (dir / "room.ply").string();
+  writeMeshPly(mesh, room());
+  const SceneReport r = analyseScene(configFor(mesh), SceneReportOptions(), (dir / "out").string());
+  EXPECT_EQ(r.up_name, "+z");
+  EXPECT_NEAR(r.floor_height, 0.0, 0.01);
+  EXPECT_DOUBLE_EQ(r.unit_factor, 1.0);
+  EXPECT_TRUE(r.transform_ok);
+  EXPECT_DOUBLE_EQ(r.suggested.scale, 1.0);
+  EXPECT_EQ(r.suggested.up_axis, SceneTransformConfig::UpAxis::kZ);
+  EXPECT_EQ(r.suggested.translation, Vec3::Zero());
+  EXPECT_EQ(r.colour_source, "vertex colours");
+}
+
+}  // namespace
+}  // namespace mmx
