@@ -267,6 +267,55 @@ def load_runs(root, include_incomplete=False, need_entropy=True, log=None):
 
 
 # ---------------------------------------------------------------------------------------
+# map_changes.bin (run.record_map_every; the format is in include/mmx/experiment/map_recorder.hpp)
+
+MAP_CHANGES_MAGIC = b"MMXMAPC1"
+
+
+def read_map_changes(path):
+    """Reads map_changes.bin: (header, records).
+
+    header: {"dims": (nx, ny, nz), "origin": (x, y, z), "resolution": r,
+    "occupied_log_odds": l, "free_log_odds": l}; records: [(t, index, log_odds, temperature,
+    flags)] with numpy arrays (flat cell index, x fastest; temperature NaN = none; flags bit 0
+    known, bit 1 temperature). Raises InputError naming the file.
+    """
+    import numpy as np
+
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError as e:
+        raise InputError(f"{path}: cannot read: {e}")
+    if len(data) < 60 or data[:8] != MAP_CHANGES_MAGIC:
+        raise InputError(f"{path}: not a map_changes.bin file (no MMXMAPC1 header)")
+    dims = tuple(int(v) for v in np.frombuffer(data, "<i4", 3, 8))
+    origin = tuple(float(v) for v in np.frombuffer(data, "<f8", 3, 20))
+    res = float(np.frombuffer(data, "<f8", 1, 44)[0])
+    occ, free = (float(v) for v in np.frombuffer(data, "<f4", 2, 52))
+    header = {"dims": dims, "origin": origin, "resolution": res, "occupied_log_odds": occ,
+              "free_log_odds": free}
+    cell = np.dtype([("index", "<u4"), ("log_odds", "<f4"), ("temperature", "<f4"),
+                     ("flags", "u1")])
+    records, pos, n_cells = [], 60, dims[0] * dims[1] * dims[2]
+    while pos < len(data):
+        if pos + 12 > len(data):
+            raise InputError(f"{path}: truncated record header at byte {pos}")
+        t = float(np.frombuffer(data, "<f8", 1, pos)[0])
+        n = int(np.frombuffer(data, "<u4", 1, pos + 8)[0])
+        pos += 12
+        if pos + n * cell.itemsize > len(data):
+            raise InputError(f"{path}: truncated record at t = {t} s")
+        c = np.frombuffer(data, cell, n, pos)
+        pos += n * cell.itemsize
+        if n and int(c["index"].max()) >= n_cells:
+            raise InputError(f"{path}: cell index out of range in the record at t = {t} s")
+        records.append((t, c["index"].astype(np.int64), c["log_odds"].copy(),
+                        c["temperature"].copy(), c["flags"].copy()))
+    return header, records
+
+
+# ---------------------------------------------------------------------------------------
 # PLY (ascii, binary_little_endian, binary_big_endian), read with numpy
 
 _PLY_TYPES = {

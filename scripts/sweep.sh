@@ -125,6 +125,8 @@ if [ "$todo" -gt 0 ]; then
   par=(parallel --joblog "$joblog" --line-buffer --arg-file "$out/todo.txt")
   [ -n "$jobs" ] && par+=(-j "$jobs")
   [ -n "$sshloginfile" ] && par+=(--sshloginfile "$sshloginfile")
+  # Done/total and an ETA on a terminal only; logs and CI get the per-run lines alone.
+  [ -t 2 ] && par+=(--bar)
   echo "sweep.sh: $todo of $total runs to do ($skipped complete, skipped) in $out" >&2
   "${par[@]}" "$PY" "$HELPER" run-one "$out" {} </dev/null || true
 fi

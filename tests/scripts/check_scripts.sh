@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 status=0
-shells=(scripts/sweep.sh scripts/sweep_slurm.sh scripts/bless_golden.sh
+shells=(scripts/sweep.sh scripts/sweep_slurm.sh scripts/bless_golden.sh scripts/make_results_media.sh
         tests/scripts/check_regression.sh tests/scripts/regression_runs.sh
         tests/scripts/check_scripts.sh)
 for f in "${shells[@]}"; do
