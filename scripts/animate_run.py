@@ -9,7 +9,7 @@ simulated time between records; map_changes.bin), plus entropy.csv, trajectory.c
 summary.json. Left, the top view: the final map faintly (where the room is), then the map's
 occupied cells as they appear, each column showing its highest cell below the ceiling
 coloured by its estimated temperature (grey: no estimate yet; light: floor), the path so
-far, the vehicle and the footprints of its ToF (wide, 5 m) and thermal (narrow, 2.5 m)
+far (the last 30 s bold), the vehicle and the footprints of its ToF (wide, 5 m) and thermal (narrow, 2.5 m)
 cameras, each person or heat source as an open circle, filled with its name and time once
 found. Right, the information gained in both maps growing over time.
 
@@ -38,6 +38,7 @@ import numpy as np  # noqa: E402
 TOF = (69.0, 5.0)
 THERMAL = (43.6, 2.5)
 T_MIN, T_MAX = 15.0, 40.0  # colour range (degC)
+TRAIL = 30.0  # s of path drawn bold; the path before it faint
 
 
 class MapReplay:
@@ -179,7 +180,8 @@ def animate(run_dir, out, speed=20.0, fps=10, start=None, end=None, dpi=80, log=
     sm = plt.cm.ScalarMappable(cmap="inferno", norm=plt.Normalize(T_MIN, T_MAX))
     fig.colorbar(sm, ax=ax, fraction=0.035, pad=0.01, label="estimated temperature (°C)")
     color = COLORS[strategy]
-    path_line, = ax.plot([], [], color="#1f77b4", linewidth=1.2, alpha=0.9)
+    path_line, = ax.plot([], [], color="#1f77b4", linewidth=0.7, alpha=0.35)
+    trail_line, = ax.plot([], [], color="#1f77b4", linewidth=1.6, alpha=0.95)
     tof_patch = Polygon(np.zeros((3, 2)), closed=True, facecolor="#4c9be8", alpha=0.18,
                         edgecolor="#4c9be8")
     th_patch = Polygon(np.zeros((3, 2)), closed=True, facecolor="#ff7f0e", alpha=0.28,
@@ -235,6 +237,8 @@ def animate(run_dir, out, speed=20.0, fps=10, start=None, end=None, dpi=80, log=
                 img.set_data(top_view(replay, ceiling_cut, floor_cut))
             sel = traj["t"] <= t
             path_line.set_data(traj["x"][sel], traj["y"][sel])
+            recent = sel & (traj["t"] >= t - TRAIL)
+            trail_line.set_data(traj["x"][recent], traj["y"][recent])
             x, y, yaw = interp_pose(traj, t)
             vehicle.set_data([x], [y])
             vehicle.set_marker((3, 0, math.degrees(yaw) - 90))

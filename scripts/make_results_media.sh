@@ -40,11 +40,13 @@ $PY scripts/report.py "$results/runs" --out "$results/report" \
 browser=$(command -v chromium || command -v chromium-browser || true)
 if [ -n "$browser" ]; then
   "$browser" --headless --no-sandbox --disable-gpu --hide-scrollbars \
-    --user-data-dir="$work/chromium" --window-size=1200,1500 \
+    --user-data-dir="$work/chromium" --window-size=1300,2700 \
     --screenshot="$work/shot.png" "file://$(realpath "$results/report/index.html")" 2>/dev/null
-  # 256 colours: a fifth of the size, the same page.
-  $PY -c 'import sys; from PIL import Image; Image.open(sys.argv[1]).convert("RGB").quantize(256).save(sys.argv[2], optimize=True)' \
-    "$work/shot.png" "$results/report/screenshot.png"
+  # Half size, 256 colours: the page down to the statistics table in ~0.2 MB.
+  $PY -c 'import sys; from PIL import Image
+im = Image.open(sys.argv[1]).convert("RGB")
+im = im.resize((im.width // 2, im.height // 2), Image.LANCZOS)
+im.quantize(256).save(sys.argv[2], optimize=True)' "$work/shot.png" "$results/report/screenshot.png"
 else
   echo "make_results_media.sh: no chromium: no screenshot (scripts/setup.sh installs it)" >&2
 fi
@@ -57,8 +59,14 @@ s = json.load(open(sys.argv[1]))
 print(s["strategy"], s["config"]["run"]["duration"])' "$dir/summary.json")
   echo "== $strategy seed 1 ($duration s simulated, map recorded every $every s)" >&2
   out="$work/$strategy/seed_001"
-  "$runner" run --quiet --strategy "$strategy" --seed 1 --duration "$duration" \
-    --set "run.record_map_every=$every" --out "$out" --force || true
+  status=$($PY -c 'import sys; sys.path.insert(0, "scripts"); import mmx_runs
+print(mmx_runs.run_status(sys.argv[1]))' "$out")
+  if [ "$status" != complete ] || [ ! -f "$out/map_changes.bin" ]; then
+    "$runner" run --quiet --strategy "$strategy" --seed 1 --duration "$duration" \
+      --set "run.record_map_every=$every" --out "$out" --force || true
+  else
+    echo "   $out: already run (--work)" >&2
+  fi
   if cmp -s "$out/entropy.csv" "$dir/entropy.csv"; then
     echo "   entropy.csv identical to the committed run" >&2
   else

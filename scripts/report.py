@@ -475,7 +475,7 @@ def render(root, out_dir, title=None, trajectories=True, log=None):
     page = f"""<!DOCTYPE html>
 <html lang=en><head><meta charset=utf-8><meta name=viewport content="width=device-width">
 <title>{html.escape(title)}</title><style>{CSS}</style></head><body>
-<header><h1>{html.escape(title)}</h1><p>{html.escape(os.path.abspath(root))} — mmexplore sweep report</p></header>
+<header><h1>{html.escape(title)}</h1><p>{html.escape(os.path.normpath(root))} — mmexplore sweep report</p></header>
 <main>{cards}
 <section id=provenance><h2>Provenance</h2>{prov}</section>
 <section id=plots><h2>Curves</h2><div class=figs>{fig_html or '<p>no complete run with entropy.csv</p>'}</div></section>

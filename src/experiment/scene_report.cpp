@@ -265,13 +265,13 @@ UpEstimate estimateUp(const std::vector<Tri>& tris, const std::array<PlaneAxis, 
   }
   u *= sign;
   // The floor: the lowest horizontal level holding at least a quarter of the area of the
-  // largest one (2 cm bins).
+  // largest one, in bins of 1/150 of the extent (2 cm in a 3 m room, whatever the units).
   double ulo = 1e300, uhi = -1e300;
   for (const Tri& t : tris) {
     ulo = std::min(ulo, t.c.dot(u));
     uhi = std::max(uhi, t.c.dot(u));
   }
-  const double bin = std::max(0.02, (uhi - ulo) / 20000.0);
+  const double bin = std::max((uhi - ulo) / 150.0, 1e-9);
   const int nb = static_cast<int>((uhi - ulo) / bin) + 1;
   std::vector<double> level(nb, 0.0), level_sum(nb, 0.0);
   for (const Tri& t : tris) {
@@ -334,24 +334,32 @@ void decomposeRotation(const Mat3& R_total, SceneTransformConfig& t) {
   }
 }
 
-// What the height says about the units.
+// What the height says about the units: plausible for 1.5 to 40 m from floor to top; else the
+// usual unit mistakes (centimetres, millimetres, or a scale applied twice the other way),
+// taking the factor that brings it nearest a 3 m room.
 void judgeUnits(double height, double& factor, std::string& units) {
   factor = 1.0;
-  if (height >= 1.5 && height <= 40.0) {
+  const auto plausible = [](double h) { return h >= 1.5 && h <= 40.0; };
+  if (plausible(height)) {
     units = "metres (floor to top " + num(height, 2) + " m)";
-  } else if (height > 40.0 && height * 0.01 >= 1.0 && height * 0.01 <= 40.0) {
-    factor = 0.01;
-    units = "centimetres: " + num(height, 1) + " m from floor to top is not a room; " +
-            num(height * 0.01, 2) + " m is";
-  } else if (height > 40.0 && height * 0.001 >= 1.0 && height * 0.001 <= 40.0) {
-    factor = 0.001;
-    units = "millimetres: " + num(height, 0) + " m from floor to top; " + num(height * 0.001, 2) +
-            " m is a room";
-  } else if (height < 1.5 && height * 100.0 >= 1.5 && height * 100.0 <= 40.0 && height < 0.3) {
-    factor = 100.0;
-    units = "hectometres or a shrunken export: " + num(height, 3) + " m from floor to top";
+    return;
+  }
+  static const std::pair<double, const char*> kFactors[] = {
+      {0.01, "centimetres"},
+      {0.001, "millimetres"},
+      {100.0, "hectometres, or a scale of 0.01 too many"},
+      {1000.0, "kilometres, or a scale of 0.001 too many"}};
+  double best = 1e300;
+  const char* what = nullptr;
+  for (const auto& [f, name] : kFactors) {
+    const double d = std::abs(std::log(height * f / 3.0));
+    if (plausible(height * f) && d < best) best = d, factor = f, what = name;
+  }
+  if (what) {
+    units = std::string(what) + ": " + num(height, 3) + " m from floor to top is not a room; " +
+            num(height * factor, 2) + " m is";
   } else {
-    units = "unclear: " + num(height, 2) + " m from floor to top (a partial scan?)";
+    units = "unclear: " + num(height, 3) + " m from floor to top (a partial scan?)";
   }
 }
 
@@ -774,39 +782,57 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
                       " % of the area on the three plane orientations): the up axis is a weak "
                       "guess; check side.png");
 
-  // The corrected frame: rows h1, h2, up; h1 the horizontal plane axis nearest the config's x
-  // when the up axis changes (the frame is new anyway: walls along x and y), the config's x
-  // when it is already +z (a turn about z would move every configured position).
-  Vec3 h1 = Vec3::UnitX() - Vec3::UnitX().dot(r.up) * r.up;
-  double best = -1;
-  for (const PlaneAxis& a : r.axes) {
-    if (std::abs(a.normal.dot(r.up)) > 0.5) continue;
-    const double c = std::abs(a.normal.x());
-    if (c > best) best = c, h1 = a.normal.x() < 0 ? Vec3(-a.normal) : a.normal;
-  }
-  if (h1.norm() < 1e-6) h1 = r.up.unitOrthogonal();
-  h1 = (h1 - h1.dot(r.up) * r.up).normalized();
-  h1 = snapToAxis(h1, 1.0);
-  if (r.up == Vec3::UnitZ() && h1 != Vec3::UnitX()) {
-    const double yaw = std::atan2(h1.y(), h1.x()) / kDegToRad;
-    r.notes.push_back("the walls stand at " + num(yaw, 2) + " deg about z; rpy_deg: [0, 0, " +
-                      num(-yaw, 2) +
-                      "] would align them with x and y (configured positions would "
-                      "need to turn with them)");
-    h1 = Vec3::UnitX();
-  }
-  const Vec3 h2 = r.up.cross(h1);
-  Mat3 R_fix;
-  R_fix.row(0) = h1.transpose();
-  R_fix.row(1) = h2.transpose();
-  R_fix.row(2) = r.up.transpose();
+  // The corrected frame: rows h1, h2, up. When the up axis changes, the frame is new anyway:
+  // h1 is the horizontal plane axis (either sign, either of the two) that needs the least
+  // turn from the file's own axes, so that walls run along x and y. When it is already +z,
+  // h1 stays the config's x (a turn about z would move every configured position).
   const SceneTransformConfig& old = config.scene.transform;
   const double k = r.unit_factor;
+  const Mat3 R_old = old.matrix().linear() / old.scale;
+  const auto frame = [&](const Vec3& h) {
+    Mat3 R;
+    R.row(0) = h.transpose();
+    R.row(1) = r.up.cross(h).transpose();
+    R.row(2) = r.up.transpose();
+    return R;
+  };
+  std::vector<Vec3> horizontal;
+  for (const PlaneAxis& a : r.axes) {
+    if (std::abs(a.normal.dot(r.up)) > 0.5) continue;
+    const Vec3 h = snapToAxis((a.normal - a.normal.dot(r.up) * r.up).normalized(), 1.0);
+    horizontal.push_back(h);
+    horizontal.push_back(-h);
+  }
+  if (horizontal.empty()) horizontal.push_back(r.up.unitOrthogonal());
+  Vec3 h1 = horizontal.front();
+  double least = 1e300;
+  for (const Vec3& h : horizontal) {
+    SceneTransformConfig c;
+    decomposeRotation(frame(h) * R_old, c);
+    if (c.rpy_deg.norm() < least - 1e-9) least = c.rpy_deg.norm(), h1 = h;
+  }
+  if (r.up == Vec3::UnitZ()) {
+    Vec3 wall = h1;
+    for (const Vec3& h : horizontal)
+      if (h.x() > wall.x()) wall = h;
+    if (wall != Vec3::UnitX()) {
+      const double yaw = std::atan2(wall.y(), wall.x()) / kDegToRad;
+      r.notes.push_back("the walls stand at " + num(yaw, 2) + " deg about z; rpy_deg: [0, 0, " +
+                        num(-yaw, 2) +
+                        "] would align them with x and y (configured positions would need to "
+                        "turn with them)");
+    }
+    h1 = Vec3::UnitX();
+  }
+  const Mat3 R_fix = frame(h1);
   r.suggested = old;
   r.suggested.scale = old.scale * k;
-  const Mat3 R_old = old.matrix().linear() / old.scale;
   decomposeRotation(R_fix * R_old, r.suggested);
-  Vec3 t = k * (R_fix * old.translation) + Vec3(0, 0, -k * r.floor_height);
+  // Translation: with the rotation and scale kept, only the floor moves; otherwise the old
+  // translation was meant for another frame, so the floor alone sets it (x, y left at 0).
+  const bool same_frame = (R_fix - Mat3::Identity()).norm() < 1e-9 && k == 1.0;
+  Vec3 t = same_frame ? Vec3(old.translation - Vec3(0, 0, r.floor_height))
+                      : Vec3(0, 0, -k * (r.floor_height - r.up.dot(old.translation)));
   for (int i = 0; i < 3; ++i) t[i] = std::round(t[i] * 1000.0) / 1000.0 + 0.0;
   r.suggested.translation = t;
   r.transform_ok =
