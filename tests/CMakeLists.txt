@@ -11,8 +11,8 @@ foreach(module ${MMX_TEST_MODULES})
     if(module STREQUAL "scene")
       target_link_libraries(test_scene PRIVATE assimp::assimp)  # exporters make glTF/COLLADA inputs
     endif()
-    if(module STREQUAL "map")
-      target_link_libraries(test_map PRIVATE octomap)  # reads map.bt back
+    if(module STREQUAL "map" OR module STREQUAL "experiment")
+      target_link_libraries(test_${module} PRIVATE octomap)  # reads map.bt back
     endif()
     target_compile_definitions(test_${module} PRIVATE
       MMX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" MMX_BINARY_DIR="${CMAKE_BINARY_DIR}")
