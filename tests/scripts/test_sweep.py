@@ -85,6 +85,21 @@ class SweepTest(unittest.TestCase):
                           os.path.join(self.sweep, "mi", "seed_002")])
         self.assertTrue(all("--force" in c for c in calls))
 
+    @unittest.skipUnless(shutil.which("script"), "util-linux script is not installed")
+    def test_progress_bar_on_a_terminal_only(self):
+        args = ("--strategies", "mi", "--seeds", "1-3", "--duration", "2", "--no-validate")
+        r = self.run_sweep(*args)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertNotIn("100%", r.stdout + r.stderr)  # a log: the per-run lines alone
+        shutil.rmtree(self.sweep)
+        # The same under a pseudo-terminal (script(1)): GNU parallel's bar, done/total and ETA.
+        cmd = " ".join(["bash", SWEEP, "--out", self.sweep, *args])
+        e = dict(os.environ, MMX_RUNNER=FAKE, FAKE_LOG=self.log)
+        t = subprocess.run(["script", "-qec", cmd, "/dev/null"], env=e, cwd=self.tmp,
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(t.returncode, 0, t.stdout + t.stderr)
+        self.assertIn("100% 3:0=0s", t.stdout.replace("\r", "\n"))
+
     def test_failed_run_gives_exit_1_and_is_named(self):
         r = self.run_sweep("--strategies", "mi_mi", "--seeds", "1-3", "-j", "1",
                            FAKE_FAIL_SEED=2)
