@@ -380,8 +380,9 @@ Occupancy voxelize(const Scene& scene, double cell) {
   const double ext = (hi - lo).maxCoeff();
   const double res = std::max(cell, ext / 600.0);
   Occupancy o;
-  // Cells on whole multiples of the resolution: the floor (at 0) lies on a cell face.
-  const Vec3 origin = ((lo / res).array().floor() - 1.0).matrix() * res;
+  // Cell centres on whole multiples of the resolution: the floor (at 0) and walls on round
+  // coordinates lie inside a cell, never on a face where rounding could drop them.
+  const Vec3 origin = ((lo / res).array().floor() - 1.5).matrix() * res;
   const Vec3i dims = (((hi - origin) / res).array().ceil() + 1).cast<int>().matrix();
   o.g = GridGeometry(origin, res, dims);
   const TriangleMesh& m = scene.mesh();
@@ -436,6 +437,23 @@ std::vector<SceneSpot> spread(std::vector<SceneSpot> c, double separation, int m
   return out;
 }
 
+// Room around a footprint (half extents `half`, centred at `mid`): the shortest horizontal
+// ray, in 16 directions at three heights, to a surface, less the footprint's own extent in
+// that direction; 3 m at most. The floor never counts, unlike a point-to-surface distance.
+double sideClearance(const Scene& scene, const Vec3& mid, const Vec3& half) {
+  double least = 3.0;
+  for (double z : {0.15, 0.5, 1.0}) {
+    for (int k = 0; k < 16; ++k) {
+      const double a = k * kPi / 8;
+      const Vec3 d(std::cos(a), std::sin(a), 0.0);
+      const double support = half.x() * std::abs(d.x()) + half.y() * std::abs(d.y());
+      const RayHit h = scene.intersect(Vec3(mid.x(), mid.y(), z), d, 0.0, support + 3.0);
+      if (h.hit) least = std::min(least, h.distance - support);
+    }
+  }
+  return std::max(0.0, least);
+}
+
 // Free floor spots for a person of `posture` (footprint from the geometry that insertion
 // builds): no surface cell overlapping the person's box from 10 cm above the floor (the cells
 // give up to one cell of margin), floor under at least 80 % of the footprint, inside the scan.
@@ -466,7 +484,7 @@ std::vector<SceneSpot> floorSpots(const Scene& scene, const Occupancy& o, Postur
             for (int cx = ca.x(); cx <= cb.x() && !blocked; ++cx) blocked = o.at(cx, cy, cz);
         if (blocked) continue;
         int floor = 0, n = 0;
-        const int fz0 = g.cellOf(Vec3(0, 0, -0.1)).z(), fz1 = g.cellOf(Vec3(0, 0, 0.05)).z();
+        const int fz0 = g.cellOf(Vec3(0, 0, -0.1)).z(), fz1 = g.cellOf(Vec3(0, 0, 0.0)).z();
         const Vec3i fa = g.cellOf(Vec3(x + flo.x(), y + flo.y(), 0));
         const Vec3i fb = g.cellOf(Vec3(x + fhi.x(), y + fhi.y(), 0));
         for (int cy = fa.y(); cy <= fb.y(); ++cy) {
@@ -484,12 +502,22 @@ std::vector<SceneSpot> floorSpots(const Scene& scene, const Occupancy& o, Postur
         SceneSpot s;
         s.position = Vec3(x, y, 0.0);
         s.yaw_deg = yaw;
-        s.clearance = scene.distanceToSurface(Vec3(mid.x(), mid.y(), std::max(0.3, mid.z())), 5.0);
+        s.clearance = sideClearance(scene, mid, 0.5 * (fhi - flo));
         cand.push_back(s);
       }
     }
   }
-  return spread(cand, 1.5, opt.max_spots);
+  // Spread by the footprints' centres (the base of a lying person is at its feet), then back.
+  const auto centre = [&](const SceneSpot& s) {
+    const bool turned = s.yaw_deg != 0.0;
+    const Vec3 flo = turned ? Vec3(-hi.y(), lo.x(), 0) : Vec3(lo.x(), lo.y(), 0);
+    const Vec3 fhi = turned ? Vec3(-lo.y(), hi.x(), 0) : Vec3(hi.x(), hi.y(), 0);
+    return Vec3(0.5 * (flo + fhi));
+  };
+  for (SceneSpot& s : cand) s.position += centre(s);
+  std::vector<SceneSpot> out = spread(cand, 1.5, opt.max_spots);
+  for (SceneSpot& s : out) s.position -= centre(s);
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -724,22 +752,21 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
     }
   }
   if (r.use_colour && r.colour_source != "none" && r.colour_source.rfind("unknown", 0) != 0) {
-    // An RGB scan read as temperature: green and blue vary as much as red does.
-    double spread_r = 0, spread_gb = 0;
-    std::array<double, 3> mean{0, 0, 0};
-    for (const auto& c : m.rgb)
-      for (int k = 0; k < 3; ++k) mean[k] += c[k];
-    for (double& x : mean) x /= std::max<std::size_t>(1, m.rgb.size());
-    for (const auto& c : m.rgb) {
-      spread_r += std::abs(c[0] - mean[0]);
-      spread_gb += std::abs(c[1] - mean[1]) + std::abs(c[2] - mean[2]);
+    // An RGB scan read as temperature: a photo's red channel spreads over the whole byte, so
+    // a good part of the surfaces would be hotter than 60 degC (no room is) or below -10.
+    std::size_t implausible = 0, counted = 0;
+    for (std::size_t v = 0; v < m.numVertices(); ++v) {
+      if (!file_vertex[v]) continue;
+      ++counted;
+      implausible += m.temperature[v] > 60.0f || m.temperature[v] < -10.0f;
     }
-    if (spread_r > 0 && spread_gb > 0.8 * spread_r)
-      r.notes.push_back(
-          "the colours look like an RGB scan (green and blue vary as much as red): red read as "
-          "temperature gives " +
-          num(r.file_temperature_min, 1) + " .. " + num(r.file_temperature_max, 1) +
-          " degC; set scene.temperature.use_colour: false and add heat sources");
+    if (counted > 0 && implausible > 0.05 * counted)
+      r.notes.push_back("the colours look like an RGB scan: read as temperature, " +
+                        num(100.0 * implausible / counted, 0) +
+                        " % of the vertices are above 60 or below -10 "
+                        "degC (range " +
+                        num(r.file_temperature_min, 1) + " .. " + num(r.file_temperature_max, 1) +
+                        "); set scene.temperature.use_colour: false and add heat sources");
   }
   r.file_triangles = 0;
   for (std::size_t t = 0; t < m.numTriangles(); ++t)
