@@ -77,4 +77,4 @@ print(mmx_runs.run_status(sys.argv[1]))' "$out")
     --speed "$speed" --fps "$fps"
 done
 echo "== sizes" >&2
-du -ch "$results/report/index.html" "$results/report/screenshot.png" "$results"/media/*.mp4 2>/dev/null >&2
+du -ch "$results/report/index.html" "$results/report/screenshot.png" "$results"/media/*.mp4 >&2 2>/dev/null
