@@ -256,8 +256,8 @@ UpEstimate estimateUp(const std::vector<Tri>& tris, const std::array<PlaneAxis, 
     }
     if (w > 0 && std::abs(sum / w) > 0.02 * h) {
       sign = sum < 0 ? 1.0 : -1.0;
-      why << "sign from the horizontal surfaces inside the room (their mean is in the "
-          << (sum < 0 ? "lower" : "upper") << " half along the axis). ";
+      why << "its sign from the horizontal surfaces inside the room (table tops, seats and "
+             "shelves sit in its lower half). ";
     } else {
       sign = u.z() < 0 ? -1.0 : 1.0;
       why << "sign undecided by the geometry; the config's z side kept. ";
@@ -563,6 +563,54 @@ struct View {
   double py(double b) const { return (b1 - b) * ppm; }
 };
 
+// Digits and minus sign, 3 x 5 pixels, rows top to bottom, bit 2 = left column.
+constexpr std::array<std::array<std::uint8_t, 5>, 11> kGlyphs{{{7, 5, 5, 5, 7},
+                                                               {2, 6, 2, 2, 7},
+                                                               {7, 1, 7, 4, 7},
+                                                               {7, 1, 7, 1, 7},
+                                                               {5, 5, 7, 1, 1},
+                                                               {7, 4, 7, 1, 7},
+                                                               {7, 4, 7, 5, 7},
+                                                               {7, 1, 1, 1, 1},
+                                                               {7, 5, 7, 5, 7},
+                                                               {7, 5, 7, 1, 7},
+                                                               {0, 0, 7, 0, 0}}};
+
+// Text of digits and '-' at pixel scale 2 (8 px per glyph), top-left corner at (x, y).
+void text(Canvas& c, int x, int y, const std::string& s, std::array<std::uint8_t, 3> col) {
+  for (char ch : s) {
+    const int g = ch == '-' ? 10 : ch - '0';
+    if (g < 0 || g > 10) continue;
+    for (int r = 0; r < 5; ++r)
+      for (int k = 0; k < 3; ++k)
+        if (kGlyphs[g][r] & (4 >> k))
+          for (int dy = 0; dy < 2; ++dy)
+            for (int dx = 0; dx < 2; ++dx) c.set(x + 2 * k + dx, y + 2 * r + dy, col);
+    x += 8;
+  }
+}
+
+// The image with a left and a bottom margin labelling every metre of the grid.
+Canvas withMetreLabels(const Canvas& c, const View& v) {
+  constexpr int kLeft = 36, kBottom = 16;
+  Canvas out(c.w + kLeft, c.h + kBottom);
+  for (int y = 0; y < c.h; ++y)
+    for (int x = 0; x < c.w; ++x) out.set(x + kLeft, y, c.get(x, y));
+  const std::array<std::uint8_t, 3> ink{70, 80, 100};
+  const int step = v.ppm < 24 ? 2 : 1;  // every other metre when they would touch
+  for (int m = static_cast<int>(std::ceil(v.a0)); v.px(m) < c.w; ++m) {
+    if (m % step) continue;
+    const std::string s = std::to_string(m);
+    text(out, kLeft + static_cast<int>(v.px(m)) - static_cast<int>(s.size()) * 4, c.h + 3, s, ink);
+  }
+  for (int m = static_cast<int>(std::floor(v.b1)); v.py(m) < c.h; --m) {
+    if (m % step) continue;
+    const std::string s = std::to_string(m);
+    text(out, kLeft - 4 - static_cast<int>(s.size()) * 8, static_cast<int>(v.py(m)) - 5, s, ink);
+  }
+  return out;
+}
+
 void grid(Canvas& c, const View& v) {
   for (int y = 0; y < c.h; ++y) {
     for (int x = 0; x < c.w; ++x) {
@@ -647,7 +695,8 @@ std::vector<std::string> drawViews(const SceneReport& r, const Scene& scene, con
     for (const SceneSpot& s : r.standing_spots) footprint(s, Posture::kStanding, kStand);
     for (const SceneSpot& s : r.lying_spots) footprint(s, Posture::kLying, kLie);
     const std::string path = dir + "/top.png";
-    writePng(path, c.w, c.h, c.rgb);
+    const Canvas labelled = withMetreLabels(c, v);
+    writePng(path, labelled.w, labelled.h, labelled.rgb);
     written.push_back(path);
   }
   // Side (x-z): cells along y counted, darker = more; heat sources as bars; start poses.
@@ -679,7 +728,8 @@ std::vector<std::string> drawViews(const SceneReport& r, const Scene& scene, con
     }
     (void)config;
     const std::string path = dir + "/side.png";
-    writePng(path, c.w, c.h, c.rgb);
+    const Canvas labelled = withMetreLabels(c, v);
+    writePng(path, labelled.w, labelled.h, labelled.rgb);
     written.push_back(path);
   }
   return written;
@@ -793,7 +843,12 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
   }
   // Snap the axes to the config's coordinate axes when within 1 degree.
   const std::array<PlaneAxis, 3> raw_axes = r.axes;
-  for (PlaneAxis& a : r.axes) a.normal = snapToAxis(a.normal, 1.0);
+  for (PlaneAxis& a : r.axes) {
+    a.normal = snapToAxis(a.normal, 1.0);
+    int k = 0;
+    a.normal.cwiseAbs().maxCoeff(&k);
+    if (a.normal[k] < 0) a.normal = -a.normal;  // shown as +x rather than -x: a plane has no side
+  }
   const UpEstimate up = estimateUp(tris, r.axes);
   r.up = up.up;
   snapToAxis(raw_axes[up.axis].normal, 0.0, &r.tilt_deg);
@@ -1012,7 +1067,7 @@ std::string formatSceneReport(const SceneReport& r) {
   for (const std::string& f : r.images) s << " " << f;
   s << "\n  top.png: floor light grey, obstacles dark grey, at flight altitude +-0.3 m black,\n"
        "  heat sources red, start poses blue (ring = clearance), standing spots green, lying\n"
-       "  spots orange; grid lines every metre (darker through 0)\n";
+       "  spots orange; grid lines every metre (darker through 0), labelled in metres\n";
   return s.str();
 }
 
