@@ -260,7 +260,8 @@ UpEstimate estimateUp(const std::vector<Tri>& tris, const std::array<PlaneAxis, 
              "shelves sit in its lower half). ";
     } else {
       sign = u.z() < 0 ? -1.0 : 1.0;
-      why << "sign undecided by the geometry; the config's z side kept. ";
+      why << "its sign undecided by the geometry (a bare box?): the side nearest the config's "
+             "+z taken; check side.png. ";
     }
   }
   u *= sign;

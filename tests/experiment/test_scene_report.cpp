@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/scene_report.hpp"
@@ -118,6 +119,53 @@ TEST(SceneReport, YUpCentimetreMeshGetsScaleUpAxisAndFloor) {
   const std::string screen = formatSceneReport(r);
   EXPECT_NE(screen.find("up_axis: y"), std::string::npos) << screen;
   EXPECT_NE(screen.find("centimetres"), std::string::npos) << screen;
+}
+
+// The README's claim: assimp applies COLLADA's <unit> and turns Z_UP into y-up, so a Z_UP
+// centimetre room arrives in metres and y-up, and needs up_axis: y, scale 1.
+TEST(SceneReport, ColladaUnitAndUpAxisAreAppliedByAssimp) {
+  const fs::path dir = fs::temp_directory_path() / "mmx_test_scene_report_dae";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A 500 x 400 x 250 cm box room, z up in the file.
+  std::ostringstream pos, tris;
+  for (int z : {0, 250})
+    for (int y : {0, 400})
+      for (int x : {0, 500}) pos << x << " " << y << " " << z << " ";
+  for (const auto& f : std::vector<std::array<int, 4>>{
+           {0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}})
+    tris << f[0] << " " << f[1] << " " << f[2] << " " << f[0] << " " << f[2] << " " << f[3] << " ";
+  const std::string mesh = (dir / "room_zup_cm.dae").string();
+  std::ofstream(mesh)
+      << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+         "<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\n"
+         "<asset><unit name=\"centimeter\" meter=\"0.01\"/><up_axis>Z_UP</up_axis></asset>\n"
+         "<library_geometries><geometry id=\"room\"><mesh><source id=\"pos\">"
+         "<float_array id=\"pa\" count=\"24\">"
+      << pos.str()
+      << "</float_array><technique_common><accessor source=\"#pa\" count=\"8\" stride=\"3\">"
+         "<param name=\"X\" type=\"float\"/><param name=\"Y\" type=\"float\"/>"
+         "<param name=\"Z\" type=\"float\"/></accessor></technique_common></source>"
+         "<vertices id=\"v\"><input semantic=\"POSITION\" source=\"#pos\"/></vertices>"
+         "<triangles count=\"12\"><input semantic=\"VERTEX\" source=\"#v\" offset=\"0\"/><p>"
+      << tris.str()
+      << "</p></triangles></mesh></geometry></library_geometries><library_visual_scenes>"
+         "<visual_scene id=\"s\"><node id=\"n\"><instance_geometry url=\"#room\"/></node>"
+         "</visual_scene></library_visual_scenes><scene><instance_visual_scene url=\"#s\"/>"
+         "</scene></COLLADA>\n";
+  const SceneReport r = analyseScene(configFor(mesh), SceneReportOptions(), (dir / "out").string());
+  // As loaded: metres, y up (the file's z), the file's y along -z.
+  EXPECT_NEAR(r.bounds_max.x(), 5.0, 1e-6);
+  EXPECT_NEAR(r.bounds_max.y(), 2.5, 1e-6);
+  EXPECT_NEAR(r.bounds_min.z(), -4.0, 1e-6);
+  EXPECT_DOUBLE_EQ(r.unit_factor, 1.0);
+  EXPECT_EQ(r.suggested.up_axis, SceneTransformConfig::UpAxis::kY);
+  EXPECT_DOUBLE_EQ(r.suggested.scale, 1.0);
+  EXPECT_NEAR(r.fixed_max.y(), 4.0, 1e-6);
+  EXPECT_NEAR(r.fixed_max.z(), 2.5, 1e-6);
+  bool noted = false;
+  for (const std::string& n : r.notes) noted = noted || n.find("Z_UP") != std::string::npos;
+  EXPECT_TRUE(noted);
 }
 
 TEST(SceneReport, ARightMeshKeepsItsTransform) {
