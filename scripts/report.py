@@ -60,6 +60,7 @@ METRICS = (("spatial_gain", "spatial gain (bits)", 1.0, 0),
            ("surface_coverage", "surface coverage (%)", 100.0, 1),
            ("thermal_coverage", "thermal coverage (%)", 100.0, 1),
            ("sources_found", "people found", 1.0, 1),
+           ("all_found_t", "time to find all people (s; runs that did)", 1.0, 0),
            ("realtime_factor", "realtime factor", 1.0, 1))
 
 
@@ -119,6 +120,9 @@ class RunRow:
     def final(self, key):
         """A final metric: summary.json's "final" / top level, else entropy.csv's last row."""
         s = self.summary or {}
+        if key == "all_found_t":
+            times = [t for _n, _k, _p, t in self.sources()]
+            return max(times) if times and all(t is not None for t in times) else None
         if key == "realtime_factor":
             v = s.get("realtime_factor")
             return float(v) if isinstance(v, (int, float)) else None
@@ -136,6 +140,24 @@ class RunRow:
                                                                               "summary.json"))
         except InputError:
             return []
+
+    def modes(self):
+        """Planning steps per mode from plans.csv's `mode` column ({} when it has none)."""
+        import csv
+
+        path = os.path.join(self.path, "plans.csv")
+        if not os.path.isfile(path):
+            return {}
+        counts = {}
+        try:
+            with open(path, "r", encoding="utf-8", newline="") as f:
+                for row in csv.DictReader(f):
+                    if "mode" not in row:
+                        return {}
+                    counts[row["mode"]] = counts.get(row["mode"], 0) + 1
+        except (OSError, csv.Error, UnicodeDecodeError):
+            return {}
+        return counts
 
     def files(self):
         return sorted(f for f in os.listdir(self.path)
@@ -303,7 +325,10 @@ def _extra(summary, key):
 def run_table(rows, out_dir):
     extras = [k for k in ("recoveries", "min_clearance", "pinned_seconds")
               if any(k in (r.summary or {}) for r in rows)]
-    head = ["run", "strategy", "seed", "complete", "crashed"] + extras + [
+    modes = {r.name: r.modes() for r in rows}
+    with_modes = any(modes.values())
+    head = ["run", "strategy", "seed", "complete", "crashed"] + extras + (
+        ["plans by mode"] if with_modes else []) + [
         "spatial gain", "thermal gain", "surface cov. %", "thermal cov. %", "people found",
         "realtime ×", "files"]
     body = []
@@ -325,6 +350,9 @@ def run_table(rows, out_dir):
             f"<b class=no title='{crash}'>yes</b>" if r.crashed else "no",
         ]
         cells += [html.escape(_extra(s, k) or "–") for k in extras]
+        if with_modes:
+            cells.append("<br>".join(f"{html.escape(m)} {n}" for m, n in
+                                     sorted(modes[r.name].items())) or "–")
         cells += [fmt(r.final("spatial_gain"), 0), fmt(r.final("thermal_gain"), 0),
                   fmt(None if r.final("surface_coverage") is None
                       else 100 * r.final("surface_coverage"), 1),

@@ -78,6 +78,9 @@ class ReportTest(unittest.TestCase):
         s.update(recoveries=3, min_clearance=0.21, crashed=True, crash="contact at t = 12 s")
         with open(path, "w") as f:
             json.dump(s, f)
+        # plans.csv with the `mode` column the new planner writes, in one run.
+        with open(os.path.join(cls.sweep, "mi", "seed_001", "plans.csv"), "w") as f:
+            f.write("t,mode,candidates\n0.0,local,10\n1.0,local,9\n2.0,recovery,4\n")
         cls.out = os.path.join(cls.tmp, "report")
         p = subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "report.py"),
                             cls.sweep, "--out", cls.out], stdout=subprocess.PIPE,
@@ -110,6 +113,8 @@ class ReportTest(unittest.TestCase):
         self.assertEqual(crashed[header.index("recoveries")], "3")
         self.assertEqual(crashed[header.index("crashed")], "yes")
         self.assertTrue(all(r[header.index("complete")] == "yes" for r in rows[2:]))
+        mi1 = next(r for r in rows if r[0] == "mi/seed_001")
+        self.assertEqual(mi1[header.index("plans by mode")], "local 2recovery 1")
         # Stats: one row per metric, one column per strategy; the median of 3 runs.
         stats = t.tables["stats"]
         self.assertEqual(stats[0][1:], ["MI", "MI+MI", "CMI+MI"])
