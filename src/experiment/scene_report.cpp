@@ -45,7 +45,7 @@ std::string vec(const Vec3& v, int decimals = 2) {
 // Where the file's colours come from (the order loadMesh uses: vertex colours, a diffuse
 // texture, the material's diffuse colour), counted in triangles.
 
-std::string colourSourceOf(const std::string& file, std::vector<std::string>& notes) {
+std::string colourSourceOf(const std::string& file) {
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(file, aiProcess_Triangulate | aiProcess_SortByPType);
   if (!scene) return "unknown (assimp cannot read the file a second time)";
@@ -81,7 +81,6 @@ std::string colourSourceOf(const std::string& file, std::vector<std::string>& no
     if (!out.empty()) out += ", ";
     out += k + " " + num(100.0 * n / std::max<std::size_t>(1, total), 0) + "%";
   }
-  (void)notes;
   return out;
 }
 
@@ -629,7 +628,7 @@ void grid(Canvas& c, const View& v) {
 }
 
 std::vector<std::string> drawViews(const SceneReport& r, const Scene& scene, const Occupancy& o,
-                                   const ExperimentConfig& config, const std::string& dir) {
+                                   const std::string& dir) {
   const GridGeometry& g = o.g;
   const double ppm =
       std::clamp(std::round(900.0 / ((g.dims.head<2>().cast<double>().maxCoeff()) * g.resolution)),
@@ -727,7 +726,6 @@ std::vector<std::string> drawViews(const SceneReport& r, const Scene& scene, con
       c.disc(v.px(s.position.x()), v.py(s.position.z()), r.clearance * scale, kStart, true);
       c.disc(v.px(s.position.x()), v.py(s.position.z()), 0.08 * scale, kStart);
     }
-    (void)config;
     const std::string path = dir + "/side.png";
     const Canvas labelled = withMetreLabels(c, v);
     writePng(path, labelled.w, labelled.h, labelled.rgb);
@@ -771,22 +769,17 @@ std::string transformYaml(const SceneTransformConfig& t) {
   return s.str();
 }
 
-}  // namespace
-
-SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOptions& opt,
-                         const std::string& out_dir) {
-  SceneReport r;
-  r.mesh = config.scene.mesh;
-  r.use_colour = config.scene.temperature.use_colour;
-  r.clearance = opt.clearance;
-  const Scene scene = loadScene(config.scene, ".", &r.warnings);
+// The scene as loaded: sizes, colour source, temperatures (and an RGB scan read as them).
+void measureLoaded(const Scene& scene, const std::string& mesh_file, SceneReport& r) {
+  r.bounds_min = scene.boundsMin();
+  r.bounds_max = scene.boundsMax();
+  r.colour_source = colourSourceOf(mesh_file);
+  colladaNotes(mesh_file, r.notes);
   const TriangleMesh& m = scene.mesh();
   r.triangles = m.numTriangles();
   r.vertices = m.numVertices();
   r.bounds_min = scene.boundsMin();
   r.bounds_max = scene.boundsMax();
-  r.colour_source = colourSourceOf(config.scene.mesh, r.notes);
-  colladaNotes(config.scene.mesh, r.notes);
   // Temperatures: the whole scene, and the file's own vertices (those of no source triangle).
   std::vector<char> file_vertex(m.numVertices(), 0);
   for (std::size_t t = 0; t < m.numTriangles(); ++t)
@@ -822,10 +815,14 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
   r.file_triangles = 0;
   for (std::size_t t = 0; t < m.numTriangles(); ++t)
     r.file_triangles += m.source.empty() || m.source[t] < 0;
+}
 
+// The dominant plane normals, the up axis, the floor and the units, from the file's triangles
+// (inserted people left out), in the config's frame.
+void measureOrientation(const TriangleMesh& m, const std::string& mesh_file, SceneReport& r) {
   // Orientation from the file's triangles (inserted people left out).
   const std::vector<Tri> tris = fileTriangles(m);
-  if (tris.empty()) throw SceneError(config.scene.mesh + ": no triangles with an area");
+  if (tris.empty()) throw SceneError(mesh_file + ": no triangles with an area");
   r.axes[0] = dominantNormal(tris, [](const Vec3&) { return true; });
   const Vec3 a1 = r.axes[0].normal;
   const double sin8 = std::sin(8.0 * kDegToRad);
@@ -864,12 +861,14 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
     r.notes.push_back("few planar surfaces (" + num(100 * plane_share, 0) +
                       " % of the area on the three plane orientations): the up axis is a weak "
                       "guess; check side.png");
+}
 
+// The transform that makes the scene z-up with the floor at 0, in metres, from the config's.
+void suggestTransform(const SceneTransformConfig& old, SceneReport& r) {
   // The corrected frame: rows h1, h2, up. When the up axis changes, the frame is new anyway:
   // h1 is the horizontal plane axis (either sign, either of the two) that needs the least
   // turn from the file's own axes, so that walls run along x and y. When it is already +z,
   // h1 stays the config's x (a turn about z would move every configured position).
-  const SceneTransformConfig& old = config.scene.transform;
   const double k = r.unit_factor;
   const Mat3 R_old = old.matrix().linear() / old.scale;
   const auto frame = [&](const Vec3& h) {
@@ -921,6 +920,52 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
   r.transform_ok =
       (R_fix - Mat3::Identity()).norm() < 1e-9 && k == 1.0 && std::abs(r.floor_height) <= 0.02;
   if (r.transform_ok) r.suggested = old;
+}
+
+// Free start poses at flight altitude and floor spots for people, in the corrected frame.
+void suggestPoses(const Scene& scene, const Occupancy& occ, const ExperimentConfig& config,
+                  const SceneReportOptions& opt, SceneReport& r) {
+  r.flight_altitude = config.run.start_position.z();
+  // Start poses at flight altitude: inside, with the clearance, on a 25 cm lattice.
+  std::vector<SceneSpot> cand;
+  for (double x = r.fixed_min.x(); x <= r.fixed_max.x(); x += 0.25) {
+    for (double y = r.fixed_min.y(); y <= r.fixed_max.y(); y += 0.25) {
+      const Vec3 p(x, y, r.flight_altitude);
+      const double d = scene.distanceToSurface(p, 10.0);
+      if (d < opt.clearance || !inside(scene, p)) continue;
+      SceneSpot s;
+      s.position = p;
+      s.clearance = d;
+      cand.push_back(s);
+    }
+  }
+  r.start_poses = spread(cand, 1.5, opt.max_start_poses);
+  for (SceneSpot& s : r.start_poses) s.yaw_deg = openHeading(scene, s.position);
+  r.configured_start = config.run.start_position;
+  r.configured_start_clearance = scene.distanceToSurface(config.run.start_position, 10.0);
+  if (r.start_poses.empty())
+    r.notes.push_back("no start pose at " + num(r.flight_altitude, 2) + " m has " +
+                      num(opt.clearance, 2) +
+                      " m clearance: lower --clearance or run.start_position.z");
+  if (r.flight_altitude > r.height - opt.clearance)
+    r.notes.push_back("the flight altitude (run.start_position.z = " + num(r.flight_altitude, 2) +
+                      " m) is within the clearance of the top of the scene");
+  r.standing_spots = floorSpots(scene, occ, Posture::kStanding, opt);
+  r.lying_spots = floorSpots(scene, occ, Posture::kLying, opt);
+}
+
+}  // namespace
+
+SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOptions& opt,
+                         const std::string& out_dir) {
+  SceneReport r;
+  r.mesh = config.scene.mesh;
+  r.use_colour = config.scene.temperature.use_colour;
+  r.clearance = opt.clearance;
+  const Scene scene = loadScene(config.scene, ".", &r.warnings);
+  measureLoaded(scene, config.scene.mesh, r);
+  measureOrientation(scene.mesh(), config.scene.mesh, r);
+  suggestTransform(config.scene.transform, r);
 
   // Measure in the corrected frame (the config's own when it is right).
   ExperimentConfig fixed = config;
@@ -931,41 +976,15 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
   const Scene& fixed_scene = reloaded ? *reloaded : scene;
   r.fixed_min = fixed_scene.boundsMin();
   r.fixed_max = fixed_scene.boundsMax();
-  r.height = r.height * k;
-  r.flight_altitude = config.run.start_position.z();
+  r.height *= r.unit_factor;
   const Occupancy occ = voxelize(fixed_scene, opt.cell);
 
-  // Start poses at flight altitude: inside, with the clearance, on a 25 cm lattice.
-  std::vector<SceneSpot> cand;
-  for (double x = r.fixed_min.x(); x <= r.fixed_max.x(); x += 0.25) {
-    for (double y = r.fixed_min.y(); y <= r.fixed_max.y(); y += 0.25) {
-      const Vec3 p(x, y, r.flight_altitude);
-      const double d = fixed_scene.distanceToSurface(p, 10.0);
-      if (d < opt.clearance || !inside(fixed_scene, p)) continue;
-      SceneSpot s;
-      s.position = p;
-      s.clearance = d;
-      cand.push_back(s);
-    }
-  }
-  r.start_poses = spread(cand, 1.5, opt.max_start_poses);
-  for (SceneSpot& s : r.start_poses) s.yaw_deg = openHeading(fixed_scene, s.position);
-  r.configured_start = config.run.start_position;
-  r.configured_start_clearance = fixed_scene.distanceToSurface(config.run.start_position, 10.0);
-  if (r.start_poses.empty())
-    r.notes.push_back("no start pose at " + num(r.flight_altitude, 2) + " m has " +
-                      num(opt.clearance, 2) +
-                      " m clearance: lower --clearance or run.start_position.z");
-  if (r.flight_altitude > r.height - opt.clearance)
-    r.notes.push_back("the flight altitude (run.start_position.z = " + num(r.flight_altitude, 2) +
-                      " m) is within the clearance of the top of the scene");
-  r.standing_spots = floorSpots(fixed_scene, occ, Posture::kStanding, opt);
-  r.lying_spots = floorSpots(fixed_scene, occ, Posture::kLying, opt);
+  suggestPoses(fixed_scene, occ, config, opt, r);
 
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec) throw OutputError(out_dir + ": cannot create the folder (" + ec.message() + ")");
-  r.images = drawViews(r, fixed_scene, occ, config, out_dir);
+  r.images = drawViews(r, fixed_scene, occ, out_dir);
   writeFileAtomic(out_dir + "/scene.json", sceneReportJson(r) + "\n");
   r.images.push_back(out_dir + "/scene.json");
   return r;
