@@ -15,7 +15,8 @@ The page holds:
     mean over runs with a 95 % confidence band of the mean (t quantiles), runs thin;
   * Fig. 4-style trajectories when the runs hold trajectory.csv (scripts/plot_trajectories.py),
     else the sweep's own fig4_trajectories.png if there is one;
-  * the statistics table: per strategy and metric the median and the interquartile range
+  * the statistics table (one per grid variant of a --grid sweep, as are the curves): per
+    strategy and metric the median and the interquartile range
     over runs of the final values (scripts/compare.py's output instead when that script
     exists);
   * every run: strategy, seed, complete, crashed, recoveries / minimum clearance / pinned
@@ -186,7 +187,7 @@ def _png(fig):
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
-def band_figures(rows, unit="auto"):
+def band_figures(rows, unit="auto", variant=""):
     """[(title, base64 png)]: mean and 95 % CI band per strategy for each metric over time."""
     import plot_entropy
 
@@ -231,7 +232,8 @@ def band_figures(rows, unit="auto"):
         ax.set_xlabel(f"Time ({unit})")
         ax.set_title(title)
         ax.legend(loc="lower right" if column != "sources_found" else "upper left")
-        out.append((f"{title}: mean over runs, band = 95 % CI of the mean", _png(fig)))
+        where = f" [{variant}]" if variant else ""
+        out.append((f"{title}{where}: mean over runs, band = 95 % CI of the mean", _png(fig)))
         plt.close(fig)
     return out
 
@@ -272,7 +274,7 @@ def fmt(v, decimals=1, dash="–"):
     return f"{v:,.{decimals}f}"
 
 
-def stats_table(rows):
+def stats_table(rows, table_id="stats"):
     """HTML: per metric and strategy, median [Q1, Q3] (n) of the final values of the
     complete runs."""
     head = "".join(f"<th>{html.escape(LABELS[s])}</th>" for s in STRATEGIES
@@ -291,7 +293,7 @@ def stats_table(rows):
             cells.append(f"<td><b>{fmt(med, dec)}</b> <span class=iqr>[{fmt(q1, dec)}, "
                          f"{fmt(q3, dec)}]</span> <span class=n>n={vals.size}</span></td>")
         body.append(f"<tr><th class=metric>{html.escape(label)}</th>{''.join(cells)}</tr>")
-    return (f"<table id=stats class=stats><thead><tr><th>final value</th>{head}</tr></thead>"
+    return (f"<table id='{html.escape(table_id)}' class=stats><thead><tr><th>final value</th>{head}</tr></thead>"
             f"<tbody>{''.join(body)}</tbody></table>")
 
 
@@ -479,7 +481,10 @@ def render(root, out_dir, title=None, trajectories=True, log=None):
     rows = load_rows(root)
     n_bad = sum(not r.ok for r in rows)
     prog.step(f"{len(rows)} run folder(s), {n_bad} failed or incomplete; plotting the curves")
-    figs = band_figures(rows)
+    # A --grid sweep: each grid variant (folder suffix __key=value) on its own.
+    variants = sorted({r.variant for r in rows})
+    figs = [f for v in variants for f in band_figures([r for r in rows if r.variant == v],
+                                                      variant=v)]
     prog.step("trajectory figure")
     work = os.path.join(out_dir, ".work")
     os.makedirs(work, exist_ok=True)
@@ -487,7 +492,10 @@ def render(root, out_dir, title=None, trajectories=True, log=None):
     if traj:
         figs.append(traj)
     prog.step("statistics and run tables")
-    stats = compare_section(root) or stats_table(rows)
+    stats = compare_section(root) or "".join(
+        (f"<h3>{html.escape(v)}</h3>" if v else "") + stats_table([r for r in rows if r.variant == v],
+                      "stats" + (f"-{k}" if v else ""))
+        for k, v in enumerate(variants))
     runs_html = run_table(rows, out_dir)
     prog.step("provenance")
     prov = provenance(rows, root)

@@ -124,6 +124,25 @@ class ReportTest(unittest.TestCase):
         # Five curves with bands and the trajectory figure, all embedded.
         self.assertEqual(t.images, 6)
 
+    def test_grid_variants_get_their_own_curves_and_statistics(self):
+        grid = os.path.join(self.tmp, "grid")
+        for v in ("map.resolution=0.1", "map.resolution=0.2"):
+            for strategy in ("mi", "cmi_mi"):
+                for seed in (1, 2):
+                    synth_runs.write_run(os.path.join(grid, strategy, f"seed_{seed:03d}__{v}"),
+                                         strategy, seed, duration=30.0)
+        out = os.path.join(self.tmp, "grid_report")
+        self.assertEqual(report.main([grid, "--out", out, "--no-trajectories"]), 0)
+        with open(os.path.join(out, "index.html"), encoding="utf-8") as f:
+            page = f.read()
+        t = Tables()
+        t.feed(page)
+        self.assertEqual(t.images, 10)  # five curves per variant
+        self.assertIn("[map.resolution=0.2]", page)
+        self.assertEqual(sorted(k for k in t.tables if k.startswith("stats")),
+                         ["stats-0", "stats-1"])
+        self.assertEqual(len(t.tables["runs"]) - 1, 8)
+
     def test_headless_chromium_renders_the_tables(self):
         browser = chromium()
         self.assertIsNotNone(browser, "chromium is not installed (scripts/setup.sh installs it)")
