@@ -32,6 +32,8 @@ struct RunConfig {
   OnCrash on_crash = OnCrash::kEnd;
   bool mark_vehicle_free = true;
   double takeoff_clear_radius = 0.9;  // m: horizontal radius of the surveyed take-off volume
+  double record_map_every = 0.0;      // s of simulated time between map records, 0 = off
+  bool write_octomap = false;
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +62,12 @@ struct RunConfig {
             "survey: as wide as it stays clear of the mesh, a cell's diagonal to spare); a "
             "forward-looking camera never sees the cells right beside and below the vehicle (m)",
             Range::nonNegative());
+    v.field("record_map_every", record_map_every,
+            "write the map's changed cells every this many simulated seconds to "
+            "map_changes.bin (for scripts/animate_run.py); 0 = off",
+            Range::nonNegative());
+    v.field("write_octomap", write_octomap,
+            "also write the final occupancy map as map.bt (OctoMap binary tree, log-odds)");
   }
 };
 
