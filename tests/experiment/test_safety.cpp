@@ -1,5 +1,7 @@
 // Closed-loop safety: whole runs of every strategy from seeded take-off poses, on the bundled
-// office and (where the workplace's shared/scenes holds it) on the Replica office_0 scan,
+// office, on a generated cluttered room (a thin partition with a narrow door, a window, a
+// pillar, a hanging lamp and a table) and (where the workplace's shared/scenes holds it) on
+// the Replica office_0 scan,
 // asserting what a user of a flight planner must be able to rely on: no contact with the
 // mesh, a positive clearance of the true vehicle at all times, complete runs, and no run
 // pinned in place (pinned_seconds, the time after plans in which no candidate could move
@@ -12,15 +14,44 @@
 #include <string>
 
 #include "mmx/experiment/config.hpp"
+#include "mmx/experiment/io.hpp"
 #include "mmx/experiment/runner.hpp"
+#include "mmx/scene/mesh.hpp"
 
 namespace mmx {
 namespace {
 
 namespace fs = std::filesystem;
 
+// A 5 x 4 x 2.6 m room: a 2 cm partition at x = 3 with a 0.9 m door (narrower than the
+// inflated vehicle plus a cell on each side), a window pane set 3 cm into the east wall, a
+// 6 cm pillar, a lamp hanging 0.9 m from the ceiling on a 1 cm cord, a table, a person.
+std::string clutteredRoom() {
+  static const std::string path = [] {
+    MeshBuilder b(0.1);
+    const auto at = [](double x, double y, double z) { return poseFromXyzYaw(Vec3(x, y, z), 0); };
+    const TemperatureField room = constantTemperature(20.0f);
+    b.box(at(2.5, 2.0, 1.3), Vec3(5.0, 4.0, 2.6), room, 0x3F, true);
+    b.box(at(3.0, 0.9, 1.3), Vec3(0.02, 1.8, 2.6), room);             // partition, y in [0, 1.8]
+    b.box(at(3.0, 3.35, 1.3), Vec3(0.02, 1.3, 2.6), room);            // y in [2.7, 4]: door 0.9 m
+    b.box(at(3.0, 2.25, 2.35), Vec3(0.02, 0.9, 0.5), room);           // lintel above the door
+    b.box(at(4.97, 2.0, 1.5), Vec3(0.01, 1.6, 1.0), constantTemperature(10.0f));  // window
+    b.cylinder(at(1.5, 3.0, 0.0), 0.03, 2.6, room);                     // pillar
+    b.cylinder(at(1.2, 1.2, 1.7), 0.005, 0.9, room);                    // lamp cord
+    b.sphere(Vec3(1.2, 1.2, 1.6), 0.12, constantTemperature(40.0f));    // lamp
+    b.box(at(2.0, 0.6, 0.72), Vec3(1.2, 0.7, 0.04), room);              // table top
+    b.person(Posture::kStanding, at(4.2, 1.0, 0.0), 36.0f, 31.0f);
+    const std::string p =
+        (fs::temp_directory_path() / ("mmx_cluttered_" + std::to_string(::getpid()) + ".ply"))
+            .string();
+    writeMeshPly(p, b.take());
+    return p;
+  }();
+  return path;
+}
+
 struct SafetyCase {
-  const char* config;  // relative to the source tree
+  const char* config;  // relative to the source tree; "cluttered": the generated room
   const char* strategy;
   int seed;
   double duration;
@@ -37,7 +68,9 @@ class ClosedLoopSafety : public ::testing::TestWithParam<SafetyCase> {};
 
 TEST_P(ClosedLoopSafety, NoCrashNoPinningPositiveClearance) {
   const SafetyCase& sc = GetParam();
-  const std::string config_file = std::string(MMX_SOURCE_DIR) + "/" + sc.config;
+  const bool cluttered = std::string(sc.config) == "cluttered";
+  const std::string config_file =
+      std::string(MMX_SOURCE_DIR) + "/" + (cluttered ? "configs/default.yaml" : sc.config);
   std::vector<Override> sets = {
       {"planner.strategy", sc.strategy, ""},
       {"run.seed", std::to_string(sc.seed), ""},
@@ -45,6 +78,11 @@ TEST_P(ClosedLoopSafety, NoCrashNoPinningPositiveClearance) {
       {"run.start_jitter", "[0.3, 0.3, 0.1]", ""},
       {"run.start_yaw_jitter_deg", "180", ""},
   };
+  if (cluttered) {
+    sets.push_back({"scene.mesh", clutteredRoom(), ""});
+    sets.push_back({"scene.heat_sources_file", "\"\"", ""});
+    sets.push_back({"run.start_position", "[1.0, 2.2, 1.2]", ""});
+  }
   ExperimentConfig config;
   try {
     config = loadConfig(config_file, sets);
@@ -75,6 +113,7 @@ std::vector<SafetyCase> cases() {
     for (int seed : {1, 2}) {
       out.push_back({"configs/default.yaml", s, seed, 120.0});
       out.push_back({"configs/replica_office0.yaml", s, seed, 120.0});
+      out.push_back({"cluttered", s, seed, 120.0});
     }
   return out;
 }
