@@ -9,7 +9,6 @@ planner:
 feasibility:
   z_min: 0.33   # Sect. IV-A: motion constrained to 0.33 - 3.0 m ...
   z_max: 2.2    # ... but the office's ceiling is at 2.8 m: keep the vehicle 0.6 m below it
-  safety_margin: 0.05
 run:
   seed: 1
   duration: 600

@@ -34,7 +34,5 @@ scene:
       size: [0.4, 1.0, 0.5]
       temperature: 50
       falloff: 0.1
-feasibility:
-  safety_margin: 0.05
 run:
   start_position: [0.5, -0.5, 1.2]

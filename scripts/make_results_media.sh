@@ -7,8 +7,8 @@
 #   DIR/report/screenshot.png    the top of that page in headless Chromium (for the README)
 #   DIR/media/<strategy>_seed_001.mp4   scripts/animate_run.py of seed 1 of each strategy
 # The committed runs keep only entropy.csv and summary.json, so seed 1 of each strategy is run
-# again (same strategy, seed and duration, the default config, as scripts/sweep.sh ran the
-# sweep) with --set run.record_map_every into a work folder (default: a temporary one,
+# again (same strategy, seed, duration and take-off jitter, the default config, as
+# scripts/sweep.sh ran the sweep) with --set run.record_map_every into a work folder (default: a temporary one,
 # removed at the end), and its entropy.csv compared with the committed one: a difference
 # says the runner is not the one that made the results (the video then shows the new run).
 # Prints the size of everything written; the committed media should stay within 5 MB.
@@ -54,15 +54,18 @@ fi
 mkdir -p "$results/media"
 for dir in "$results"/runs/*/seed_001; do
   [ -f "$dir/summary.json" ] || continue
-  read -r strategy duration < <($PY -c 'import json, sys
+  read -r strategy duration jitter yaw_jitter < <($PY -c 'import json, sys
 s = json.load(open(sys.argv[1]))
-print(s["strategy"], s["config"]["run"]["duration"])' "$dir/summary.json")
+r = s["config"]["run"]
+print(s["strategy"], r["duration"], "[%s]" % ",".join(repr(float(x)) for x in r.get("start_jitter", [0, 0, 0])),
+      r.get("start_yaw_jitter_deg", 0))' "$dir/summary.json")
   echo "== $strategy seed 1 ($duration s simulated, map recorded every $every s)" >&2
   out="$work/$strategy/seed_001"
   status=$($PY -c 'import sys; sys.path.insert(0, "scripts"); import mmx_runs
 print(mmx_runs.run_status(sys.argv[1]))' "$out")
   if [ "$status" != complete ] || [ ! -f "$out/map_changes.bin" ]; then
     "$runner" run --quiet --strategy "$strategy" --seed 1 --duration "$duration" \
+      --set "run.start_jitter=$jitter" --set "run.start_yaw_jitter_deg=$yaw_jitter" \
       --set "run.record_map_every=$every" --out "$out" --force || true
   else
     echo "   $out: already run (--work)" >&2
