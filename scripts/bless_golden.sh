@@ -23,6 +23,12 @@ if [ -n "$(git status --porcelain --untracked-files=no -- . ':!tests/golden' 2>/
   echo "  come from a build that no commit reproduces (PROVENANCE records it as dirty)" >&2
 fi
 
+# The revision before anything here is rewritten (the new curves themselves would make it
+# "-dirty"); the warning above says whether the rest of the tree is clean.
+revision=$(git describe --always --abbrev=10 2>/dev/null || echo unknown)
+if [ -n "$(git status --porcelain --untracked-files=no -- . ':!tests/golden' 2>/dev/null)" ]; then
+  revision="$revision-dirty"
+fi
 work=$(mktemp -d "${TMPDIR:-/tmp}/mmx-bless.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 echo "bless: short runs into $work"
@@ -44,7 +50,7 @@ done
 {
   echo "# Written by scripts/bless_golden.sh; the golden curves come from these runs."
   echo "blessed_utc: $(date -u +%Y-%m-%dT%H:%M:%SZ)"
-  echo "git: $(git describe --always --dirty --abbrev=10 2>/dev/null || echo unknown)"
+  echo "git: $revision"
   echo "runner: $("$exe" --version 2>/dev/null | head -n 1 || echo unknown)"
   echo "host: $(uname -srm)"
   echo "strategies: $MMX_REG_STRATEGIES"
