@@ -78,10 +78,6 @@ struct StartPose {
   double yaw = 0.0;  // rad
 };
 
-// The take-off pose: run.start_position / start_yaw_deg, or with run.start_jitter a draw
-// from the seed around them. A pose is usable when it lies inside the scene's bounds and the
-// altitude band and the inflated vehicle, grown by a cell's diagonal, touches no triangle
-// (its cells are then marked free). Throws ConfigError naming the values otherwise.
 // The take-off volume known to be empty: the inflated vehicle, taller by up to 0.2 m and
 // wider up to run.takeoff_clear_radius as far as it stays clear of the mesh (a cell's
 // diagonal to spare), in 5 cm steps. Its cells are marked free at take-off: the operator's
@@ -105,6 +101,10 @@ Vec3 takeoffVolume(const ExperimentConfig& config, const Scene& scene, const Vec
   return volume;
 }
 
+// The take-off pose: run.start_position / start_yaw_deg, or with run.start_jitter a draw
+// from the seed around them. A pose is usable when it lies inside the scene's bounds and the
+// altitude band and the inflated vehicle, grown by a cell's diagonal, touches no triangle
+// (its cells are then marked free). Throws ConfigError naming the values otherwise.
 StartPose chooseStart(const ExperimentConfig& config, const Scene& scene, const Vec3& axes,
                       double resolution) {
   const RunConfig& rc = config.run;
