@@ -232,11 +232,11 @@ class Run:
         self.complete = summary["complete"]
 
 
-def load_runs(root, include_incomplete=False, need_entropy=True, log=None):
-    """Loads every run under `root`; notes skipped unfinished runs on `log`.
+def collect_runs(root, include_incomplete=False, need_entropy=True, log=None):
+    """(runs, skipped) under `root`: the loaded Runs and [(folder, why)] of the others.
 
-    Raises InputError(exit 2) when there is no usable run at all and InputError(exit 3) for a
-    malformed file of a run that would be used.
+    As load_runs, but an empty result is not an error and the skipped runs are returned
+    (for scripts that must count and list them) as well as noted on `log`.
     """
     log = log or sys.stderr
     dirs = find_run_dirs(root)
@@ -259,7 +259,18 @@ def load_runs(root, include_incomplete=False, need_entropy=True, log=None):
         runs.append(Run(d, summary, entropy))
     for d, why in skipped:
         print(f"note: skipping {d}: {why}", file=log)
+    return runs, skipped
+
+
+def load_runs(root, include_incomplete=False, need_entropy=True, log=None):
+    """Loads every run under `root`; notes skipped unfinished runs on `log`.
+
+    Raises InputError(exit 2) when there is no usable run at all and InputError(exit 3) for a
+    malformed file of a run that would be used.
+    """
+    runs, _skipped = collect_runs(root, include_incomplete, need_entropy, log)
     if not runs:
+        dirs = find_run_dirs(root)
         hint = "" if include_incomplete else " (use --include-incomplete to plot unfinished runs)"
         raise InputError(f"{root}: no finished runs among {len(dirs)} run folder(s){hint}",
                          EXIT_USAGE)

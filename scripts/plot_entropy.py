@@ -160,7 +160,9 @@ def _legend(ax, loc="best", runs=True):
 def _save(fig, out_dir, stem, written):
     for ext in ("png", "pdf"):
         path = os.path.join(out_dir, f"{stem}.{ext}")
-        fig.savefig(path, bbox_inches="tight")
+        # No creation date in the PDF: the same runs give the same bytes.
+        meta = {"CreationDate": None} if ext == "pdf" else None
+        fig.savefig(path, bbox_inches="tight", metadata=meta)
         written.append(path)
 
 
