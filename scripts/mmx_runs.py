@@ -277,6 +277,14 @@ def load_runs(root, include_incomplete=False, need_entropy=True, log=None):
     return runs
 
 
+def sweep_parser(doc, out_default):
+    """The command line of a script on a sweep: SWEEP_DIR and --out (default `out_default`)."""
+    p = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    p.add_argument("sweep_dir", help="a sweep folder (or any folder holding run folders)")
+    p.add_argument("--out", help=f"where to write (default: {out_default})")
+    return p
+
+
 # ---------------------------------------------------------------------------------------
 # map_changes.bin (run.record_map_every; the format is in include/mmx/experiment/map_recorder.hpp)
 

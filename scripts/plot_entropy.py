@@ -26,7 +26,6 @@ Exit codes: 0 written, 1 cannot write the figures, 2 usage / no finished run / e
 folder, 3 a malformed or unreadable file (named in the message).
 """
 
-import argparse
 import os
 import sys
 
@@ -260,9 +259,7 @@ def print_table(by_strategy, variant):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("sweep_dir", help="a sweep folder (or any folder holding run folders)")
-    p.add_argument("--out", help="where to write (default: SWEEP_DIR/plots)")
+    p = mmx_runs.sweep_parser(__doc__, "SWEEP_DIR/plots")
     p.add_argument("--include-incomplete", action="store_true",
                    help="also plot runs whose summary.json says \"complete\": false")
     p.add_argument("--time-unit", choices=("auto", "min", "s"), default="auto",

@@ -9,6 +9,8 @@ import math
 import os
 import random
 import struct
+import tempfile
+import unittest
 
 ENTROPY_HEADER = ("t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
                   "surface_coverage,thermal_coverage,thermal_rmse,sources_found")
@@ -168,3 +170,15 @@ def capture_main(main, args):
     with redirect_stdout(out), redirect_stderr(err):
         code = main(list(args))
     return code, out.getvalue(), err.getvalue()
+
+
+class SweepCase(unittest.TestCase):
+    """A test with a fresh temporary folder `tmp` and a sweep path `sweep` inside it."""
+
+    def setUp(self):
+        self._tmp = tempfile.TemporaryDirectory()
+        self.tmp = self._tmp.name
+        self.sweep = os.path.join(self.tmp, "sweep")
+
+    def tearDown(self):
+        self._tmp.cleanup()

@@ -59,15 +59,7 @@ class CommonGridTest(unittest.TestCase):
         np.testing.assert_allclose(mean, direct, rtol=1e-6)
 
 
-class FiguresTest(unittest.TestCase):
-    def setUp(self):
-        self._tmp = tempfile.TemporaryDirectory()
-        self.tmp = self._tmp.name
-        self.sweep = os.path.join(self.tmp, "sweep")
-
-    def tearDown(self):
-        self._tmp.cleanup()
-
+class FiguresTest(synth_runs.SweepCase):
     def test_writes_every_figure_and_the_means(self):
         synth_runs.write_sweep(self.sweep, seeds=(1, 2), duration=30.0, with_map=False,
                                extra_column=True)

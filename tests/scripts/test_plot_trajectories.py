@@ -3,7 +3,6 @@
 import json
 import os
 import sys
-import tempfile
 import unittest
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -44,15 +43,7 @@ class ProjectionTest(unittest.TestCase):
         np.testing.assert_allclose(polys[0], [[0, 0], [1, 0], [0, 1]])
 
 
-class FigureTest(unittest.TestCase):
-    def setUp(self):
-        self._tmp = tempfile.TemporaryDirectory()
-        self.tmp = self._tmp.name
-        self.sweep = os.path.join(self.tmp, "sweep")
-
-    def tearDown(self):
-        self._tmp.cleanup()
-
+class FigureTest(synth_runs.SweepCase):
     def test_sweep_with_map_background(self):
         synth_runs.write_sweep(self.sweep, seeds=(1, 2), duration=20.0)
         code, out, err = run_main(self.sweep)
