@@ -10,7 +10,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libassimp-dev libembree-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libpng-dev libstb-dev libomp-dev libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
-  python3-matplotlib python3-numpy parallel clang-format chromium ffmpeg python3-pil
+  python3-matplotlib python3-numpy python3-scipy parallel clang-format chromium ffmpeg python3-pil
 )
 
 missing=()

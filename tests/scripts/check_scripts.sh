@@ -14,8 +14,8 @@ done
 if command -v shellcheck >/dev/null; then
   shellcheck -x "${shells[@]}" || status=1
 fi
-if ! /usr/bin/python3 -c 'import matplotlib, numpy' 2>/dev/null; then
-  echo "scripts: /usr/bin/python3 lacks matplotlib or numpy (apt-get install python3-matplotlib python3-numpy)"
+if ! /usr/bin/python3 -c 'import matplotlib, numpy, scipy' 2>/dev/null; then
+  echo "scripts: /usr/bin/python3 lacks matplotlib, numpy or scipy (apt-get install python3-matplotlib python3-numpy python3-scipy)"
   exit 1
 fi
 /usr/bin/python3 -m unittest discover -s tests/scripts -p 'test_*.py' || status=1
