@@ -17,8 +17,8 @@ The page holds:
     else the sweep's own fig4_trajectories.png if there is one;
   * the statistics table (one per grid variant of a --grid sweep, as are the curves): per
     strategy and metric the median and the interquartile range
-    over runs of the final values (scripts/compare.py's output instead when that script
-    exists);
+    over runs of the final values, followed by scripts/compare.py's Markdown (bootstrap
+    CIs, Mann-Whitney p, Cliff's delta, the paper's claims) when that script exists;
   * every run: strategy, seed, complete, crashed, recoveries / minimum clearance / pinned
     seconds when summary.json has them, gains, coverage, people found with times, realtime
     factor, links to the run's files; failed or incomplete runs first.
@@ -305,7 +305,8 @@ def compare_section(root):
     p = subprocess.run([sys.executable, script, root], stdout=subprocess.PIPE,
                        stderr=subprocess.PIPE, text=True)
     text = p.stdout if p.returncode == 0 else f"compare.py failed ({p.returncode}):\n{p.stderr}"
-    return f"<pre class=compare>{html.escape(text)}</pre>"
+    return (f"<h3>Comparison of the strategies (scripts/compare.py)</h3>"
+            f"<pre class=compare>{html.escape(text)}</pre>")
 
 
 def _extra(summary, key):
@@ -492,10 +493,10 @@ def render(root, out_dir, title=None, trajectories=True, log=None):
     if traj:
         figs.append(traj)
     prog.step("statistics and run tables")
-    stats = compare_section(root) or "".join(
+    stats = "".join(
         (f"<h3>{html.escape(v)}</h3>" if v else "") + stats_table([r for r in rows if r.variant == v],
                       "stats" + (f"-{k}" if v else ""))
-        for k, v in enumerate(variants))
+        for k, v in enumerate(variants)) + (compare_section(root) or "")
     runs_html = run_table(rows, out_dir)
     prog.step("provenance")
     prov = provenance(rows, root)

@@ -2,6 +2,7 @@
 incomplete runs, grid sweeps and the documented errors."""
 
 import csv
+import io
 import itertools
 import json
 import os
@@ -254,6 +255,13 @@ class SweepTest(synth_runs.SweepCase):
         section = report.compare_section(self.sweep)
         self.assertIn("Paper claims", section)
         self.assertNotIn("compare.py failed", section)
+        out = os.path.join(self.tmp, "report")
+        os.makedirs(out)
+        with open(report.render(self.sweep, out, trajectories=False, log=io.StringIO()),
+                  encoding="utf-8") as f:
+            page = f.read()
+        self.assertIn("id='stats'", page)       # the final values stay, compare.py follows
+        self.assertIn("thermal: CMI+MI &gt; MI+MI", page)
 
 
 if __name__ == "__main__":
