@@ -59,9 +59,12 @@ CLAIMS = (("thermal: CMI+MI > MI+MI", "thermal_gain", [("cmi_mi", "mi_mi")]),
           ("thermal: MI+MI > MI", "thermal_gain", [("mi_mi", "mi")]),
           ("spatial: MI mildly ahead (MI > MI+MI and MI > CMI+MI)", "spatial_gain",
            [("mi", "mi_mi"), ("mi", "cmi_mi")]))
-CLAIM_RULE = ("reproduced when the 95 % bootstrap CI of every difference the claim names "
-              "excludes 0 in the claimed direction at the last time; reversed when the CI of "
-              "any of them excludes 0 in the other direction; else not reproduced")
+# The p condition guards against the percentile bootstrap's too narrow CIs at a few runs.
+CLAIM_RULE = ("at the last time, reproduced when for every difference the claim names the 95 % "
+              "bootstrap CI excludes 0 in the claimed direction and the Mann-Whitney p < 0.05; "
+              "reversed when that holds in the other direction for any of them; else not "
+              "reproduced")
+ALPHA = 0.05
 
 CSV_COLUMNS = ("variant", "metric", "t", "a", "b", "n_a", "n_b", "median_a", "median_b", "diff",
                "ci_low", "ci_high", "p_mannwhitney", "cliffs_delta", "p_method")
@@ -219,9 +222,9 @@ def judge_claims(pairs, t):
                 evidence.append((a, b) + oriented(row, a, b))
         if len(evidence) < len(wanted):
             verdict = "not testable"
-        elif any(hi < 0 for _a, _b, _d, _lo, hi, _p, _dl in evidence):
+        elif any(hi < 0 and p < ALPHA for _a, _b, _d, _lo, hi, p, _dl in evidence):
             verdict = "reversed"
-        elif all(lo > 0 for _a, _b, _d, lo, _hi, _p, _dl in evidence):
+        elif all(lo > 0 and p < ALPHA for _a, _b, _d, lo, _hi, p, _dl in evidence):
             verdict = "reproduced"
         else:
             verdict = "not reproduced"
@@ -365,11 +368,11 @@ def variant_md(res):
     return lines
 
 
-def comparison_md(sweep, results, n_boot, seed):
+def comparison_md(sweep, results, n_boot, seed, notes=()):
     lines = [f"# Strategy comparison: {sweep}", ""]
     for res in results:
         lines += variant_md(res)
-    lines += ["### Notes", ""] + notes_md(n_boot, seed)
+    lines += ["### Notes", ""] + [f"- {n}" for n in notes] + notes_md(n_boot, seed)
     return "\n".join(lines) + "\n"
 
 
@@ -384,9 +387,10 @@ def jsonable(v):
     return v
 
 
-def comparison_json(sweep, results, times, n_boot, seed):
+def comparison_json(sweep, results, times, n_boot, seed, notes=()):
     return json.dumps(jsonable({"sweep": sweep, "times": list(times), "boot": n_boot,
-                                "seed": seed, "claim_rule": CLAIM_RULE, "variants": results}),
+                                "seed": seed, "claim_rule": CLAIM_RULE, "notes": list(notes),
+                                "variants": results}),
                       indent=1, ensure_ascii=False) + "\n"
 
 
@@ -448,10 +452,29 @@ def group(root, log):
     return groups
 
 
+def usable_times(times, groups):
+    """(times, notes): the --times no run reaches are dropped; if that leaves none (a short
+    sweep under the default times, as report.py runs it), the end of the shortest run."""
+    ends = [r.entropy["t"][-1] for bs, _ex in groups.values() for rs in bs.values() for r in rs]
+    keep = [t for t in times if t <= max(ends) + 1e-6]
+    notes = []
+    if len(keep) < len(times):
+        notes.append(f"--times beyond the longest run ({max(ends):g} s) left out: "
+                     + ", ".join(f"{t:g}" for t in times if t not in keep) + " s.")
+    if not keep:
+        keep = [float(min(ends))]
+        notes.append(f"compared at the end of the shortest run instead, {keep[0]:g} s.")
+    return keep, notes
+
+
 def run(sweep, out, times, n_boot, seed, log):
     """Computes and writes everything; returns (markdown, json text)."""
     results, curves, written = [], [], []
-    for variant, (by_strategy, excluded) in sorted(group(sweep, log).items()):
+    groups = group(sweep, log)
+    times, notes = usable_times(times, groups)
+    for n in notes:
+        print(f"note: {n}", file=log)
+    for variant, (by_strategy, excluded) in sorted(groups.items()):
         res = {"variant": variant, "excluded": excluded,
                "runs": {s: len(by_strategy[s]) for s in STRATEGIES if s in by_strategy}}
         if not by_strategy:
@@ -465,8 +488,8 @@ def run(sweep, out, times, n_boot, seed, log):
         out_dir = os.path.join(out, variant) if variant else out
         os.makedirs(out_dir, exist_ok=True)
         written += plot_bands(by_metric, out_dir, plot_entropy.time_unit(by_strategy))
-    md = comparison_md(sweep, results, n_boot, seed)
-    js = comparison_json(sweep, results, times, n_boot, seed)
+    md = comparison_md(sweep, results, n_boot, seed, notes)
+    js = comparison_json(sweep, results, times, n_boot, seed, notes)
     for name, text in (("comparison.csv", comparison_csv(results)), ("comparison.md", md),
                        ("comparison.json", js), ("curves_with_bands.csv", curves_csv(curves))):
         write_atomic(os.path.join(out, name), text)

@@ -117,6 +117,11 @@ class ClaimRuleTest(unittest.TestCase):
         self.assertEqual(self.verdicts(pairs)[2], "reversed")
         self.assertEqual(self.verdicts(pairs[:1])[2], "not testable")
 
+    def test_a_ci_off_zero_with_a_large_p_is_not_enough(self):
+        pairs = [row("cmi_mi", "mi_mi", 100, 900), row("mi_mi", "mi", -900, -100)]
+        pairs[0]["p_mannwhitney"] = pairs[1]["p_mannwhitney"] = 0.33
+        self.assertEqual(self.verdicts(pairs)[:2], ["not reproduced", "not reproduced"])
+
     def test_only_the_last_time_counts(self):
         self.assertEqual(self.verdicts([row("cmi_mi", "mi_mi", 1, 2, t=120.0)])[0],
                          "not testable")
@@ -216,6 +221,18 @@ class SweepTest(synth_runs.SweepCase):
             rows = list(csv.DictReader(f))
         self.assertEqual({(r["variant"], r["n_a"]) for r in rows}, {("a=1", "3"), ("a=2", "2")})
         self.assertTrue(os.path.isfile(os.path.join(out, "a=2", "fig3b_thermal_bands.png")))
+
+    def test_times_past_the_runs_are_dropped_or_replaced_by_the_end(self):
+        synth_runs.write_sweep(self.sweep, seeds=(1, 2), duration=10.0, with_map=False)
+        out = os.path.join(self.tmp, "c")
+        code, md, err = run_main(self.sweep, "--out", out, "--times", "5,600", "--boot", "200")
+        self.assertEqual(code, 0, err)
+        self.assertIn("left out: 600 s", md)
+        self.assertIn("at 5 s", md)
+        code, md, err = run_main(self.sweep, "--out", out, "--boot", "200")   # 120,300,600
+        self.assertEqual(code, 0, err)
+        self.assertIn("end of the shortest run instead, 10 s", md)
+        self.assertIn("at 10 s (CMI+MI − MI+MI = ", md)
 
     def test_bad_input_exits_3_naming_the_file(self):
         synth_runs.write_sweep(self.sweep, strategies=("mi", "cmi_mi"), seeds=(1,),
