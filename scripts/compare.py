@@ -431,23 +431,19 @@ def parse_times(text):
 def group(root, log):
     """{variant: ({strategy: [Run]}, [(folder, why)] excluded)}; crashed runs are excluded."""
     runs, skipped = mmx_runs.collect_runs(root, log=log)
-    groups = {}
-    for r in runs:
-        if r.summary.get("crashed") is True:
-            skipped.append((r.path, f"crashed ({r.summary.get('crash', 'no reason given')})"))
-            continue
-        groups.setdefault(mmx_runs.variant_of(r.path, root), ({}, []))[0] \
-            .setdefault(r.strategy, []).append(r)
+    used = [r for r in runs if r.summary.get("crashed") is not True]
+    skipped += [(r.path, f"crashed ({r.summary.get('crash', 'no reason given')})")
+                for r in runs if r not in used]
+    by_variant = plot_entropy.group_runs(used, root)
+    excluded = {}
     for path, why in skipped:
-        entry = groups.setdefault(mmx_runs.variant_of(path, root), ({}, []))
-        entry[1].append((os.path.relpath(path, root), why))
-    for by_strategy, excluded in groups.values():
-        for rs in by_strategy.values():
-            rs.sort(key=lambda r: (r.seed, r.path))
-        excluded.sort()
+        excluded.setdefault(mmx_runs.variant_of(path, root), []).append(
+            (os.path.relpath(path, root), why))
+    groups = {v: (by_variant.get(v, {}), sorted(excluded.get(v, [])))
+              for v in set(by_variant) | set(excluded)}
     if not any(len(bs) >= 2 for bs, _ex in groups.values()):
         raise InputError(f"{root}: nothing to compare: no variant has complete runs of two "
-                         f"strategies ({len(runs)} complete, {len(skipped)} excluded)",
+                         f"strategies ({len(used)} complete, {len(skipped)} excluded)",
                          mmx_runs.EXIT_USAGE)
     return groups
 

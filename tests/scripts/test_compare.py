@@ -157,6 +157,12 @@ class SweepTest(synth_runs.SweepCase):
         synth_runs.write_run(bad, "cmi_mi", 6, 20.0, complete=False, with_map=False)
         with open(os.path.join(bad, "entropy.csv"), "a") as f:
             f.write("broken line\n")     # never read: the run is not complete
+        crashed = os.path.join(self.sweep, "mi", "seed_007")
+        synth_runs.write_run(crashed, "mi", 7, 60.0, with_map=False)
+        with open(os.path.join(crashed, "summary.json")) as f:
+            summary = json.load(f)
+        with open(os.path.join(crashed, "summary.json"), "w") as f:
+            json.dump(dict(summary, crashed=True, crash="physics"), f)
         out1, out2 = os.path.join(self.tmp, "c1"), os.path.join(self.tmp, "c2")
         code, md, err = self.compare(out1)
         self.assertEqual(code, 0, err)
@@ -169,8 +175,9 @@ class SweepTest(synth_runs.SweepCase):
                 self.assertEqual(f1.read(), f2.read(), name)
         with open(os.path.join(out1, "comparison.md"), encoding="utf-8") as f:
             self.assertEqual(f.read(), md)
-        self.assertIn("excluded: 1", md)
-        self.assertIn("cmi_mi/seed_006", md)
+        self.assertIn("excluded: 2", md)
+        self.assertIn("excluded `cmi_mi/seed_006`: \"complete\": false", md)
+        self.assertIn("excluded `mi/seed_007`: crashed (physics)", md)
         # synth_runs: CMI+MI gains heat fastest, then MI+MI, then MI.
         self.assertIn("thermal: CMI+MI > MI+MI — **reproduced**", md)
         self.assertIn("thermal: MI+MI > MI — **reproduced**", md)
@@ -196,7 +203,8 @@ class SweepTest(synth_runs.SweepCase):
         synth_runs.write_sweep(self.sweep, strategies=("mi", "cmi_mi"), seeds=(1, 2, 3),
                                duration=10.0, with_map=False)
         out = os.path.join(self.tmp, "c")
-        self.assertEqual(run_main(self.sweep, "--out", out, "--times", "5,10", "--boot", "200")[0], 0)
+        code, _md, err = run_main(self.sweep, "--out", out, "--times", "5,10", "--boot", "200")
+        self.assertEqual(code, 0, err)
         with open(os.path.join(out, "curves_with_bands.csv"), newline="") as f:
             rows = [r for r in csv.DictReader(f)
                     if (r["strategy"], r["metric"]) == ("mi", "thermal_gain")]
