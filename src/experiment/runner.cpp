@@ -372,9 +372,14 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
                                 << ',' << fmt(roll) << ',' << fmt(pitch) << '\n';
       }
       if (stuck) safety.pinned_seconds += dt;
-      if (k % safety_every == 0)
-        safety.min_clearance = std::min(safety.min_clearance,
-                                        scene.ellipsoidClearance(s.p, contact_axes, kClearanceCap));
+      // Only the running minimum is reported: a sample whose ellipsoid, inflated by that
+      // minimum, touches nothing cannot lower it (one point query instead of a bisection).
+      if (k % safety_every == 0) {
+        const double bound = std::min(safety.min_clearance, kClearanceCap);
+        if (scene.touchesEllipsoid(s.p, contact_axes + Vec3::Constant(bound)))
+          safety.min_clearance = std::min(safety.min_clearance,
+                                          scene.ellipsoidClearance(s.p, contact_axes, bound));
+      }
       if (!result.crashed && scene.touchesEllipsoid(s.p, contact_axes)) {
         result.crashed = true;
         crash_reason = "contact with the mesh at t = " + fmt(t + dt, 3) + " s, position (" +
@@ -443,7 +448,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   j["start"] = {{"position", {start.position.x(), start.position.y(), start.position.z()}},
                 {"yaw_deg", start.yaw / kDegToRad},
                 {"clear_volume", {takeoff.x(), takeoff.y(), takeoff.z()}}};
-  j["min_clearance"] = safety.min_clearance;
+  j["min_clearance"] = std::min(safety.min_clearance, kClearanceCap);  // capped at 0.5 m
   j["recoveries"] = pilot.recoveries;
   j["fallbacks"] = safety.fallbacks;
   j["emergency_stops"] = safety.emergencies;
