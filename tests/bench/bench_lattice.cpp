@@ -216,7 +216,7 @@ void BM_ExpandAndCheckNoMasks(benchmark::State& state) {
   }
   state.counters["feasible"] = feasible;
 }
-BENCHMARK(BM_ExpandAndCheckNoMasks)->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ExpandAndCheckNoMasks)->DenseRange(1, 2)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mmx

@@ -16,6 +16,10 @@
 // committed fallback, verified before it is flown. The stop-and-hover candidate is checked
 // like any other; it is infeasible when its path is not clear.
 //
+// The distance needed to stop is not a speed-dependent inflation here: the stop itself
+// (stopAndHoverPiece from the first edge's end, the piece the vehicle would fly) is sampled
+// and checked, which bounds it exactly instead of by a margin.
+//
 // Three rules keep the vehicle from being pinned without exempting anything:
 //  - At rest, a candidate that does not translate (yaw in place, hover) keeps the vehicle in
 //    the volume it already occupies (the ellipsoid is symmetric about z): it is feasible iff
@@ -25,7 +29,9 @@
 //    its depth never decreases until it is clear, and once clear it must stay clear.
 //  - Altitude band [z_min, z_max], widened to the start's altitude when it is outside.
 //
-// How (chosen by measurement, tests/bench/bench_lattice.cpp): once per planning step the
+// How (chosen by measurement, tests/bench/bench_lattice.cpp; on the office map the masks
+// take 3.3 ms CPU per depth-1 step against 8.5 ms for the exact test of every sample, 16 ms
+// against 117 ms at depth 2): once per planning step the
 // cells around all candidates are copied into a local state grid, and two inflated masks
 // are built by separable min-convolutions (exact): "maybe" (some point of the cell may
 // collide) and "surely" (every point of the cell collides). A sample is one lookup, except
