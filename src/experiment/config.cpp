@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "mmx/experiment/yaml_visitors.hpp"
@@ -15,6 +16,9 @@ namespace mmx {
 namespace fs = std::filesystem;
 
 namespace {
+
+// Config and heat-source files are small; anything larger is not one (and is not read).
+constexpr std::uintmax_t kMaxYamlBytes = std::uintmax_t{16} << 20;
 
 std::string joinLines(const std::vector<std::string>& lines) {
   std::string s;
@@ -80,19 +84,96 @@ std::string resolvePath(const std::string& path, const fs::path& base) {
   return p.lexically_normal().string();
 }
 
-YAML::Node loadYamlFile(const std::string& file, std::vector<std::string>& problems) {
-  std::ifstream in(file);
-  if (!in.good()) {
-    std::error_code ec;
-    if (!fs::exists(file, ec)) throw ConfigFileError(file + ": no such file");
-    throw ConfigFileError(file + ": cannot be opened for reading");
+std::string at(const std::string& file, const YAML::Mark& m) {
+  if (m.line < 0) return file;
+  return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+// YAML that yaml-cpp accepts but would misread: a key given twice (the first one wins in
+// yaml-cpp, the last in most other readers), anywhere in the tree.
+void findDuplicateKeys(const YAML::Node& node, const std::string& prefix, const std::string& file,
+                       std::vector<std::string>& problems) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      findDuplicateKeys(node[i], prefix + "[" + std::to_string(i) + "]", file, problems);
+    return;
   }
+  if (!node.IsMap()) return;
+  std::map<std::string, YAML::Mark> first;
+  for (const auto& kv : node) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+    const std::string path = prefix.empty() ? key : prefix + "." + key;
+    const auto [it, fresh] = first.emplace(key, kv.first.Mark());
+    if (!fresh) {
+      problems.push_back(at(file, kv.first.Mark()) + ": key '" + path +
+                         "': given twice (first at " + at(file, it->second) +
+                         "); give each key once");
+      continue;
+    }
+    findDuplicateKeys(kv.second, path, file, problems);
+  }
+}
+
+// Reads one YAML document from a regular file of bounded size. Throws ConfigFileError
+// (exit 3) for a file that cannot be read; YAML problems go to `problems` (exit 2).
+YAML::Node loadYamlFile(const std::string& file, std::vector<std::string>& problems) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(file, ec);
+  if (!fs::exists(st)) throw ConfigFileError(file + ": no such file");
+  if (fs::is_directory(st)) throw ConfigFileError(file + ": is a directory, expected a YAML file");
+  if (!fs::is_regular_file(st))
+    throw ConfigFileError(file +
+                          ": is not a regular file (a device or pipe?), expected a YAML file");
+  const std::uintmax_t size = fs::file_size(file, ec);
+  if (!ec && size > kMaxYamlBytes) {
+    throw ConfigFileError(file + ": " + std::to_string(size) + " bytes, larger than the " +
+                          std::to_string(kMaxYamlBytes >> 20) + " MiB a config file may have");
+  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in.good()) throw ConfigFileError(file + ": cannot be opened for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigFileError(file + ": read error");
   try {
-    return YAML::Load(in);
-  } catch (const YAML::ParserException& e) {
-    problems.push_back(file + ":" + std::to_string(e.mark.line + 1) + ":" +
-                       std::to_string(e.mark.column + 1) + ": not valid YAML: " + e.msg);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text.str());
+    if (docs.size() > 1) {
+      problems.push_back(at(file, docs[1].Mark()) +
+                         ": a second YAML document (after '---'); a config file holds one");
+      return YAML::Node();
+    }
+    if (docs.empty()) return YAML::Node();
+    findDuplicateKeys(docs[0], "", file, problems);
+    return docs[0];
+  } catch (const YAML::Exception& e) {
+    problems.push_back(at(file, e.mark) + ": not valid YAML: " + e.msg);
     return YAML::Node();
+  }
+}
+
+// Records which file set every key of `node` (dotted paths, list items as [i]); a scalar or
+// list replaces what an included file had below it.
+void recordFiles(const YAML::Node& node, const std::string& prefix, const std::string& file,
+                 std::map<std::string, std::string>& file_of) {
+  if (!prefix.empty()) {
+    if (!node.IsMap()) {
+      for (auto it = file_of.lower_bound(prefix); it != file_of.end();) {
+        const std::string& k = it->first;
+        if (k.rfind(prefix, 0) != 0) break;
+        const bool below =
+            k.size() > prefix.size() && (k[prefix.size()] == '.' || k[prefix.size()] == '[');
+        it = below ? file_of.erase(it) : std::next(it);
+      }
+    }
+    file_of[prefix] = file;
+  }
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+      recordFiles(kv.second, prefix.empty() ? key : prefix + "." + key, file, file_of);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      recordFiles(node[i], prefix + "[" + std::to_string(i) + "]", file, file_of);
   }
 }
 
@@ -105,37 +186,54 @@ struct HeatSourceList {
   }
 };
 
-// Deep merge: keys of `over` replace those of `base`, mappings merge key by key.
-YAML::Node merged(const YAML::Node& base, const YAML::Node& over) {
-  if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
-  YAML::Node out = YAML::Clone(base);
+// Deep merge: keys of `over` replace those of `base`, mappings merge key by key. Nodes are
+// shared, not cloned, so that they keep their line and column for messages.
+YAML::Node merged(YAML::Node base, const YAML::Node& over) {
+  if (!base.IsMap() || !over.IsMap()) return over;
   for (const auto& kv : over) {
     const std::string key = kv.first.as<std::string>("");
-    out[key] = out[key] ? merged(out[key], kv.second) : YAML::Clone(kv.second);
+    base[key] = base[key] ? merged(base[key], kv.second) : kv.second;
   }
-  return out;
+  return base;
 }
 
 // Reads a config file and the files it includes (`include: other.yaml`, relative to it);
 // the including file's keys win. Paths in an included file are resolved against the
-// including file's folder, so keep path keys in the top file.
+// including file's folder, so keep path keys in the top file. `file_of` learns which file
+// set each key, so that a problem is reported in the file that holds it.
 YAML::Node loadWithIncludes(const std::string& file, std::vector<std::string>& problems,
-                            int depth = 0) {
+                            std::map<std::string, std::string>& file_of, int depth = 0) {
   YAML::Node root = loadYamlFile(file, problems);
-  if (!problems.empty() || !root.IsMap() || !root["include"]) return root;
+  if (root && !root.IsNull() && !root.IsMap()) {
+    problems.push_back(at(file, root.Mark()) +
+                       ": expected a mapping of config keys (section: key: value), got " +
+                       (root.IsSequence() ? "a list" : "'" + root.Scalar() + "'"));
+    return YAML::Node();
+  }
+  if (!problems.empty() || !root.IsMap() || !root["include"]) {
+    recordFiles(root, "", file, file_of);
+    return root;
+  }
   const YAML::Node inc = root["include"];
-  if (!inc.IsScalar()) {
-    problems.push_back(file + ":" + std::to_string(inc.Mark().line + 1) +
+  if (!inc.IsScalar() || inc.Scalar().empty()) {
+    problems.push_back(at(file, inc.Mark()) +
                        ": key 'include': expected the path of another config file");
     return root;
   }
   if (depth > 8) {
-    problems.push_back(file + ": key 'include': more than 8 nested includes (a cycle?)");
+    problems.push_back(at(file, inc.Mark()) +
+                       ": key 'include': more than 8 nested includes (a cycle?)");
     return root;
   }
   const std::string path = resolvePath(inc.Scalar(), fs::path(file).parent_path());
-  YAML::Node base = loadWithIncludes(path, problems, depth + 1);
+  YAML::Node base;
+  try {
+    base = loadWithIncludes(path, problems, file_of, depth + 1);
+  } catch (const ConfigFileError& e) {
+    throw ConfigFileError(at(file, inc.Mark()) + ": key 'include': " + e.what());
+  }
   root.remove("include");
+  recordFiles(root, "", file, file_of);
   return base.IsMap() ? merged(base, root) : root;
 }
 
@@ -159,7 +257,7 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
   ctx.file = file;
   YAML::Node root(YAML::NodeType::Map);
   if (!file.empty()) {
-    root = loadWithIncludes(file, ctx.problems);
+    root = loadWithIncludes(file, ctx.problems, ctx.file_of);
     if (!ctx.problems.empty()) throw ConfigError(ctx.problems);
     if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   }
@@ -200,11 +298,21 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
       resolvePath(config.scene.heat_sources_file,
                   sources_overridden ? cwd : (sources_in_file ? file_dir : data_dir));
 
+  const std::size_t inline_sources = config.scene.heat_sources.size();
+  std::string sources_file;
   if (!config.scene.heat_sources_file.empty() && ctx.problems.empty()) {
-    const std::string& hs = config.scene.heat_sources_file;
+    sources_file = config.scene.heat_sources_file;
     ReadContext hctx;
-    hctx.file = hs;
-    YAML::Node list = loadYamlFile(hs, hctx.problems);
+    hctx.file = sources_file;
+    YAML::Node list;
+    try {
+      list = loadYamlFile(sources_file, hctx.problems);
+    } catch (const ConfigFileError& e) {
+      const auto o = ctx.override_of.find("scene.heat_sources_file");
+      throw ConfigFileError(
+          (o != ctx.override_of.end() ? o->second : ctx.fileOf("scene.heat_sources_file")) +
+          ": key 'scene.heat_sources_file': " + e.what());
+    }
     if (hctx.problems.empty()) {
       YAML::Node wrapper(YAML::NodeType::Map);
       wrapper["heat_sources"] = list;
@@ -218,6 +326,38 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
       config.scene.heat_sources_file.clear();
     }
     ctx.problems.insert(ctx.problems.end(), hctx.problems.begin(), hctx.problems.end());
+  }
+  // Source names key the metrics: each must be unique, across the file and the config.
+  std::size_t first = 0, second = 0;
+  {
+    std::map<std::string, std::size_t> index_of;
+    const auto& hs = config.scene.heat_sources;
+    for (std::size_t i = 0; i < hs.size() && second == 0; ++i) {
+      const auto [it, fresh] = index_of.emplace(hs[i].name, i);
+      if (!fresh) first = it->second, second = i;
+    }
+  }
+  if (ctx.problems.empty() && second > 0) {
+    const std::string dup = config.scene.heat_sources[second].name;
+    const auto where = [&](std::size_t i) {
+      return i < inline_sources
+                 ? "scene.heat_sources[" + std::to_string(i) + "]"
+                 : sources_file + ": heat_sources[" + std::to_string(i - inline_sources) + "]";
+    };
+    const std::string key = "scene.heat_sources[" + std::to_string(second) + "].name";
+    std::string file = second < inline_sources ? ctx.fileOf(key) : sources_file;
+    if (second < inline_sources && ctx.override_of.empty() && root["scene"].IsMap() &&
+        root["scene"]["heat_sources"].IsSequence()) {
+      const YAML::Node n = root["scene"]["heat_sources"][second];
+      if (n.IsMap() && n["name"]) file = at(file, n["name"].Mark());
+    }
+    ctx.problems.push_back(
+        (file.empty() ? std::string() : file + ": ") + "key '" +
+        (second < inline_sources
+             ? key
+             : "heat_sources[" + std::to_string(second - inline_sources) + "].name") +
+        "': the name '" + dup + "' is already used by " + where(first) +
+        "; heat-source names must be unique");
   }
 
   if (!ctx.problems.empty()) throw ConfigError(ctx.problems);

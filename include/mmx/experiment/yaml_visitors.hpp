@@ -3,6 +3,8 @@
 // YAML, emit YAML and JSON, and document the keys. Included by experiment/ sources only.
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -20,7 +22,19 @@ namespace mmx {
 struct ReadContext {
   std::string file;                                // config file name ("" = none)
   std::map<std::string, std::string> override_of;  // dotted key -> "--set k=v"
+  std::map<std::string, std::string> file_of;      // dotted key -> file that set it (includes)
   std::vector<std::string> problems;
+
+  /// The file a key came from: the file that set it or its nearest enclosing section.
+  const std::string& fileOf(std::string path) const {
+    while (true) {
+      const auto it = file_of.find(path);
+      if (it != file_of.end()) return it->second;
+      const auto cut = path.find_last_of(".[");
+      if (cut == std::string::npos) return file;
+      path.resize(cut);
+    }
+  }
 };
 
 template <class T>
@@ -50,39 +64,40 @@ class YamlReader {
         return expected(n, path, "true or false");
       value = v;
     } else if constexpr (std::is_integral_v<T>) {
+      // The range is checked within the target type: 4294967296 for an int is refused, not
+      // wrapped to 0.
+      const Range r = integerRange<T>(range);
+      const std::string what = "an integer" + rangeText(r);
       long long v;
-      if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v))
-        return expected(n, path, "an integer" + rangeText(range));
-      if (!range.contains(static_cast<double>(v)))
-        return expected(n, path, "an integer" + rangeText(range));
+      if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v)) return expected(n, path, what);
+      if (!r.contains(static_cast<double>(v))) return expected(n, path, what);
       value = static_cast<T>(v);
     } else if constexpr (std::is_floating_point_v<T>) {
       double v;
-      if (!n.IsScalar() || !YAML::convert<double>::decode(n, v))
-        return expected(n, path, range.describe());
-      if (!range.contains(v)) return expected(n, path, range.describe());
+      if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !range.contains(v))
+        return expected(n, path, numberText(range));
       value = v;
     } else if constexpr (std::is_same_v<T, std::string>) {
       if (!n.IsScalar()) return expected(n, path, "a string");
       value = n.Scalar();
     } else if constexpr (std::is_same_v<T, Vec3>) {
+      const std::string what = "a list of 3 numbers [x, y, z], each " + numberText(range);
+      if (!n.IsSequence() || n.size() != 3) return expected(n, path, what);
       Vec3 v;
-      if (!n.IsSequence() || n.size() != 3)
-        return expected(n, path, "a list of 3 numbers [x, y, z]");
       for (int i = 0; i < 3; ++i) {
-        if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v[i]))
-          return expected(n, path, "a list of 3 numbers [x, y, z]");
+        if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v[i]) || !range.contains(v[i]))
+          return expected(n[i], path + "[" + std::to_string(i) + "]", numberText(range));
       }
       value = v;
     } else if constexpr (IsVector<T>::value) {
       using E = typename T::value_type;
-      static_assert(std::is_arithmetic_v<E>, "list fields hold numbers");
-      if (!n.IsSequence()) return expected(n, path, "a list of numbers");
+      static_assert(std::is_floating_point_v<E>, "list fields hold real numbers");
+      if (!n.IsSequence()) return expected(n, path, "a list of numbers, each " + numberText(range));
       T out;
       for (std::size_t i = 0; i < n.size(); ++i) {
         double x;
         if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], x) || !range.contains(x))
-          return expected(n, path, "a list of numbers, each " + range.describe());
+          return expected(n[i], path + "[" + std::to_string(i) + "]", numberText(range));
         out.push_back(static_cast<E>(x));
       }
       value = out;
@@ -140,7 +155,8 @@ class YamlReader {
     if (ok || bad_) return;
     const std::string path = join(key);
     const YAML::Node n = node_ && node_.IsMap() ? node_[key] : YAML::Node();
-    problem(n, path, message);
+    // A check relates keys of one section: a --set of any of them is what broke it.
+    problem(n, path, message, true);
   }
 
   /// Reports the keys that no field claimed.
@@ -168,6 +184,22 @@ class YamlReader {
   std::string join(const char* key) const {
     return prefix_.empty() ? std::string(key) : prefix_ + "." + key;
   }
+  // The range intersected with what the integer type T holds (types narrower than the
+  // 64 bits YAML is decoded into; their limits are exact in double).
+  template <class T>
+  static Range integerRange(Range r) {
+    if constexpr (sizeof(T) < sizeof(long long)) {
+      const double lo = static_cast<double>(std::numeric_limits<T>::min());
+      const double hi = static_cast<double>(std::numeric_limits<T>::max());
+      if (!(r.lo >= lo)) r = Range{lo, r.hi, false, r.hi_open};
+      if (!(r.hi <= hi)) r = Range{r.lo, hi, r.lo_open, false};
+    }
+    return r;
+  }
+  static std::string numberText(const Range& r) {
+    const std::string d = r.describe();  // "a number >= 1"
+    return r.finite ? "a finite " + d.substr(2) : d;
+  }
   static std::string rangeText(const Range& r) {
     if (r.unbounded()) return "";
     std::string d = r.describe();  // "a number >= 1" -> " >= 1"
@@ -179,7 +211,8 @@ class YamlReader {
                           : (n.IsSequence() ? "a list" : (n.IsMap() ? "a mapping" : "nothing"));
     problem(n, path, "expected " + what + ", got " + got);
   }
-  void problem(const YAML::Node& n, const std::string& path, const std::string& message) {
+  void problem(const YAML::Node& n, const std::string& path, const std::string& message,
+               bool section_wide = false) {
     std::ostringstream s;
     // Values given with --set are reported as such; others by file, line and column.
     std::string origin;
@@ -188,10 +221,15 @@ class YamlReader {
       const bool contains = kv.first.rfind(path + ".", 0) == 0;  // unknown section made by --set
       if (path == kv.first || inside || contains) origin = kv.second;
     }
+    if (origin.empty() && section_wide && !prefix_.empty()) {
+      for (const auto& kv : ctx_.override_of)
+        if (kv.first.rfind(prefix_ + ".", 0) == 0) origin = kv.second;
+    }
+    const std::string& file = ctx_.fileOf(path);
     if (!origin.empty()) {
       s << origin << ": ";
-    } else if (!ctx_.file.empty()) {
-      s << ctx_.file;
+    } else if (!file.empty()) {
+      s << file;
       if (n && n.Mark().line >= 0) s << ":" << n.Mark().line + 1 << ":" << n.Mark().column + 1;
       s << ": ";
     }
