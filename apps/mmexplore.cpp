@@ -2,6 +2,8 @@
 // Exit codes: 0 done, 1 runtime failure, 2 usage or config error, 3 an input file that
 // cannot be read, 130 interrupted.
 #include <CLI/CLI.hpp>
+#include <charconv>
+#include <climits>
 #include <iostream>
 #include <sstream>
 
@@ -53,7 +55,18 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "run one exploration experiment");
   add_common(run);
   run->add_option("--strategy", run_req.strategy, "mi | mi_mi | cmi_mi");
-  run->add_option("--seed", run_req.seed, "seed of the run");
+  // CLI11 saturates an integer too large for its type; refuse it instead.
+  const CLI::Validator whole_seed(
+      [](const std::string& text) {
+        long long v = 0;
+        const char* end = text.data() + text.size();
+        const auto r = std::from_chars(text.data(), end, v);
+        if (r.ec != std::errc() || r.ptr != end || v < 0)
+          return "expected an integer in [0, " + std::to_string(LLONG_MAX) + "], got " + text;
+        return std::string();
+      },
+      "SEED");
+  run->add_option("--seed", run_req.seed, "seed of the run")->check(whole_seed);
   run->add_option("--duration", run_req.duration, "simulated seconds");
   run->add_option("--out", run_req.out_dir,
                   "output folder (default: a new folder under results/runs/)");

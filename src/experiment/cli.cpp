@@ -5,13 +5,16 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/render.hpp"
+#include "mmx/experiment/resources.hpp"
 #include "mmx/experiment/runner.hpp"
 #include "mmx/map/voxel_map.hpp"
 
@@ -25,15 +28,19 @@ std::string defaultConfigFile() {
   return std::filesystem::exists(f, ec) ? f : std::string();
 }
 
-/// Loads the config named by the common options. Prints problems and sets the exit code on
-/// failure.
+/// Loads the config named by the common options (then `flags`: the dedicated options of a
+/// subcommand, blamed by their own name) and checks what the config alone decides about the
+/// run's resources. Prints problems and sets the exit code on failure.
 std::optional<ExperimentConfig> loadOrReport(const CommonOptions& common, std::ostream& err,
-                                             int& code) {
+                                             int& code, const std::vector<Override>& flags = {}) {
   try {
     std::vector<Override> all;
     for (const std::string& s : common.overrides) all.push_back(parseOverride(s));
+    all.insert(all.end(), flags.begin(), flags.end());
     const std::string file = common.config_file.empty() ? defaultConfigFile() : common.config_file;
-    return loadConfig(file, all);
+    ExperimentConfig config = loadConfig(file, all);
+    checkConfigResources(config);
+    return config;
   } catch (const ConfigFileError& e) {
     err << "mmexplore: " << e.what() << "\n";
     code = kExitInput;
@@ -59,14 +66,35 @@ int runRender(const CommonOptions& common, const RenderRequest& req, std::ostrea
   int code = kExitOk;
   const auto config = loadOrReport(common, err, code);
   if (!config) return code;
+  std::string pose_text;
+  bool pose_ok = req.pose.size() == 4;
+  for (double x : req.pose) {
+    pose_text += (pose_text.empty() ? "" : ",") + std::to_string(x);
+    pose_ok = pose_ok && std::isfinite(x);
+  }
+  if (!pose_ok) {
+    err << "mmexplore: --pose " << pose_text << ": expected 4 finite numbers x,y,z,yaw_deg\n";
+    return kExitUsage;
+  }
+  // The PNGs are width x height x upscale^2 pixels of 3 bytes, indexed with int.
+  for (const CameraConfig* cam : {&config->sensors.tof, &config->sensors.thermal}) {
+    const double px = static_cast<double>(cam->width) * cam->height * req.upscale * req.upscale;
+    if (3.0 * px > static_cast<double>(std::numeric_limits<int>::max())) {
+      err << "mmexplore: --upscale " << req.upscale << ": a " << cam->width << " x " << cam->height
+          << " image becomes a PNG of " << px << " pixels, more than "
+          << std::numeric_limits<int>::max() / 3 << "\n";
+      return kExitUsage;
+    }
+  }
   RenderOptions options;
   options.upscale = req.upscale;
   options.noise = !req.no_noise;
   if (req.thermal_range.size() == 2) {
     options.thermal_min = req.thermal_range[0];
     options.thermal_max = req.thermal_range[1];
-    if (!(options.thermal_max > options.thermal_min)) {
-      err << "mmexplore: --thermal-range: expected min,max with max > min\n";
+    if (!(options.thermal_max > options.thermal_min) || !std::isfinite(options.thermal_min) ||
+        !std::isfinite(options.thermal_max)) {
+      err << "mmexplore: --thermal-range: expected finite min,max with max > min\n";
       return kExitUsage;
     }
   }
@@ -110,21 +138,38 @@ std::string defaultRunFolder(const ExperimentConfig& c) {
   return dir;
 }
 
+// Files a killed earlier run left behind (AtomicFile's `name.tmp.<pid>`): --force drops
+// them with the rest of that run, so that nothing stale lies beside the new files.
+void removeStaleTemporaries(const std::string& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".tmp.") != std::string::npos && entry.is_regular_file(ec))
+      std::filesystem::remove(entry.path(), ec);
+  }
+}
+
 }  // namespace
 
 int runExperimentCommand(const CommonOptions& common, const RunRequest& req, std::ostream& err) {
-  // The dedicated flags are the most specific settings: they come after the --set overrides.
-  CommonOptions all = common;
-  if (!req.strategy.empty()) all.overrides.push_back("planner.strategy=" + req.strategy);
-  if (req.seed) all.overrides.push_back("run.seed=" + std::to_string(*req.seed));
+  // The dedicated flags are the most specific settings: they come after the --set overrides,
+  // and a problem with one is reported under its own name.
+  std::vector<Override> flags;
+  if (!req.strategy.empty())
+    flags.push_back({"planner.strategy", req.strategy, "--strategy " + req.strategy});
+  if (req.seed) {
+    const std::string v = std::to_string(*req.seed);
+    flags.push_back({"run.seed", v, "--seed " + v});
+  }
   if (req.duration) {
     std::ostringstream d;
     d.precision(17);
     d << *req.duration;
-    all.overrides.push_back("run.duration=" + d.str());
+    flags.push_back({"run.duration", d.str(), "--duration " + d.str()});
   }
   int code = kExitOk;
-  const auto config = loadOrReport(all, err, code);
+  const auto config = loadOrReport(common, err, code, flags);
   if (!config) return code;
 
   RunOptions options;
@@ -135,8 +180,21 @@ int runExperimentCommand(const CommonOptions& common, const RunRequest& req, std
   options.progress_in_place = ::isatty(STDERR_FILENO) != 0;
   options.interrupt = &g_interrupt;
   g_interrupt.store(false);
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  // A closed terminal or pipe stops the run like an interrupt: partial files are dropped.
+  for (int sig : {SIGINT, SIGTERM, SIGHUP, SIGPIPE}) std::signal(sig, onSignal);
+  std::error_code ec;
+  const bool folder_existed = std::filesystem::exists(options.out_dir, ec);
+  if (options.force) removeStaleTemporaries(options.out_dir);
+  // A run that fails before it starts leaves no empty folder behind.
+  struct EmptyFolderCleanup {
+    std::string dir;
+    bool armed;
+    ~EmptyFolderCleanup() {
+      std::error_code e;
+      if (armed && std::filesystem::is_directory(dir, e) && std::filesystem::is_empty(dir, e))
+        std::filesystem::remove(dir, e);
+    }
+  } cleanup{options.out_dir, !folder_existed};
   try {
     const RunResult r = runExperiment(*config, options);
     if (!req.quiet) {

@@ -12,6 +12,7 @@
 #include "mmx/dynamics/quadrotor.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/planning_step.hpp"
+#include "mmx/experiment/resources.hpp"
 #include "mmx/map/ground_truth.hpp"
 #include "mmx/map/ply.hpp"
 #include "mmx/map/voxel_map.hpp"
@@ -107,6 +108,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   }();
   if (options.progress)
     for (const auto& w : warnings) *options.progress << "mmexplore: warning: " << w << "\n";
+  checkRunResources(config, scene);  // every large allocation below, the start pose
   VoxelMap map(config.map, scene.boundsMin(), scene.boundsMax());
   GroundTruthTracker tracker(
       voxelizeSurface(map.geometry(), scene.mesh().vertices, scene.mesh().indices,

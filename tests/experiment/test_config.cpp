@@ -97,9 +97,9 @@ TEST(Config, WrongTypesAndRangesAreAllReportedAtOnce) {
     return false;
   };
   has("run.seed", "expected an integer >= 0, got 'abc'");
-  has("run.duration", "expected a number > 0, got '-5'");
+  has("run.duration", "expected a finite number > 0, got '-5'");
   has("run.on_crash", "one of end, hover");
-  has("sensors.tof.width", "expected an integer >= 1, got '0'");
+  has("sensors.tof.width", "expected an integer in [1, 2147483647], got '0'");
   has("sensors.tof.offset", "a list of 3 numbers");
   has("sensors.tof.noise_sigma0", "got a list");
   has("sensors.noise", "true or false");

@@ -107,7 +107,7 @@ struct MapConfig {
     v.field("threads", threads,
             "OpenMP threads of the map update: 1 = serial, 0 = OpenMP default (results are the "
             "same for any value)",
-            Range::atLeast(0));
+            Range::closed(0, 1024));
     v.field("thermal_prior_variance", thermal_prior_variance,
             "temperature variance of an unobserved cell (degC^2)", Range::positive());
     v.field("thermal_process_noise", thermal_process_noise,
