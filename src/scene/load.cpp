@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 
 #include "mmx/scene/scene.hpp"
 
@@ -20,7 +21,10 @@ namespace mmx {
 
 namespace fs = std::filesystem;
 
-void checkPlyStructure(const std::string& file);  // ply_check.cpp
+// ply_check.cpp
+void checkPlyStructure(const std::string& file);
+std::set<std::string> objDefinedMaterials(const std::string& file,
+                                          std::vector<std::string>* warnings);
 
 Eigen::Affine3d SceneTransformConfig::matrix() const {
   // Rotation taking the file's up axis onto +z.
@@ -123,6 +127,12 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
   }
 
   checkPlyStructure(name);
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return std::tolower(ch); });
+  const bool is_obj = ext == ".obj";
+  const std::set<std::string> obj_materials =
+      is_obj ? objDefinedMaterials(name, warnings) : std::set<std::string>();
   Assimp::Importer importer;
   // Keep vertex colours as they are (no normals or UV generation); flatten the node
   // hierarchy so that every mesh is in file coordinates.
@@ -166,8 +176,10 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
       // assimp gives every mesh a default material; count only colours the file set.
       aiString mat_name;
       mat->Get(AI_MATKEY_NAME, mat_name);
+      // An OBJ material that no readable MTL defines is assimp's default grey too.
       has_material_colour = mat->Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS &&
-                            std::string(mat_name.C_Str()) != AI_DEFAULT_MATERIAL_NAME;
+                            std::string(mat_name.C_Str()) != AI_DEFAULT_MATERIAL_NAME &&
+                            (!is_obj || obj_materials.count(mat_name.C_Str()));
     }
     const bool coloured = enc.use_colour && (has_vertex_colour || texture || has_material_colour);
     if (!coloured && enc.use_colour) any_uncoloured = true;
@@ -175,7 +187,18 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
     const auto base = static_cast<std::uint32_t>(out.vertices.size());
     for (unsigned i = 0; i < mesh->mNumVertices; ++i) {
       const aiVector3D& v = mesh->mVertices[i];
-      out.vertices.push_back((T * Vec3(v.x, v.y, v.z)).cast<float>());
+      if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
+        throw SceneError(name + ": corrupt mesh: vertex " + std::to_string(i) + " is (" +
+                         std::to_string(v.x) + ", " + std::to_string(v.y) + ", " +
+                         std::to_string(v.z) + "), not finite");
+      }
+      const Vec3f p_world = (T * Vec3(v.x, v.y, v.z)).cast<float>();
+      if (!p_world.allFinite()) {
+        throw SceneError(name + ": vertex " + std::to_string(i) +
+                         " is not finite in float after scene.transform (scale " +
+                         std::to_string(config.transform.scale) + ")");
+      }
+      out.vertices.push_back(p_world);
       Eigen::Vector3f rgb(0, 0, 0);
       if (has_vertex_colour) {
         const aiColor4D& c = mesh->mColors[0][i];

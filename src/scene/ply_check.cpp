@@ -1,7 +1,13 @@
-// A structural check of PLY files before assimp reads them: assimp 5.2 crashes on a
-// truncated binary PLY instead of reporting it, so the body's size is verified first.
+// A structural check of PLY and OBJ files before assimp reads them: assimp 5.2 crashes on a
+// truncated PLY (binary or ASCII) instead of reporting it, so the body is verified first;
+// and it gives an OBJ whose MTL file is missing a default grey that looks like a colour.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -9,6 +15,8 @@
 #include "mmx/scene/scene.hpp"
 
 namespace mmx {
+
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -44,8 +52,9 @@ std::uint64_t readCount(const unsigned char* p, int size, bool little) {
 
 }  // namespace
 
-/// Throws SceneError if `file` is a PLY whose header is malformed or whose binary body is
-/// shorter than its header announces. Other files pass unchecked.
+/// Throws SceneError if `file` is a PLY whose header is malformed, whose body (binary or
+/// ASCII) is shorter than its header announces, whose faces name vertices that do not exist,
+/// or (ASCII) holds a value that is not a finite number. Other files pass unchecked.
 void checkPlyStructure(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   std::string magic;
@@ -105,27 +114,50 @@ void checkPlyStructure(const std::string& file) {
                       std::to_string(index) + " of " + std::to_string(num_vertices));
   };
 
+  for (const Element& e : elements) {
+    if (e.properties.empty() && e.count > 0)
+      throw SceneError(file + ": corrupt PLY: element '" + e.name + "' has no properties");
+  }
+
   if (format == "ascii") {
-    // Skip to the faces and check their indices; short bodies are reported by assimp.
+    // Walk the whole body token by token: every announced row must be there, every value a
+    // number (assimp 5.2 aborts on a short ASCII body, or reads memory it never filled).
+    std::string token;
+    const auto next = [&](const Element& e, std::uint64_t row, double& value) {
+      if (!(in >> token)) {
+        throw SceneError(file + ": truncated PLY: element '" + e.name + "' announces " +
+                         std::to_string(e.count) + " rows, the body ends in row " +
+                         std::to_string(row));
+      }
+      const char* begin = token.c_str();
+      char* end = nullptr;
+      value = std::strtod(begin, &end);
+      if (end == begin || *end != '\0') {
+        throw SceneError(file + ": corrupt PLY: element '" + e.name + "' row " +
+                         std::to_string(row) + ": '" + token + "' is not a number");
+      }
+      if (!std::isfinite(value)) {
+        throw SceneError(file + ": corrupt PLY: element '" + e.name + "' row " +
+                         std::to_string(row) + ": value '" + token + "' is not finite");
+      }
+    };
     for (const Element& e : elements) {
-      const bool faces = e.name == "face";
-      for (std::uint64_t i = 0; i < e.count && std::getline(in, line); ++i) {
-        if (!faces) continue;
-        std::istringstream row(line);
+      for (std::uint64_t i = 0; i < e.count; ++i) {
         for (const Property& p : e.properties) {
-          if (!p.is_list) {
-            std::string skip;
-            row >> skip;
-            continue;
+          double v = 0;
+          next(e, i, v);
+          if (!p.is_list) continue;
+          if (v < 0 || v != std::floor(v) || v > 1e6) {
+            throw SceneError(file + ": corrupt PLY: element '" + e.name + "' row " +
+                             std::to_string(i) + ": list length '" + token + "'");
           }
-          std::int64_t n = 0;
-          row >> n;
+          const auto n = static_cast<std::int64_t>(v);
           for (std::int64_t k = 0; k < n; ++k) {
-            std::int64_t index = 0;
-            if (!(row >> index)) break;
-            if (isIndexList(e, p) &&
-                (index < 0 || static_cast<std::uint64_t>(index) >= num_vertices))
-              throw badIndex(i, index);
+            double index = 0;
+            next(e, i, index);
+            if (isIndexList(e, p) && (index < 0 || index != std::floor(index) ||
+                                      index >= static_cast<double>(num_vertices)))
+              throw badIndex(i, static_cast<std::int64_t>(std::max(-1.0, std::min(index, 9e18))));
           }
         }
       }
@@ -152,8 +184,11 @@ void checkPlyStructure(const std::string& file) {
       row += static_cast<std::uint64_t>(p.item_size);
     }
     if (fixed) {
+      if (row > 0 && e.count > (size - std::min(pos, size)) / row) {
+        pos = size + 1;
+        break;
+      }
       pos += row * e.count;
-      if (pos > size) break;
       continue;
     }
     for (std::uint64_t i = 0; i < e.count && pos <= size; ++i) {
@@ -168,7 +203,7 @@ void checkPlyStructure(const std::string& file) {
         }
         const std::uint64_t n = readCount(&data[pos], p.count_size, little);
         pos += static_cast<std::uint64_t>(p.count_size);
-        if (pos + n * static_cast<std::uint64_t>(p.item_size) > size) {
+        if (n > (size - pos) / static_cast<std::uint64_t>(p.item_size)) {
           pos = size + 1;
           break;
         }
@@ -188,6 +223,61 @@ void checkPlyStructure(const std::string& file) {
     throw SceneError(file + ": truncated PLY: the body is " + std::to_string(size) +
                      " bytes, shorter than its header announces");
   }
+}
+
+}  // namespace mmx
+
+namespace mmx {
+
+/// The materials an OBJ file's readable MTL files define (newmtl names). An `mtllib` that
+/// cannot be read, and a `usemtl` of a material no MTL defines, add a warning: assimp gives
+/// such faces its default grey, which would read as a temperature (153 degC by the paper's
+/// encoding).
+std::set<std::string> objDefinedMaterials(const std::string& file,
+                                          std::vector<std::string>* warnings) {
+  std::set<std::string> defined, used;
+  std::ifstream in(file, std::ios::binary);
+  const fs::path dir = fs::path(file).parent_path();
+  std::string line;
+  const auto rest = [](std::istringstream& ls) {
+    std::string r;
+    std::getline(ls >> std::ws, r);
+    while (!r.empty() && (r.back() == '\r' || r.back() == ' ' || r.back() == '\t')) r.pop_back();
+    return r;
+  };
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "usemtl") {
+      used.insert(rest(ls));
+    } else if (word == "mtllib") {
+      const std::string lib = rest(ls);
+      const fs::path path = dir / lib;
+      std::error_code ec;
+      std::ifstream mtl;
+      if (fs::is_regular_file(path, ec)) mtl.open(path, std::ios::binary);
+      if (!mtl.is_open() || !mtl.good()) {
+        if (warnings)
+          warnings->push_back(file + ": material library '" + lib +
+                              "' cannot be read; its materials have no colour");
+        continue;
+      }
+      std::string mline;
+      while (std::getline(mtl, mline)) {
+        std::istringstream ms(mline);
+        std::string w;
+        ms >> w;
+        if (w == "newmtl") defined.insert(rest(ms));
+      }
+    }
+  }
+  for (const std::string& name : used) {
+    if (!defined.count(name) && warnings)
+      warnings->push_back(file + ": material '" + name +
+                          "' is not defined in any readable material library; no colour there");
+  }
+  return defined;
 }
 
 }  // namespace mmx
