@@ -11,6 +11,7 @@ endif()
 option(MMX_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MMX_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 option(MMX_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(MMX_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; instruments mmx for coverage)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
@@ -28,8 +29,16 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # image decoding for mesh t
 add_library(mmx_options INTERFACE)
 target_compile_options(mmx_options INTERFACE -Wall -Wextra)
 if(MMX_SANITIZE)
-  target_compile_options(mmx_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # Undefined behaviour stops the program, so that a test or fuzz run fails on it.
+  target_compile_options(mmx_options INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(mmx_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(MMX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MMX_FUZZ needs clang (libFuzzer), e.g. CXX=clang++-14")
+  endif()
+  target_compile_options(mmx_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 # The git revision, baked in at configure time for `mmexplore --version`.
@@ -59,4 +68,7 @@ add_subdirectory(apps)
 if(MMX_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(MMX_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

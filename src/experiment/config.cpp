@@ -38,6 +38,14 @@ bool isIndex(const std::string& s) {
   return !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
 }
 
+// A --set key as problems name it: list indices in brackets (`scene.heat_sources[0].size`).
+std::string problemPath(const std::string& key) {
+  std::string out;
+  for (const std::string& part : splitKey(key))
+    out += isIndex(part) && !out.empty() ? "[" + part + "]" : (out.empty() ? "" : ".") + part;
+  return out;
+}
+
 // Puts `value` at the dotted path in the tree, creating mappings on the way; a numeric part
 // indexes into an existing list (`scene.heat_sources.0.temperature`).
 bool applyOverride(YAML::Node root, const Override& o, const YAML::Node& value,
@@ -277,7 +285,7 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
     }
     if (value.IsNull() && o.value.empty()) value = YAML::Node(std::string());
     if (!root.IsMap()) break;
-    if (applyOverride(root, o, value, ctx.problems)) ctx.override_of[o.key] = o.text;
+    if (applyOverride(root, o, value, ctx.problems)) ctx.override_of[problemPath(o.key)] = o.text;
     mesh_overridden |= o.key == "scene.mesh";
     sources_overridden |= o.key == "scene.heat_sources_file";
   }

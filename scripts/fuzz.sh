@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (clang 14, ASan + UBSan, their own build folder) and runs each
+# on its seed corpus tests/fuzz/corpus/<target>/ (replayed first: crashes found earlier stay
+# there as regression inputs).
+#   scripts/fuzz.sh [SECONDS]          seconds per target (default 60)
+#   FUZZ_BUILD_DIR=dir scripts/fuzz.sh  build folder (default build-fuzz)
+# Fails on any crash, leak, timeout or out-of-memory; the input that caused it is written to
+# FUZZ_BUILD_DIR/artifacts/<target>/ (fix the bug, then copy it into the corpus folder).
+# Inputs found meanwhile go to FUZZ_BUILD_DIR/corpus/<target>/, not into the repository.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SECONDS_PER_TARGET=${1:-60}
+BUILD=${FUZZ_BUILD_DIR:-build-fuzz}
+JOBS=${JOBS:-$(nproc)}
+CXX_FUZZ=${CXX_FUZZ:-clang++-14}
+CC_FUZZ=${CC_FUZZ:-clang-14}
+
+if [ ! -f "$BUILD/CMakeCache.txt" ]; then
+  CC=$CC_FUZZ CXX=$CXX_FUZZ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DMMX_SANITIZE=ON \
+    -DMMX_FUZZ=ON -DMMX_BUILD_TESTS=OFF -DMMX_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+cmake --build "$BUILD" -j "$JOBS" --target fuzz_config fuzz_mesh >/dev/null
+
+# Dictionary of the config target: every key name of the reference, so that new keys are
+# fuzzed without editing anything here.
+dict="$BUILD/config.dict"
+if [ -x "$BUILD/apps/mmexplore" ]; then ref_exe="$BUILD/apps/mmexplore"; else ref_exe=""; fi
+if [ -n "$ref_exe" ]; then
+  "$ref_exe" validate --reference | sed -n 's/^| `\([^`]*\)`.*/\1/p' | tr '.' '\n' |
+    sed 's/\[\]//' | sort -u | sed 's/.*/"&:"/' >"$dict"
+else
+  sed -n 's/^| `\([^`]*\)`.*/\1/p' configs/README.md | tr '.' '\n' | sed 's/\[\]//' | sort -u |
+    sed 's/.*/"&:"/' >"$dict"
+fi
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+status=0
+for target in fuzz_config fuzz_mesh; do
+  name=${target#fuzz_}
+  work="$BUILD/corpus/$name"
+  art="$BUILD/artifacts/$name"
+  mkdir -p "$work" "$art"
+  extra=()
+  [ "$name" = config ] && extra+=(-dict="$dict")
+  echo "== fuzz $name: ${SECONDS_PER_TARGET} s"
+  log="$BUILD/fuzz_$name.log"
+  if "$BUILD/tests/fuzz/$target" -max_total_time="$SECONDS_PER_TARGET" -timeout=20 \
+    -rss_limit_mb=2560 -max_len=65536 -print_final_stats=1 -artifact_prefix="$art/" \
+    "${extra[@]}" "$work" "tests/fuzz/corpus/$name" >"$log" 2>&1; then
+    grep -E "^stat::number_of_executed_units|^stat::new_units_added" "$log" | tr '\n' ' '
+    echo
+  else
+    status=1
+    echo "FAILED: fuzz $name; input in $art/, log $log"
+    grep -E "ERROR|SUMMARY|==[0-9]+==|runtime error" "$log" | head -20
+  fi
+done
+exit $status
