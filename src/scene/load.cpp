@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 
 // ply_check.cpp
 void checkPlyStructure(const std::string& file);
-std::set<std::string> objDefinedMaterials(const std::string& file,
-                                          std::vector<std::string>* warnings);
+std::set<std::string> checkObjStructure(const std::string& file,
+                                        std::vector<std::string>* warnings);
 
 Eigen::Affine3d SceneTransformConfig::matrix() const {
   // Rotation taking the file's up axis onto +z.
@@ -132,7 +132,7 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
                  [](unsigned char ch) { return std::tolower(ch); });
   const bool is_obj = ext == ".obj";
   const std::set<std::string> obj_materials =
-      is_obj ? objDefinedMaterials(name, warnings) : std::set<std::string>();
+      is_obj ? checkObjStructure(name, warnings) : std::set<std::string>();
   Assimp::Importer importer;
   // Keep vertex colours as they are (no normals or UV generation); flatten the node
   // hierarchy so that every mesh is in file coordinates.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -34,7 +35,22 @@ struct Property {
   bool is_list = false;
   int count_size = 0;  // list length type
   int item_size = 0;   // scalar or list item type
+  bool real = false;   // float or double scalar
 };
+
+// A float or double of the body as a double, either byte order.
+double readReal(const unsigned char* p, int size, bool little) {
+  unsigned char b[8];
+  for (int i = 0; i < size; ++i) b[i] = p[little ? i : size - 1 - i];
+  if (size == 4) {
+    float f;
+    std::memcpy(&f, b, 4);
+    return f;
+  }
+  double d;
+  std::memcpy(&d, b, 8);
+  return d;
+}
 
 struct Element {
   std::string name;
@@ -91,6 +107,7 @@ void checkPlyStructure(const std::string& file) {
           throw SceneError(file + ": unknown PLY type in '" + line + "'");
       } else {
         p.item_size = typeSize(type);
+        p.real = type == "float" || type == "float32" || type == "double" || type == "float64";
         ls >> p.name;
         if (!p.item_size) throw SceneError(file + ": unknown PLY type in '" + line + "'");
       }
@@ -188,6 +205,20 @@ void checkPlyStructure(const std::string& file) {
         pos = size + 1;
         break;
       }
+      // Every float and double must be finite (assimp would take NaN in silently).
+      std::uint64_t offset = 0;
+      for (const Property& p : e.properties) {
+        if (p.real) {
+          for (std::uint64_t i = 0; i < e.count; ++i) {
+            const double v = readReal(&data[pos + i * row + offset], p.item_size, little);
+            if (!std::isfinite(v)) {
+              throw SceneError(file + ": corrupt PLY: element '" + e.name + "' row " +
+                               std::to_string(i) + ": " + p.name + " is not finite");
+            }
+          }
+        }
+        offset += static_cast<std::uint64_t>(p.item_size);
+      }
       pos += row * e.count;
       continue;
     }
@@ -229,12 +260,13 @@ void checkPlyStructure(const std::string& file) {
 
 namespace mmx {
 
-/// The materials an OBJ file's readable MTL files define (newmtl names). An `mtllib` that
-/// cannot be read, and a `usemtl` of a material no MTL defines, add a warning: assimp gives
-/// such faces its default grey, which would read as a temperature (153 degC by the paper's
-/// encoding).
-std::set<std::string> objDefinedMaterials(const std::string& file,
-                                          std::vector<std::string>* warnings) {
+/// Throws SceneError if a vertex (`v`) of the OBJ file is not finite (assimp merges such a
+/// vertex away silently). Returns the materials its readable MTL files define (newmtl
+/// names). An `mtllib` that cannot be read, and a `usemtl` of a material no MTL defines, add
+/// a warning: assimp gives such faces its default grey, which would read as a temperature
+/// (153 degC by the paper's encoding).
+std::set<std::string> checkObjStructure(const std::string& file,
+                                        std::vector<std::string>* warnings) {
   std::set<std::string> defined, used;
   std::ifstream in(file, std::ios::binary);
   const fs::path dir = fs::path(file).parent_path();
@@ -245,11 +277,20 @@ std::set<std::string> objDefinedMaterials(const std::string& file,
     while (!r.empty() && (r.back() == '\r' || r.back() == ' ' || r.back() == '\t')) r.pop_back();
     return r;
   };
-  while (std::getline(in, line)) {
+  for (std::uint64_t number = 1; std::getline(in, line); ++number) {
     std::istringstream ls(line);
     std::string word;
     ls >> word;
-    if (word == "usemtl") {
+    if (word == "v") {
+      std::string token;
+      for (int k = 0; k < 3 && ls >> token; ++k) {
+        const double x = std::strtod(token.c_str(), nullptr);
+        if (!std::isfinite(x)) {
+          throw SceneError(file + ":" + std::to_string(number) +
+                           ": corrupt OBJ: vertex coordinate '" + token + "' is not finite");
+        }
+      }
+    } else if (word == "usemtl") {
       used.insert(rest(ls));
     } else if (word == "mtllib") {
       const std::string lib = rest(ls);
