@@ -5,6 +5,8 @@
 #include <map>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
+
 #include "mmx/experiment/yaml_visitors.hpp"
 
 #ifndef MMX_DATA_DIR
@@ -122,6 +124,23 @@ void findDuplicateKeys(const YAML::Node& node, const std::string& prefix, const 
   }
 }
 
+// Where each document of a YAML stream starts (events otherwise ignored).
+struct DocumentStarts : YAML::EventHandler {
+  std::vector<YAML::Mark> marks;
+  void OnDocumentStart(const YAML::Mark& m) override { marks.push_back(m); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 // Reads one YAML document from a regular file of bounded size. Throws ConfigFileError
 // (exit 3) for a file that cannot be read; YAML problems go to `problems` (exit 2).
 YAML::Node loadYamlFile(const std::string& file, std::vector<std::string>& problems) {
@@ -143,15 +162,26 @@ YAML::Node loadYamlFile(const std::string& file, std::vector<std::string>& probl
   text << in.rdbuf();
   if (in.bad()) throw ConfigFileError(file + ": read error");
   try {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text.str());
-    if (docs.size() > 1) {
-      problems.push_back(at(file, docs[1].Mark()) +
-                         ": a second YAML document (after '---'); a config file holds one");
+    // Count the documents with the event parser, at most two: YAML::LoadAll never returns on
+    // a document that starts with ',' (yaml-cpp 0.7 makes no progress there).
+    DocumentStarts starts;
+    {
+      std::istringstream events(text.str());
+      YAML::Parser parser(events);
+      if (parser.HandleNextDocument(starts)) parser.HandleNextDocument(starts);
+    }
+    if (starts.marks.size() > 1) {
+      if (starts.marks[1].pos == starts.marks[0].pos) {
+        problems.push_back(at(file, starts.marks[0]) + ": not valid YAML: unexpected ','");
+      } else {
+        problems.push_back(at(file, starts.marks[1]) +
+                           ": a second YAML document (after '---'); a config file holds one");
+      }
       return YAML::Node();
     }
-    if (docs.empty()) return YAML::Node();
-    findDuplicateKeys(docs[0], "", file, problems);
-    return docs[0];
+    const YAML::Node doc = YAML::Load(text.str());
+    findDuplicateKeys(doc, "", file, problems);
+    return doc;
   } catch (const YAML::Exception& e) {
     problems.push_back(at(file, e.mark) + ": not valid YAML: " + e.msg);
     return YAML::Node();

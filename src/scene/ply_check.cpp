@@ -74,7 +74,10 @@ std::uint64_t readCount(const unsigned char* p, int size, bool little) {
 void checkPlyStructure(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   std::string magic;
-  if (!std::getline(in, magic) || (magic != "ply" && magic != "ply\r")) return;
+  // assimp takes any file starting with "ply" for a PLY: so does the check.
+  if (!std::getline(in, magic) || magic.rfind("ply", 0) != 0) return;
+  if (magic != "ply" && magic != "ply\r")
+    throw SceneError(file + ": corrupt PLY: the first line is not 'ply'");
   std::string format;
   std::vector<Element> elements;
   std::string line;
@@ -126,6 +129,11 @@ void checkPlyStructure(const std::string& file) {
     return e.name == "face" && p.is_list &&
            (p.name == "vertex_indices" || p.name == "vertex_index");
   };
+  // A face of fewer than 3 vertices is no surface (and trips assimp's triangulation).
+  const auto shortFace = [&](std::uint64_t face, std::uint64_t n) {
+    return SceneError(file + ": corrupt PLY: face " + std::to_string(face) + " has " +
+                      std::to_string(n) + " vertices, at least 3 needed");
+  };
   const auto badIndex = [&](std::uint64_t face, std::int64_t index) {
     return SceneError(file + ": corrupt PLY: face " + std::to_string(face) + " uses vertex " +
                       std::to_string(index) + " of " + std::to_string(num_vertices));
@@ -169,6 +177,7 @@ void checkPlyStructure(const std::string& file) {
                              std::to_string(i) + ": list length '" + token + "'");
           }
           const auto n = static_cast<std::int64_t>(v);
+          if (isIndexList(e, p) && n < 3) throw shortFace(i, static_cast<std::uint64_t>(n));
           for (std::int64_t k = 0; k < n; ++k) {
             double index = 0;
             next(e, i, index);
@@ -233,6 +242,7 @@ void checkPlyStructure(const std::string& file) {
           break;
         }
         const std::uint64_t n = readCount(&data[pos], p.count_size, little);
+        if (isIndexList(e, p) && n < 3) throw shortFace(i, n);
         pos += static_cast<std::uint64_t>(p.count_size);
         if (n > (size - pos) / static_cast<std::uint64_t>(p.item_size)) {
           pos = size + 1;

@@ -220,7 +220,7 @@ TEST(YamlMisread, SecondDocumentAndIncludedListAreRefused) {
   const std::string two = writeFile(dir / "two.yaml", "run:\n  seed: 1\n---\nrun:\n  seed: 2\n");
   auto p = problemsOf(two, {});
   ASSERT_EQ(p.size(), 1u);
-  EXPECT_NE(p[0].find(two + ":4:"), std::string::npos) << p[0];  // its first node
+  EXPECT_NE(p[0].find(two + ":3:"), std::string::npos) << p[0];
   EXPECT_NE(p[0].find("second YAML document"), std::string::npos) << p[0];
 
   const std::string list = writeFile(dir / "list.yaml", "- run\n- map\n");

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -36,6 +37,27 @@ struct ReadContext {
     }
   }
 };
+
+/// Whether s is well-formed UTF-8 (no overlong forms, no surrogates) without NUL bytes.
+inline bool isUtf8Text(const std::string& s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c == 0) return false;
+    int len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    if (len == 0 || i + static_cast<std::size_t>(len) > s.size()) return false;
+    std::uint32_t cp = len == 1 ? c : c & (0x7F >> len);
+    for (int k = 1; k < len; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
+      if ((d >> 6) != 0x2) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    const std::uint32_t min[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < min[len] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += static_cast<std::size_t>(len);
+  }
+  return true;
+}
 
 template <class T>
 struct IsVector : std::false_type {};
@@ -78,7 +100,9 @@ class YamlReader {
         return expected(n, path, numberText(range));
       value = v;
     } else if constexpr (std::is_same_v<T, std::string>) {
-      if (!n.IsScalar()) return expected(n, path, "a string");
+      // Strings end up in file names and in summary.json: UTF-8 without NUL bytes.
+      if (!n.IsScalar() || !isUtf8Text(n.Scalar()))
+        return expected(n, path, "a string (UTF-8, no NUL bytes)");
       value = n.Scalar();
     } else if constexpr (std::is_same_v<T, Vec3>) {
       const std::string what = "a list of 3 numbers [x, y, z], each " + numberText(range);
@@ -206,8 +230,10 @@ class YamlReader {
     return d.substr(std::string("a number").size());
   }
   void expected(const YAML::Node& n, const std::string& path, const std::string& what) {
+    // The value as given, cut short: a message stays one readable line.
+    const std::string& v = n.IsScalar() ? n.Scalar() : std::string();
     std::string got = n.IsScalar()
-                          ? "'" + n.Scalar() + "'"
+                          ? "'" + (v.size() > 80 ? v.substr(0, 77) + "..." : v) + "'"
                           : (n.IsSequence() ? "a list" : (n.IsMap() ? "a mapping" : "nothing"));
     problem(n, path, "expected " + what + ", got " + got);
   }
