@@ -270,57 +270,161 @@ void checkPlyStructure(const std::string& file) {
 
 namespace mmx {
 
-/// Throws SceneError if a vertex (`v`) of the OBJ file is not finite (assimp merges such a
-/// vertex away silently). Returns the materials its readable MTL files define (newmtl
-/// names). An `mtllib` that cannot be read, and a `usemtl` of a material no MTL defines, add
-/// a warning: assimp gives such faces its default grey, which would read as a temperature
-/// (153 degC by the paper's encoding).
+namespace {
+
+// The OBJ statements other than vertex data, elements and materials (Wavefront's spec).
+const std::set<std::string> kObjOtherStatements = {
+    "o",    "g",      "s",      "mg",         "cstype",    "deg",      "bmat",
+    "step", "curv",   "curv2",  "surf",       "parm",      "trim",     "hole",
+    "scrv", "sp",     "end",    "con",        "bevel",     "c_interp", "d_interp",
+    "lod",  "usemap", "maplib", "shadow_obj", "trace_obj", "ctech",    "stech"};
+
+// A finite number in the whole token.
+bool finiteNumber(const std::string& t) {
+  const char* begin = t.c_str();
+  char* end = nullptr;
+  const double x = std::strtod(begin, &end);
+  return end != begin && *end == '\0' && std::isfinite(x);
+}
+
+// Printable text: no NUL or other control bytes but tab and CR (assimp's OBJ and MTL
+// parsers read binary garbage out of bounds).
+bool textLine(const std::string& line) {
+  for (unsigned char ch : line)
+    if ((ch < 0x20 && ch != '\t' && ch != '\r') || ch == 0x7F) return false;
+  return true;
+}
+
+std::vector<std::string> tokens(std::istringstream& ls) {
+  std::vector<std::string> out;
+  for (std::string t; ls >> t;) out.push_back(t);
+  return out;
+}
+
+std::string restOf(std::istringstream& ls) {
+  std::string r;
+  std::getline(ls >> std::ws, r);
+  while (!r.empty() && (r.back() == '\r' || r.back() == ' ' || r.back() == '\t')) r.pop_back();
+  return r;
+}
+
+// Reads an MTL file: its material names; throws on lines assimp would misread.
+void readMtl(const fs::path& path, const std::string& obj, std::set<std::string>& defined) {
+  std::ifstream mtl(path, std::ios::binary);
+  const std::string name = path.string();
+  std::string line;
+  for (std::uint64_t number = 1; std::getline(mtl, line); ++number) {
+    const auto bad = [&](const std::string& why) {
+      return SceneError(name + ":" + std::to_string(number) + ": corrupt MTL (of " + obj +
+                        "): " + why);
+    };
+    if (!textLine(line)) throw bad("not a text line");
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word.empty() || word[0] == '#') continue;
+    if (word == "newmtl") {
+      const std::string n = restOf(ls);
+      if (n.empty()) throw bad("newmtl without a name");
+      defined.insert(n);
+    } else if (word == "Ka" || word == "Kd" || word == "Ks" || word == "Ke" || word == "Tf" ||
+               word == "Ns" || word == "Ni" || word == "d" || word == "Tr" || word == "illum" ||
+               word == "Pr" || word == "Pm" || word == "Ps" || word == "Pc" || word == "Pcr" ||
+               word == "aniso" || word == "anisor" || word == "sharpness") {
+      const std::vector<std::string> args = tokens(ls);
+      if (args.empty()) throw bad("'" + word + "' without a value");
+      for (const std::string& t : args)
+        if (t != "spectral" && t != "xyz" && !finiteNumber(t))
+          throw bad("'" + word + "' value '" + t + "' is not a finite number");
+    } else if (word.rfind("map_", 0) == 0 || word == "bump" || word == "disp" || word == "decal" ||
+               word == "refl" || word == "norm") {
+      if (restOf(ls).empty()) throw bad("'" + word + "' without a file");
+    } else if (word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_") !=
+               std::string::npos) {
+      throw bad("'" + word + "' is not a statement");
+    }  // other statements of exporters: ignored by assimp too
+  }
+}
+
+// One vertex reference of a face: v, v/vt, v//vn or v/vt/vn, 1-based or negative relative.
+bool faceRef(const std::string& t, std::int64_t nv, std::int64_t nt, std::int64_t nn) {
+  std::int64_t counts[3] = {nv, nt, nn};
+  std::size_t start = 0;
+  for (int part = 0; part < 3; ++part) {
+    const std::size_t slash = t.find('/', start);
+    const std::string p =
+        t.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (!p.empty() || part == 0) {
+      if (p.empty() || p.size() > 18 || p.find_first_not_of("-0123456789") != std::string::npos ||
+          p.find('-', 1) != std::string::npos || p == "-")
+        return false;
+      const std::int64_t i = std::stoll(p);
+      if (i == 0 || i > counts[part] || -i > counts[part]) return false;
+    }
+    if (slash == std::string::npos) return true;
+    start = slash + 1;
+  }
+  return false;  // more than two slashes
+}
+
+}  // namespace
+
+/// Throws SceneError if the OBJ file (or an MTL it names) is not the text assimp can read
+/// safely: only known statements, finite numbers, faces of at least 3 references to vertices
+/// defined before them (assimp reads out of bounds on garbage). Returns the materials its
+/// readable MTL files define. An `mtllib` that cannot be read, and a `usemtl` of a material
+/// no MTL defines, add a warning: assimp gives such faces its default grey, which would read
+/// as a temperature (153 degC by the paper's encoding).
 std::set<std::string> checkObjStructure(const std::string& file,
                                         std::vector<std::string>* warnings) {
   std::set<std::string> defined, used;
   std::ifstream in(file, std::ios::binary);
   const fs::path dir = fs::path(file).parent_path();
+  std::int64_t nv = 0, nt = 0, nn = 0;
   std::string line;
-  const auto rest = [](std::istringstream& ls) {
-    std::string r;
-    std::getline(ls >> std::ws, r);
-    while (!r.empty() && (r.back() == '\r' || r.back() == ' ' || r.back() == '\t')) r.pop_back();
-    return r;
-  };
   for (std::uint64_t number = 1; std::getline(in, line); ++number) {
+    const auto bad = [&](const std::string& why) {
+      return SceneError(file + ":" + std::to_string(number) + ": corrupt OBJ: " + why);
+    };
+    if (!textLine(line)) throw bad("not a text line");
+    if (!line.empty() && line.back() == '\\') throw bad("line continuation is not supported");
     std::istringstream ls(line);
     std::string word;
     ls >> word;
-    if (word == "v") {
-      std::string token;
-      for (int k = 0; k < 3 && ls >> token; ++k) {
-        const double x = std::strtod(token.c_str(), nullptr);
-        if (!std::isfinite(x)) {
-          throw SceneError(file + ":" + std::to_string(number) +
-                           ": corrupt OBJ: vertex coordinate '" + token + "' is not finite");
-        }
-      }
+    if (word.empty() || word[0] == '#') continue;
+    if (word == "v" || word == "vt" || word == "vn" || word == "vp") {
+      const std::vector<std::string> args = tokens(ls);
+      const std::size_t lo = word == "vt" || word == "vp" ? 1 : 3;
+      const std::size_t hi = word == "v" ? 7 : (word == "vn" ? 3 : 3);
+      if (args.size() < lo || args.size() > hi)
+        throw bad("'" + word + "' with " + std::to_string(args.size()) + " values");
+      for (const std::string& t : args)
+        if (!finiteNumber(t)) throw bad("vertex value '" + t + "' is not finite");
+      (word == "v" ? nv : word == "vt" ? nt : word == "vn" ? nn : nt) += word == "vp" ? 0 : 1;
+    } else if (word == "f" || word == "l" || word == "p") {
+      const std::vector<std::string> refs = tokens(ls);
+      if (word == "f" && refs.size() < 3)
+        throw bad("a face of " + std::to_string(refs.size()) + " vertices (at least 3)");
+      if (refs.empty()) throw bad("'" + word + "' without vertices");
+      for (const std::string& r : refs)
+        if (!faceRef(r, nv, nt, nn)) throw bad("vertex reference '" + r + "' is not valid here");
+    } else if (kObjOtherStatements.count(word)) {
+      continue;  // grouping, display and free-form statements: no geometry assimp keeps
     } else if (word == "usemtl") {
-      used.insert(rest(ls));
+      used.insert(restOf(ls));
     } else if (word == "mtllib") {
-      const std::string lib = rest(ls);
+      const std::string lib = restOf(ls);
       const fs::path path = dir / lib;
       std::error_code ec;
-      std::ifstream mtl;
-      if (fs::is_regular_file(path, ec)) mtl.open(path, std::ios::binary);
-      if (!mtl.is_open() || !mtl.good()) {
+      if (lib.empty() || !fs::is_regular_file(path, ec)) {
         if (warnings)
           warnings->push_back(file + ": material library '" + lib +
                               "' cannot be read; its materials have no colour");
         continue;
       }
-      std::string mline;
-      while (std::getline(mtl, mline)) {
-        std::istringstream ms(mline);
-        std::string w;
-        ms >> w;
-        if (w == "newmtl") defined.insert(rest(ms));
-      }
+      readMtl(path, file, defined);
+    } else {
+      throw bad("unknown statement '" + word + "'");
     }
   }
   for (const std::string& name : used) {

@@ -11,18 +11,19 @@ namespace mmx::fuzz {
 
 /// A folder of this process under TMPDIR, removed at exit.
 inline const std::string& scratchDir() {
-  static const std::string dir = [] {
+  // Never destroyed: the exit handler that removes the folder runs after static destructors.
+  static const std::string* dir = [] {
     const char* tmp = std::getenv("TMPDIR");
-    const std::string d =
-        std::string(tmp && *tmp ? tmp : "/tmp") + "/mmx-fuzz." + std::to_string(::getpid());
-    std::filesystem::create_directories(d);
+    auto* d = new std::string(std::string(tmp && *tmp ? tmp : "/tmp") + "/mmx-fuzz." +
+                              std::to_string(::getpid()));
+    std::filesystem::create_directories(*d);
     std::atexit([] {
       std::error_code ec;
       std::filesystem::remove_all(scratchDir(), ec);
     });
     return d;
   }();
-  return dir;
+  return *dir;
 }
 
 inline std::string writeScratch(const std::string& name, const std::string& bytes) {
