@@ -11,6 +11,7 @@ PACKAGES=(
   libeigen3-dev libassimp-dev libembree-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev
   libpng-dev libstb-dev libomp-dev libgtest-dev libgmock-dev libbenchmark-dev liboctomap-dev
   python3-matplotlib python3-numpy parallel clang-format
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

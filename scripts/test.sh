@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Set-up if needed, then every test: the GoogleTest suites through ctest, then the script
-# checks (formatting, entropy-curve regression).
+# checks (formatting, entropy-curve regression), then the sanitizer step
+# (scripts/test_sanitized.sh: ASan + UBSan build, unit tests, a 60 s run per strategy, each
+# fuzz target for 60 s). MMX_SANITIZE_STEP=0 skips that step (about 13 min on 2 cores from
+# scratch, 5 min on a warm build folder).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -15,4 +18,13 @@ for check in tests/scripts/check_*.sh; do
     status=1
   fi
 done
+if [ "${MMX_SANITIZE_STEP:-1}" != 0 ]; then
+  echo "== scripts/test_sanitized.sh"
+  start=$(date +%s)
+  if ! scripts/test_sanitized.sh; then
+    echo "FAILED: scripts/test_sanitized.sh"
+    status=1
+  fi
+  echo "sanitizer step: $(($(date +%s) - start)) s"
+fi
 exit $status

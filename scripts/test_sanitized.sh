@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# The sanitizer step of CI (scripts/test.sh runs it): one clang build with AddressSanitizer
+# and UndefinedBehaviorSanitizer (undefined behaviour stops the program) that also holds the
+# libFuzzer targets, then
+#   1. the GoogleTest suites,
+#   2. one 60 s run per strategy (MMX_SANITIZE_RUN_SECONDS),
+#   3. each fuzz target for 60 s on its corpus (MMX_FUZZ_SECONDS, scripts/fuzz.sh).
+#   BUILD_ASAN=dir scripts/test_sanitized.sh     (default build-asan)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${BUILD_ASAN:-build-asan}
+JOBS=${JOBS:-$(nproc)}
+RUN_SECONDS=${MMX_SANITIZE_RUN_SECONDS:-60}
+FUZZ_SECONDS=${MMX_FUZZ_SECONDS:-60}
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+
+if [ ! -f "$BUILD/CMakeCache.txt" ]; then
+  CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DMMX_SANITIZE=ON \
+    -DMMX_FUZZ=ON -DMMX_BUILD_TESTS=ON -DMMX_BUILD_BENCHMARKS=OFF >/dev/null
+fi
+t0=$(date +%s)
+cmake --build "$BUILD" -j "$JOBS" >/dev/null
+echo "sanitized build: $(($(date +%s) - t0)) s"
+
+status=0
+t0=$(date +%s)
+ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" >"$BUILD/ctest.log" 2>&1 || {
+  status=1
+  grep -E "Failed|\*\*\*|ERROR: AddressSanitizer|runtime error" "$BUILD/ctest.log" | head -40
+}
+tail -3 "$BUILD/ctest.log"
+echo "sanitized unit tests: $(($(date +%s) - t0)) s"
+
+t0=$(date +%s)
+work=$(mktemp -d "${TMPDIR:-/tmp}/mmx-sanitized.XXXXXX")
+for strategy in mi mi_mi cmi_mi; do
+  if "$BUILD/apps/mmexplore" run --strategy "$strategy" --seed 1 --duration "$RUN_SECONDS" \
+    --out "$work/$strategy" --quiet 2>"$work/$strategy.log"; then
+    echo "sanitized run $strategy: ok"
+  else
+    status=1
+    echo "FAILED: sanitized run $strategy (log $work/$strategy.log)"
+    head -30 "$work/$strategy.log"
+  fi
+done
+[ $status -eq 0 ] && rm -rf "$work"
+echo "sanitized runs: $(($(date +%s) - t0)) s"
+
+FUZZ_BUILD_DIR="$BUILD" scripts/fuzz.sh "$FUZZ_SECONDS" || status=1
+exit $status
