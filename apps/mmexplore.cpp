@@ -76,8 +76,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : kExitUsage;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::cerr << "mmexplore: " << e.what() << "\n";  // one line, like every other error
+    return kExitUsage;
   }
   if (version) {
     std::cout << "mmexplore " << versionString() << " (" << gitRevision() << ")\n";
