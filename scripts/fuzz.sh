@@ -21,17 +21,12 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
 fi
 cmake --build "$BUILD" -j "$JOBS" --target fuzz_config fuzz_mesh >/dev/null
 
-# Dictionary of the config target: every key name of the reference, so that new keys are
-# fuzzed without editing anything here.
+# Dictionary of the config target: every key name of the reference (configs/README.md, kept
+# current by a unit test), so that new keys are fuzzed without editing anything here.
 dict="$BUILD/config.dict"
-if [ -x "$BUILD/apps/mmexplore" ]; then ref_exe="$BUILD/apps/mmexplore"; else ref_exe=""; fi
-if [ -n "$ref_exe" ]; then
-  "$ref_exe" validate --reference | sed -n 's/^| `\([^`]*\)`.*/\1/p' | tr '.' '\n' |
-    sed 's/\[\]//' | sort -u | sed 's/.*/"&:"/' >"$dict"
-else
-  sed -n 's/^| `\([^`]*\)`.*/\1/p' configs/README.md | tr '.' '\n' | sed 's/\[\]//' | sort -u |
-    sed 's/.*/"&:"/' >"$dict"
-fi
+# shellcheck disable=SC2016  # the backquotes are the markdown's, not a command
+sed -n 's/^| `\([^`]*\)`.*/\1/p' configs/README.md | tr '.' '\n' | sed 's/\[\]//' | sort -u |
+  sed 's/.*/"&:"/' >"$dict"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}

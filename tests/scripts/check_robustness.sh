@@ -31,6 +31,7 @@ expect() {
 }
 
 # Every real-valued key of the reference (scalars and lists, not list items): NaN refused.
+# shellcheck disable=SC2016  # the backquotes are the markdown's, not a command
 keys=$("$exe" validate --reference |
   sed -n 's/^| `\([^`[]*\)` | `\(-\{0,1\}[0-9.e+-]*\|\[[-0-9., e+]*[0-9][-0-9., e+]*\]\)` |.*/\1 \2/p')
 n=0
