@@ -121,6 +121,8 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
   std::error_code ec;
   if (!fs::exists(file, ec)) throw SceneError(name + ": no such file");
   if (fs::is_directory(file, ec)) throw SceneError(name + ": is a directory, expected a mesh file");
+  if (!fs::is_regular_file(file, ec))
+    throw SceneError(name + ": is not a regular file (a device or pipe?), expected a mesh file");
   {
     std::ifstream probe(file, std::ios::binary);
     if (!probe.good()) throw SceneError(name + ": cannot be opened for reading");

@@ -103,6 +103,8 @@ std::vector<ValueCase> nonFiniteCases() {
   return out;
 }
 
+void PrintTo(const ValueCase& c, std::ostream* os) { *os << c.set; }
+
 class NonFinite : public ::testing::TestWithParam<ValueCase> {};
 
 TEST_P(NonFinite, IsRefusedNamingTheKeyAndTheSet) {
@@ -120,8 +122,9 @@ TEST(NonFinite, CoversEveryRealValuedKey) {
   std::set<std::string> covered;
   for (const ValueCase& c : nonFiniteCases()) covered.insert(c.set.substr(0, c.set.find('=')));
   for (const KeyInfo& k : test::configKeys().keys) {
-    if (k.kind == KeyInfo::Kind::kReal || k.kind == KeyInfo::Kind::kVec3)
+    if (k.kind == KeyInfo::Kind::kReal || k.kind == KeyInfo::Kind::kVec3) {
       EXPECT_TRUE(covered.count(test::setPath(k.path))) << k.path;
+    }
   }
   EXPECT_GT(covered.size(), 60u);
 }
@@ -184,6 +187,8 @@ std::string nestedYaml(const std::string& path, const std::string& value, int ti
   if (!extra_key.empty()) y += indent + extra_key + ": 1\n";
   return y;
 }
+
+void PrintTo(const KeyCase& c, std::ostream* os) { *os << c.name; }
 
 class DuplicateKey : public ::testing::TestWithParam<KeyCase> {};
 
@@ -356,6 +361,8 @@ const std::vector<ResourceCase>& resourceCases() {
   return cases;
 }
 
+void PrintTo(const ResourceCase& c, std::ostream* os) { *os << c.name; }
+
 class ResourceBound : public ::testing::TestWithParam<ResourceCase> {};
 
 TEST_P(ResourceBound, IsRefusedBeforeAnythingIsAllocated) {
@@ -416,6 +423,8 @@ struct StartCase {
   std::string position;
   std::string expected;
 };
+
+void PrintTo(const StartCase& c, std::ostream* os) { *os << c.position; }
 
 class StartPose : public ::testing::TestWithParam<StartCase> {};
 

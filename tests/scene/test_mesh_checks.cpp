@@ -144,6 +144,10 @@ std::vector<NonFiniteVertex> nonFiniteVertices() {
   return out;
 }
 
+void PrintTo(const NonFiniteVertex& c, std::ostream* os) {
+  *os << c.format << " vertex " << c.vertex << " axis " << c.axis << " value " << c.value;
+}
+
 class NonFiniteVertices : public ::testing::TestWithParam<NonFiniteVertex> {};
 
 TEST_P(NonFiniteVertices, AreACorruptMesh) {
