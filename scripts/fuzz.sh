@@ -29,6 +29,9 @@ sed -n 's/^| `\([^`]*\)`.*/\1/p' configs/README.md | tr '.' '\n' | sed 's/\[\]//
   sed 's/.*/"&:"/' >"$dict"
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0}
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp}
+# A fixed seed by default, so that CI fuzzes the same inputs each time (FUZZ_SEED=0: random).
+SEED=${FUZZ_SEED:-1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 status=0
 for target in fuzz_config fuzz_mesh; do
@@ -41,7 +44,7 @@ for target in fuzz_config fuzz_mesh; do
   echo "== fuzz $name: ${SECONDS_PER_TARGET} s"
   log="$BUILD/fuzz_$name.log"
   if "$BUILD/tests/fuzz/$target" -max_total_time="$SECONDS_PER_TARGET" -timeout=20 \
-    -rss_limit_mb=2560 -max_len=65536 -print_final_stats=1 -artifact_prefix="$art/" \
+    -rss_limit_mb=2560 -max_len=65536 -seed="$SEED" -print_final_stats=1 -artifact_prefix="$art/" \
     "${extra[@]}" "$work" "tests/fuzz/corpus/$name" >"$log" 2>&1; then
     grep -E "^stat::number_of_executed_units|^stat::new_units_added" "$log" | tr '\n' ' '
     echo

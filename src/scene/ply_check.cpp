@@ -142,6 +142,10 @@ void checkPlyStructure(const std::string& file) {
   for (const Element& e : elements) {
     if (e.properties.empty() && e.count > 0)
       throw SceneError(file + ": corrupt PLY: element '" + e.name + "' has no properties");
+    bool has_indices = false;
+    for (const Property& p : e.properties) has_indices |= isIndexList(e, p);
+    if (e.name == "face" && e.count > 0 && !has_indices)
+      throw SceneError(file + ": corrupt PLY: element 'face' has no vertex_indices list");
   }
 
   if (format == "ascii") {
@@ -157,7 +161,7 @@ void checkPlyStructure(const std::string& file) {
       const char* begin = token.c_str();
       char* end = nullptr;
       value = std::strtod(begin, &end);
-      if (end == begin || *end != '\0') {
+      if (end == begin || end != begin + token.size()) {
         throw SceneError(file + ": corrupt PLY: element '" + e.name + "' row " +
                          std::to_string(row) + ": '" + token + "' is not a number");
       }
