@@ -15,6 +15,7 @@
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/map_recorder.hpp"  // viewers: run.record_map_every
 #include "mmx/experiment/planning_step.hpp"
+#include "mmx/experiment/resources.hpp"
 #include "mmx/map/ground_truth.hpp"
 #include "mmx/map/octomap_export.hpp"  // viewers: run.write_octomap
 #include "mmx/map/ply.hpp"
@@ -188,6 +189,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   }();
   if (options.progress)
     for (const auto& w : warnings) *options.progress << "mmexplore: warning: " << w << "\n";
+  checkRunResources(config, scene);  // every large allocation below, the start pose
   VoxelMap map(config.map, scene.boundsMin(), scene.boundsMax());
   GroundTruthTracker tracker(
       voxelizeSurface(map.geometry(), scene.mesh().vertices, scene.mesh().indices,
