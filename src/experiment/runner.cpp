@@ -379,8 +379,8 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       if (k % safety_every == 0) {
         const double bound = std::min(safety.min_clearance, kClearanceCap);
         if (scene.touchesEllipsoid(s.p, contact_axes + Vec3::Constant(bound)))
-          safety.min_clearance = std::min(safety.min_clearance,
-                                          scene.ellipsoidClearance(s.p, contact_axes, bound));
+          safety.min_clearance =
+              std::min(safety.min_clearance, scene.ellipsoidClearance(s.p, contact_axes, bound));
       }
       if (!result.crashed && scene.touchesEllipsoid(s.p, contact_axes)) {
         result.crashed = true;

@@ -32,14 +32,14 @@ std::string clutteredRoom() {
     const auto at = [](double x, double y, double z) { return poseFromXyzYaw(Vec3(x, y, z), 0); };
     const TemperatureField room = constantTemperature(20.0f);
     b.box(at(2.5, 2.0, 1.3), Vec3(5.0, 4.0, 2.6), room, 0x3F, true);
-    b.box(at(3.0, 0.9, 1.3), Vec3(0.02, 1.8, 2.6), room);             // partition, y in [0, 1.8]
-    b.box(at(3.0, 3.35, 1.3), Vec3(0.02, 1.3, 2.6), room);            // y in [2.7, 4]: door 0.9 m
-    b.box(at(3.0, 2.25, 2.35), Vec3(0.02, 0.9, 0.5), room);           // lintel above the door
+    b.box(at(3.0, 0.9, 1.3), Vec3(0.02, 1.8, 2.6), room);    // partition, y in [0, 1.8]
+    b.box(at(3.0, 3.35, 1.3), Vec3(0.02, 1.3, 2.6), room);   // y in [2.7, 4]: door 0.9 m
+    b.box(at(3.0, 2.25, 2.35), Vec3(0.02, 0.9, 0.5), room);  // lintel above the door
     b.box(at(4.97, 2.0, 1.5), Vec3(0.01, 1.6, 1.0), constantTemperature(10.0f));  // window
-    b.cylinder(at(1.5, 3.0, 0.0), 0.03, 2.6, room);                     // pillar
-    b.cylinder(at(1.2, 1.2, 1.7), 0.005, 0.9, room);                    // lamp cord
-    b.sphere(Vec3(1.2, 1.2, 1.6), 0.12, constantTemperature(40.0f));    // lamp
-    b.box(at(2.0, 0.6, 0.72), Vec3(1.2, 0.7, 0.04), room);              // table top
+    b.cylinder(at(1.5, 3.0, 0.0), 0.03, 2.6, room);                               // pillar
+    b.cylinder(at(1.2, 1.2, 1.7), 0.005, 0.9, room);                              // lamp cord
+    b.sphere(Vec3(1.2, 1.2, 1.6), 0.12, constantTemperature(40.0f));              // lamp
+    b.box(at(2.0, 0.6, 0.72), Vec3(1.2, 0.7, 0.04), room);                        // table top
     b.person(Posture::kStanding, at(4.2, 1.0, 0.0), 36.0f, 31.0f);
     const std::string p =
         (fs::temp_directory_path() / ("mmx_cluttered_" + std::to_string(::getpid()) + ".ply"))
