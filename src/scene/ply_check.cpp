@@ -114,10 +114,16 @@ void checkPlyStructure(const std::string& file) {
         ls >> p.name;
         if (!p.item_size) throw SceneError(file + ": unknown PLY type in '" + line + "'");
       }
+      for (const Property& q : elements.back().properties)
+        if (q.name == p.name)
+          throw SceneError(file + ": corrupt PLY: property '" + p.name + "' given twice");
       elements.back().properties.push_back(p);
     } else if (word == "end_header") {
       ended = true;
       break;
+    } else if (word != "comment" && word != "obj_info" && !word.empty()) {
+      // assimp reads an unknown header line as something else and then the body wrongly.
+      throw SceneError(file + ": corrupt PLY: unknown header line '" + line + "'");
     }
   }
   if (!ended) throw SceneError(file + ": PLY header has no end_header (truncated or not a PLY)");
