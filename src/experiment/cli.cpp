@@ -52,6 +52,22 @@ std::optional<ExperimentConfig> loadOrReport(const CommonOptions& common, std::o
   return std::nullopt;
 }
 
+// Runs a subcommand's body: a scene (input) error is exit 3, any other error exit 1, each
+// one line on err.
+template <class Body>
+int guarded(std::ostream& err, Body&& body) {
+  try {
+    body();
+  } catch (const SceneError& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitInput;
+  } catch (const std::exception& e) {
+    err << "mmexplore: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& err) {
@@ -99,7 +115,7 @@ int runRender(const CommonOptions& common, const RenderRequest& req, std::ostrea
       return kExitUsage;
     }
   }
-  try {
+  return guarded(err, [&] {
     std::vector<std::string> warnings;
     const Scene scene = loadScene(config->scene, ".", &warnings);
     for (const auto& w : warnings) err << "mmexplore: warning: " << w << "\n";
@@ -107,14 +123,7 @@ int runRender(const CommonOptions& common, const RenderRequest& req, std::ostrea
         renderViews(*config, scene, Vec3(req.pose[0], req.pose[1], req.pose[2]),
                     req.pose[3] * kDegToRad, req.out_dir, options);
     out << req.out_dir << ": " << what << "\n";
-  } catch (const SceneError& e) {
-    err << "mmexplore: " << e.what() << "\n";
-    return kExitInput;
-  } catch (const std::exception& e) {
-    err << "mmexplore: " << e.what() << "\n";
-    return kExitFailure;
-  }
-  return kExitOk;
+  });
 }
 
 int runScene(const CommonOptions& common, const SceneRequest& req, std::ostream& out,
@@ -124,16 +133,8 @@ int runScene(const CommonOptions& common, const SceneRequest& req, std::ostream&
   if (!config) return code;
   SceneReportOptions options;
   options.clearance = req.clearance;
-  try {
-    out << formatSceneReport(analyseScene(*config, options, req.out_dir));
-  } catch (const SceneError& e) {
-    err << "mmexplore: " << e.what() << "\n";
-    return kExitInput;
-  } catch (const std::exception& e) {
-    err << "mmexplore: " << e.what() << "\n";
-    return kExitFailure;
-  }
-  return kExitOk;
+  return guarded(err,
+                 [&] { out << formatSceneReport(analyseScene(*config, options, req.out_dir)); });
 }
 
 namespace {
