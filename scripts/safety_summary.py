@@ -4,7 +4,8 @@
     scripts/safety_summary.py SWEEP_DIR [SWEEP_DIR ...] [--pinned-share 0.1] [--markdown FILE]
 
 One row per sweep and strategy: runs, complete, crashed, pinned runs, recoveries, emergency
-stops, fallbacks, pinned seconds (median and max), min_clearance (min and median). A run is
+stops, fallbacks, pinned seconds (median and max), the longest pinned stretch, min_clearance
+(min and median). A run is
 *pinned* when its pinned_seconds (time after plans in which no candidate could translate the
 vehicle) exceed --pinned-share of its simulated time. Exit 0 when every run is complete, none
 crashed, none is pinned and every min_clearance is > 0; 1 otherwise; 2 usage; 3 unreadable.
@@ -26,7 +27,7 @@ def main(argv):
     ap.add_argument("--markdown", help="also write the table as Markdown to this file")
     args = ap.parse_args(argv)
     header = ["sweep", "strategy", "runs", "complete", "crashed", "pinned runs", "recoveries",
-              "emergency stops", "fallbacks", "pinned s (median / max)",
+              "emergency stops", "fallbacks", "pinned s (median / max)", "longest pinned s (max)",
               "min_clearance m (min / median)"]
     rows, ok = [], True
     for sweep in args.sweeps:
@@ -52,6 +53,7 @@ def main(argv):
                          str(sum(s.get("emergency_stops", 0) for _, s in runs)),
                          str(sum(s.get("fallbacks", 0) for _, s in runs)),
                          f"{statistics.median(pin_s):.1f} / {max(pin_s):.1f}",
+                         f"{max(s.get('longest_pinned_seconds', float('nan')) for _, s in runs):.1f}",
                          f"{min(clear):.3f} / {statistics.median(clear):.3f}"])
             for d in crashed:
                 print(f"crashed: {d}", file=sys.stderr)

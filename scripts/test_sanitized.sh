@@ -30,8 +30,11 @@ t0=$(date +%s)
 # Excluded here (it runs in the GCC build of the main step): RandomMapTest, the feasibility
 # checker against a brute force over every candidate, takes about 4 min per case under
 # ASan at -O1 (its first case was checked to pass with clang); the checker's code runs
-# sanitized in every other feasibility test and in the closed-loop runs.
-ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" -E 'RandomMapTest\.EqualsBruteForce' \
+# sanitized in every other feasibility test and in the sanitized runs below.
+# ClosedLoopSafety (18 runs of 120 s, ~50 s each under ASan) is left to the main step too: the
+# sanitized 60 s run per strategy below covers the same code.
+ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" \
+  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety' \
   >"$BUILD/ctest.log" 2>&1 || {
   status=1
   grep -E "Failed|\*\*\*|ERROR: AddressSanitizer|runtime error" "$BUILD/ctest.log" | head -40

@@ -70,6 +70,8 @@ Isometry3 bodyPose(const QuadState& s) {
 struct SafetyStats {
   double min_clearance = std::numeric_limits<double>::infinity();  // m, true ellipsoid to mesh
   double pinned_seconds = 0.0;  // time after plans with no feasible translation
+  double pinned_stretch = 0.0;  // the current run of such time
+  double longest_pinned = 0.0;  // the longest run of such time
   int fallbacks = 0;            // plans that found nothing and kept the committed motion
   int emergencies = 0;          // emergency stops: nothing feasible, committed motion blocked
 };
@@ -373,7 +375,13 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
                                 << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ',' << fmt(yaw_rate)
                                 << ',' << fmt(roll) << ',' << fmt(pitch) << '\n';
       }
-      if (stuck) safety.pinned_seconds += dt;
+      if (stuck) {
+        safety.pinned_seconds += dt;
+        safety.pinned_stretch += dt;
+        safety.longest_pinned = std::max(safety.longest_pinned, safety.pinned_stretch);
+      } else {
+        safety.pinned_stretch = 0.0;
+      }
       // Only the running minimum is reported: a sample whose ellipsoid, inflated by that
       // minimum, touches nothing cannot lower it (one point query instead of a bisection).
       if (k % safety_every == 0) {
@@ -455,6 +463,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   j["fallbacks"] = safety.fallbacks;
   j["emergency_stops"] = safety.emergencies;
   j["pinned_seconds"] = safety.pinned_seconds;
+  j["longest_pinned_seconds"] = safety.longest_pinned;
   j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
                         {"map", times.map},           {"metrics", times.metrics},
                         {"planning", times.planning}, {"physics", times.physics},
