@@ -93,6 +93,14 @@ void checkPlyStructure(const std::string& file) {
       Element e;
       if (!(ls >> e.name >> e.count))
         throw SceneError(file + ": malformed PLY header line '" + line + "'");
+      // Only the elements a mesh needs, once each: assimp 5.2 crashes on other elements
+      // (found by fuzzing: an unknown element before the vertices).
+      if (e.name != "vertex" && e.name != "face")
+        throw SceneError(file + ": unsupported PLY element '" + e.name +
+                         "' (a scene mesh has a vertex and a face element only)");
+      for (const Element& other : elements)
+        if (other.name == e.name)
+          throw SceneError(file + ": corrupt PLY: element '" + e.name + "' given twice");
       elements.push_back(e);
     } else if (word == "property") {
       if (elements.empty()) throw SceneError(file + ": PLY property before any element");

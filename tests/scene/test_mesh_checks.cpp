@@ -212,8 +212,24 @@ TEST(MeshChecks, HeaderCountsBeyondTheBodyAreRefused) {
   std::string empty_element = asciiPly();
   empty_element.replace(empty_element.find("end_header"), 10,
                         "element nothing 99999999999\nend_header");
-  EXPECT_NE(loadError(write(dir / "noprops.ply", empty_element)).find("no properties"),
+  EXPECT_NE(loadError(write(dir / "noprops.ply", empty_element)).find("unsupported PLY element"),
             std::string::npos);
+}
+
+TEST(MeshChecks, OnlyOneVertexAndOneFaceElementAreRead) {
+  // assimp 5.2 crashed on an element other than vertex and face before the vertices (found
+  // by fuzzing; tests/fuzz/corpus/mesh/regression-ply-unknown-element).
+  const fs::path dir = tempDir("elements");
+  std::string extra = asciiPly();
+  extra.replace(extra.find("element vertex"), 14,
+                "element vortex 2\nproperty float x0\nelement vertex");
+  EXPECT_NE(loadError(write(dir / "extra.ply", extra)).find("unsupported PLY element 'vortex'"),
+            std::string::npos);
+  std::string twice = asciiPly();
+  twice.replace(twice.find("end_header"), 10,
+                "element face 0\nproperty list uchar int vertex_indices\nend_header");
+  EXPECT_NE(loadError(write(dir / "twice.ply", twice)).find("given twice"), std::string::npos);
+  EXPECT_EQ(loadError(write(dir / "plain.ply", asciiPly())), "");
 }
 
 }  // namespace
