@@ -8,6 +8,7 @@ foreach(module ${MMX_TEST_MODULES})
   if(test_sources)
     add_executable(test_${module} ${test_sources})
     target_link_libraries(test_${module} PRIVATE mmx mmx_options GTest::gtest GTest::gtest_main)
+    target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # common/
     if(module STREQUAL "scene")
       target_link_libraries(test_scene PRIVATE assimp::assimp)  # exporters make glTF/COLLADA inputs
     endif()

@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/temp_dir.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -22,9 +24,7 @@ struct Result {
 
 // Runs the command line through the shell; stdout and stderr to files.
 Result run(const std::string& args, const std::string& env = "") {
-  const fs::path dir = fs::temp_directory_path() / "mmx_test_cli";
-  fs::create_directories(dir);
-  // Per test: ctest runs tests of this suite in parallel.
+  const fs::path dir = mmx::test::tempDir("cli");
   const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
   const std::string out = (dir / (name + ".stdout")).string();
   const std::string err = (dir / (name + ".stderr")).string();
@@ -49,7 +49,7 @@ std::string slurp(const fs::path& p) {
 }
 
 fs::path fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "mmx_test_cli" / name;
+  const fs::path d = mmx::test::tempDir("cli") / name;
   fs::remove_all(d);
   return d;
 }

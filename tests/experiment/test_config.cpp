@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/temp_dir.hpp"
 #include "mmx/experiment/config.hpp"
 
 namespace mmx {
@@ -14,8 +15,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string writeConfig(const std::string& name, const std::string& text) {
-  const fs::path dir = fs::temp_directory_path() / "mmx_test_config";
-  fs::create_directories(dir);
+  const fs::path dir = test::tempDir("config");
   const fs::path p = dir / name;
   std::ofstream(p) << text;
   return p.string();

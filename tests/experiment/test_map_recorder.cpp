@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "../map/analytic_world.hpp"
+#include "common/temp_dir.hpp"
 #include "mmx/experiment/map_recorder.hpp"
 #include "mmx/map/voxel_map.hpp"
 
@@ -37,7 +38,7 @@ TEST(MapRecorder, ReplayingTheRecordsGivesTheMapAtEachRecord) {
   MapConfig c;
   c.resolution = 0.2;
   VoxelMap m(c, w.room.lo, w.room.hi);
-  const fs::path path = fs::temp_directory_path() / "mmx_test_map_changes.bin";
+  const fs::path path = test::tempDir("map_recorder") / "map_changes.bin";
   fs::remove(path);
 
   // Frames at 0, 0.2, ... 1.8 s; records every 0.5 s: 0, 0.6, 1.0, 1.6 and the last one.
@@ -130,7 +131,7 @@ TEST(MapRecorder, ReplayingTheRecordsGivesTheMapAtEachRecord) {
 TEST(MapRecorder, OffWritesNothing) {
   MapConfig c;
   VoxelMap m(c, Vec3::Zero(), Vec3(1, 1, 1));
-  const fs::path path = fs::temp_directory_path() / "mmx_test_map_changes_off.bin";
+  const fs::path path = test::tempDir("map_recorder") / "map_changes_off.bin";
   fs::remove(path);
   MapRecorder rec(m, 0.0, path.string());
   EXPECT_FALSE(rec.enabled());

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/temp_dir.hpp"
 #include "config_keys.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/resources.hpp"
@@ -20,11 +21,7 @@ namespace {
 namespace fs = std::filesystem;
 using test::KeyInfo;
 
-fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "mmx_test_robustness" / name;
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return test::tempDir("robustness/" + name); }
 
 std::string writeFile(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());

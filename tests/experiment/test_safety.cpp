@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/temp_dir.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/runner.hpp"
@@ -42,9 +43,7 @@ std::string clutteredRoom() {
     b.sphere(Vec3(1.2, 1.2, 1.6), 0.12, constantTemperature(40.0f));              // lamp
     b.box(at(2.0, 0.6, 0.72), Vec3(1.2, 0.7, 0.04), room);                        // table top
     b.person(Posture::kStanding, at(4.2, 1.0, 0.0), 36.0f, 31.0f);
-    const std::string p =
-        (fs::temp_directory_path() / ("mmx_cluttered_" + std::to_string(::getpid()) + ".ply"))
-            .string();
+    const std::string p = (test::tempDir("safety") / "cluttered.ply").string();
     writeMeshPly(p, b.take());
     return p;
   }();
@@ -92,9 +91,7 @@ TEST_P(ClosedLoopSafety, NoCrashNoPinningPositiveClearance) {
   }
   if (!fs::exists(config.scene.mesh)) GTEST_SKIP() << config.scene.mesh << " is not here";
   RunOptions options;
-  options.out_dir = (fs::temp_directory_path() /
-                     ("mmx_safety_" + caseName({sc, 0}) + "_" + std::to_string(::getpid())))
-                        .string();
+  options.out_dir = (test::tempDir("safety") / caseName({sc, 0})).string();
   options.force = true;
   options.quiet = true;
   const RunResult r = runExperiment(config, options);

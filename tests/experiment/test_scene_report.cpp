@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/temp_dir.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/scene_report.hpp"
 #include "mmx/scene/mesh.hpp"
@@ -58,9 +59,7 @@ TEST(SceneReport, YUpCentimetreMeshGetsScaleUpAxisAndFloor) {
   // World (x, y, z) m -> file 100 * (x, z + 0.5, -y): y up, centimetres, floor at y = 50.
   TriangleMesh m = room();
   for (Vec3f& v : m.vertices) v = 100.0f * Vec3f(v.x(), v.z() + 0.5f, -v.y());
-  const fs::path dir = fs::temp_directory_path() / "mmx_test_scene_report";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = test::tempDir("scene_report", true);
   const std::string mesh = (dir / "room_yup_cm.ply").string();
   writeMeshPly(mesh, m);
   const ExperimentConfig config = configFor(mesh);
@@ -124,9 +123,7 @@ TEST(SceneReport, YUpCentimetreMeshGetsScaleUpAxisAndFloor) {
 // The README's claim: assimp applies COLLADA's <unit> and turns Z_UP into y-up, so a Z_UP
 // centimetre room arrives in metres and y-up, and needs up_axis: y, scale 1.
 TEST(SceneReport, ColladaUnitAndUpAxisAreAppliedByAssimp) {
-  const fs::path dir = fs::temp_directory_path() / "mmx_test_scene_report_dae";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = test::tempDir("scene_report_dae", true);
   // A 500 x 400 x 250 cm box room, z up in the file.
   std::ostringstream pos, tris;
   for (int z : {0, 250})
@@ -169,9 +166,7 @@ TEST(SceneReport, ColladaUnitAndUpAxisAreAppliedByAssimp) {
 }
 
 TEST(SceneReport, ARightMeshKeepsItsTransform) {
-  const fs::path dir = fs::temp_directory_path() / "mmx_test_scene_report_ok";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = test::tempDir("scene_report_ok", true);
   const std::string mesh = (dir / "room.ply").string();
   writeMeshPly(mesh, room());
   const SceneReport r = analyseScene(configFor(mesh), SceneReportOptions(), (dir / "out").string());

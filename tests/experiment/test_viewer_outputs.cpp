@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/temp_dir.hpp"
 #include "mmx/experiment/cli.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/runner.hpp"
@@ -38,8 +39,7 @@ TEST(ViewerOutputs, OctomapAndMapChangesAgreeWithMapPly) {
   ExperimentConfig c =
       loadConfig(cfg, {parseOverride("run.duration=6"), parseOverride("run.write_octomap=true"),
                        parseOverride("run.record_map_every=1.5")});
-  const fs::path dir = fs::temp_directory_path() / "mmx_test_viewer_outputs";
-  fs::remove_all(dir);
+  const fs::path dir = test::tempDir("viewer_outputs", true);
   RunOptions o;
   o.out_dir = dir.string();
   o.quiet = true;
@@ -107,7 +107,7 @@ TEST(ViewerOutputs, SceneCommandExitCodes) {
   common.config_file = std::string(MMX_SOURCE_DIR) + "/configs/default.yaml";
   common.overrides = {"scene.mesh=/nonexistent/mesh.ply"};
   SceneRequest req;
-  req.out_dir = (fs::temp_directory_path() / "mmx_test_scene_cli").string();
+  req.out_dir = (test::tempDir("scene_cli", true)).string();
   std::ostringstream out, err;
   EXPECT_EQ(runScene(common, req, out, err), kExitInput);
   EXPECT_NE(err.str().find("/nonexistent/mesh.ply"), std::string::npos) << err.str();

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/temp_dir.hpp"
 #include "mmx/scene/scene.hpp"
 
 namespace mmx {
@@ -16,11 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / "mmx_test_mesh_checks" / name;
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return mmx::test::tempDir("mesh_checks/" + name); }
 
 // Two triangles of a floor 4 x 3 m with a vertex colour.
 const float kVertices[4][3] = {{0, 0, 0}, {4, 0, 0}, {0, 3, 0}, {4, 3, 1}};

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "common/temp_dir.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/scene/office.hpp"
 #include "mmx/scene/scene.hpp"
@@ -13,12 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("mmx_test_scene_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir(const std::string& name) { return mmx::test::tempDir("scene_" + name, true); }
 
 // A closed room [0,4] x [0,3] x [0,2.5] with a temperature that is linear in x.
 TriangleMesh boxRoom(double max_edge = 0.25) {
