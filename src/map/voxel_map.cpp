@@ -52,6 +52,7 @@ struct VoxelMap::MissKernel {
   std::atomic<std::uint64_t>* memo;
   std::uint32_t miss_tag;  // hit tag = miss_tag - 1
   float step, lmin, lmax;
+  float free_lo, occ_lo;  // class thresholds (free below, occupied above)
 
   // Beams [begin, end) from o to ends[k] where clears[k]; kAtomic claims cells with a
   // compare-and-swap (several threads), else with a plain store. Two loops: the traversal
@@ -59,8 +60,8 @@ struct VoxelMap::MissKernel {
   // updated, which keeps the traversal loop small enough for the registers.
   template <bool kAtomic>
   void run(const Vec3& o, const Vec3* ends, const std::uint8_t* clears, int begin, int end,
-           std::vector<std::int64_t>& claimed, std::int64_t& entropy_delta,
-           std::int64_t& count) const {
+           std::vector<std::int64_t>& claimed, std::vector<std::int64_t>& changed,
+           std::int64_t& entropy_delta, std::int64_t& count) const {
     claimed.clear();
     std::atomic<std::uint32_t>* const st = stamp;
     const std::uint32_t tag = miss_tag;
@@ -84,10 +85,14 @@ struct VoxelMap::MissKernel {
     auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
     std::int64_t delta = 0;
     for (const std::int64_t i : claimed) {
+      const bool was_known = fl[i] & kKnown;
       fl[i] |= kKnown;
       const float before = lo[i];
       const float after = std::clamp(before + step, lmin, lmax);
       lo[i] = after;
+      if (!was_known || (before < free_lo) != (after < free_lo) ||
+          (before > occ_lo) != (after > occ_lo))
+        changed.push_back(i);
       delta += memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
                memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
     }
@@ -224,6 +229,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
                                 " values for " + std::to_string(n_tof) + " pixels");
   tof_points_world_.resize(static_cast<std::size_t>(n_tof));
   tof_hit_cell_.resize(static_cast<std::size_t>(n_tof));
+  hit_changed_.assign(static_cast<std::size_t>(n_tof), 0);
+  changed_.clear();
 
   const Mat3 R_world_cam = tof.T_world_cam.linear();
   const Vec3 o_world = tof.T_world_cam.translation();
@@ -332,12 +339,17 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     std::uint32_t seen = st.load(std::memory_order_relaxed);
     if (seen == hit_tag) continue;
     if (!st.compare_exchange_strong(seen, hit_tag, std::memory_order_relaxed)) continue;
-    if (seen == 0) flags_[idx(i)] |= kKnown;
+    const bool was_known = flags_[idx(i)] & kKnown;
+    flags_[idx(i)] |= kKnown;
     float& l = log_odds_[idx(i)];
+    const float l_before = l;
     const std::int64_t before = spatialQuantaMemo(l);
     l = std::clamp(l + hit_step, lmin_, lmax_);
     spatial_delta += spatialQuantaMemo(l) - before;
     ++hits;
+    hit_changed_[static_cast<std::size_t>(k)] =
+        !was_known || (l_before < free_log_odds_) != (l < free_log_odds_) ||
+        (l_before > occupied_log_odds_) != (l > occupied_log_odds_);
   }
   stats.hit_cells = hits;
 
@@ -347,13 +359,17 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   // stamp, and the update does not depend on which beam claims it, so the result (and the
   // integer entropy sum) is the same for any number of threads.
   const MissKernel kernel{
-      geometry_, log_odds_.data(), flags_.data(), stamp_.get(), entropy_memo_.get(),
-      miss_tag,  miss_ - l0_,      lmin_,         lmax_};
+      geometry_,         log_odds_.data(), flags_.data(), stamp_.get(), entropy_memo_.get(),
+      miss_tag,          miss_ - l0_,      lmin_,         lmax_,        free_log_odds_,
+      occupied_log_odds_};
   std::int64_t misses = 0;
   const Vec3* ends = tof_clear_end_.data();
   const std::uint8_t* clears = tof_clears_.data();
   if (claimed_.size() < static_cast<std::size_t>(threads))
     claimed_.resize(static_cast<std::size_t>(threads));
+  if (changed_per_thread_.size() < static_cast<std::size_t>(threads))
+    changed_per_thread_.resize(static_cast<std::size_t>(threads));
+  for (auto& c : changed_per_thread_) c.clear();
   if (threads > 1) {
     // Chunks of contiguous beams (neighbouring beams share most cells, so threads rarely
     // meet on a cell), handed out dynamically so that a thread slowed down by a busy machine
@@ -363,15 +379,20 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     const int n_chunks = (n_tof + chunk - 1) / chunk;
 #pragma omp parallel num_threads(threads) reduction(+ : spatial_delta, misses)
     {
-      std::vector<std::int64_t>& claimed = claimed_[static_cast<std::size_t>(omp_get_thread_num())];
+      const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
 #pragma omp for schedule(dynamic, 1)
       for (int q = 0; q < n_chunks; ++q)
         kernel.run<true>(o_world, ends, clears, q * chunk, std::min(n_tof, (q + 1) * chunk),
-                         claimed, spatial_delta, misses);
+                         claimed_[me], changed_per_thread_[me], spatial_delta, misses);
     }
   } else {
-    kernel.run<false>(o_world, ends, clears, 0, n_tof, claimed_[0], spatial_delta, misses);
+    kernel.run<false>(o_world, ends, clears, 0, n_tof, claimed_[0], changed_per_thread_[0],
+                      spatial_delta, misses);
   }
+  for (int k = 0; k < n_tof; ++k)
+    if (hit_changed_[static_cast<std::size_t>(k)])
+      changed_.push_back(tof_hit_cell_[static_cast<std::size_t>(k)]);
+  for (const auto& c : changed_per_thread_) changed_.insert(changed_.end(), c.begin(), c.end());
   stats.miss_cells = misses;
   spatial_entropy_q_ += spatial_delta;
 
@@ -389,10 +410,14 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       std::size_t end = begin + 1;
       while (end < thermal_obs_.size() && thermal_obs_[end].cell == thermal_obs_[begin].cell) ++end;
       updateThermal(&thermal_obs_[begin], end - begin);
+      changed_.push_back(thermal_obs_[begin].cell);
       ++stats.thermal_cells;
       begin = end;
     }
   }
+  // One order whatever the threads (the per-thread lists depend on the partition).
+  std::sort(changed_.begin(), changed_.end());
+  changed_.erase(std::unique(changed_.begin(), changed_.end()), changed_.end());
   return stats;
 }
 
@@ -433,6 +458,7 @@ std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes, FreeC
   const Vec3i hi = geometry_.cellOf(center + semi_axes).cwiseMin(geometry_.dims - Vec3i::Ones());
   const double half = 0.5 * geometry_.resolution;
   std::int64_t marked = 0, spatial_delta = 0;
+  changed_.clear();
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
@@ -452,6 +478,7 @@ std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes, FreeC
         const std::int64_t before = spatialQuantaMemo(l);
         l = std::clamp(l + (miss_ - l0_), lmin_, lmax_);
         spatial_delta += spatialQuantaMemo(l) - before;
+        changed_.push_back(i);  // became known (z, y, x order: sorted)
         ++marked;
       }
     }

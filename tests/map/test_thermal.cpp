@@ -263,3 +263,63 @@ TEST(Thermal, BeyondThermalRangeNothingIsUpdated) {
 
 }  // namespace
 }  // namespace mmx
+
+namespace mmx {
+namespace {
+
+// changedCells() against a brute-force diff of every cell's class (known, free, occupied)
+// and thermal state between two snapshots, frame after frame, for 1 and 2 map threads, and
+// for markFree.
+TEST(ChangedCells, EqualTheBruteForceDiffOfClassesAndTemperatures) {
+  using namespace testing_world;
+  const World w = hotWallRoom();
+  const Camera tof(CameraConfig::tofDefaults());
+  const Camera th(CameraConfig::thermalDefaults());
+  const CameraConfig ct = CameraConfig::tofDefaults(), cth = CameraConfig::thermalDefaults();
+  struct State {
+    bool known, free, occupied;
+    float var;
+  };
+  auto snapshot = [](const VoxelMap& m) {
+    std::vector<State> s(static_cast<size_t>(m.numCells()));
+    for (std::int64_t i = 0; i < m.numCells(); ++i)
+      s[static_cast<size_t>(i)] = {m.known(i), m.free(i), m.occupied(i), m.thermalVariance(i)};
+    return s;
+  };
+  auto diff = [](const std::vector<State>& a, const std::vector<State>& b) {
+    std::vector<std::int64_t> d;
+    for (size_t i = 0; i < a.size(); ++i)
+      if (a[i].known != b[i].known || a[i].free != b[i].free || a[i].occupied != b[i].occupied ||
+          a[i].var != b[i].var)
+        d.push_back(static_cast<std::int64_t>(i));
+    return d;
+  };
+  std::vector<std::vector<std::int64_t>> by_threads[2];
+  for (int threads : {1, 2}) {
+    MapConfig c;
+    c.threads = threads;
+    VoxelMap m(c, w.room.lo, w.room.hi);
+    std::vector<State> before = snapshot(m);
+    m.markFree(Vec3(2.0, 2.0, 1.5), Vec3(0.4, 0.4, 0.2));
+    std::vector<State> after = snapshot(m);
+    EXPECT_EQ(m.changedCells(), diff(before, after));
+    EXPECT_FALSE(m.changedCells().empty());
+    for (int f = 0; f < 8; ++f) {
+      // Views from around the room, some repeated, so that cells cross thresholds late.
+      const Isometry3 T_world_body =
+          poseFromXyzYaw(Vec3(2.0 + 0.3 * (f % 3), 2.0 - 0.2 * (f % 2), 1.5), 0.4 * (f % 4) - 0.6);
+      const CameraFrame f_tof = render(w, tof, T_world_body * bodyToCamera(ct), false);
+      const CameraFrame f_th = render(w, th, T_world_body * bodyToCamera(cth), true);
+      before = snapshot(m);
+      m.integrate(f_tof, &f_th);
+      after = snapshot(m);
+      const std::vector<std::int64_t> expected = diff(before, after);
+      EXPECT_EQ(m.changedCells(), expected) << "frame " << f << ", threads " << threads;
+      by_threads[threads - 1].push_back(m.changedCells());
+    }
+  }
+  EXPECT_EQ(by_threads[0], by_threads[1]);
+}
+
+}  // namespace
+}  // namespace mmx

@@ -268,6 +268,12 @@ class VoxelMap {
   /// Number of integrate() calls so far.
   std::int64_t framesIntegrated() const { return frames_; }
 
+  /// The cells whose class changed in the last integrate() or markFree() call (became known,
+  /// crossed the free or the occupied threshold) or whose temperature estimate was updated,
+  /// sorted, each once: what incremental consumers (frontiers, thermal targets) re-examine
+  /// instead of the whole map. Cleared at the start of each integrate() and markFree().
+  const std::vector<std::int64_t>& changedCells() const { return changed_; }
+
  private:
   struct ThermalObservation {
     std::int64_t cell;
@@ -325,8 +331,11 @@ class VoxelMap {
   std::vector<Vec3> tof_clear_end_;                 // end of the free-space segment per ToF pixel
   std::vector<std::uint8_t> tof_clears_;            // 1 if that pixel's beam clears free space
   std::vector<std::vector<std::int64_t>> claimed_;  // per thread: cells claimed as misses
-  std::vector<std::int64_t> tof_hit_cell_;          // its cell, -1 for none
-  std::vector<int> thermal_best_tof_;  // nearest associated ToF pixel per thermal pixel
+  std::vector<std::vector<std::int64_t>> changed_per_thread_;  // per thread: class changes
+  std::vector<std::int64_t> changed_;                          // changedCells()
+  std::vector<std::int64_t> tof_hit_cell_;                     // its cell, -1 for none
+  std::vector<std::uint8_t> hit_changed_;  // 1 if that pixel's hit changed a class
+  std::vector<int> thermal_best_tof_;      // nearest associated ToF pixel per thermal pixel
   std::vector<float> thermal_best_range_;
   std::vector<ThermalObservation> thermal_obs_;
 };
