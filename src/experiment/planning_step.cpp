@@ -1,5 +1,6 @@
 #include "mmx/experiment/planning_step.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace mmx {
@@ -11,6 +12,8 @@ const char* flightModeName(FlightMode mode) {
   switch (mode) {
     case FlightMode::kLocal:
       return "local";
+    case FlightMode::kGlobal:
+      return "global";
     case FlightMode::kRecovery:
       return "recovery";
     case FlightMode::kFallback:
@@ -26,10 +29,77 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
                Vec3(config.vehicle.collision_radius, config.vehicle.collision_radius,
                     config.vehicle.collision_half_height)),
       planner_(config.planner, config.sensors.tof, config.sensors.thermal, config.map),
-      recovery_(config.recovery) {}
+      recovery_(config.recovery),
+      global_(config.global, checker_, config.lattice, planner_) {}
 
-PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FlatState& start,
-                                     PilotState& pilot) const {
+PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker* frontiers,
+                                     const FlatState& start, double t, PilotState& pilot) const {
+  PlanOutcome out = planLocal(map, start, pilot);
+  const GlobalConfig& gc = global_.config();
+  if (frontiers == nullptr || !gc.enabled) return out;
+  const bool local = out.mode == FlightMode::kLocal && out.chosen >= 0;
+
+  // The reference rate: the largest median of 10 consecutive chosen local rates so far (the
+  // rate this scene's exploration ran at when it went well).
+  if (!pilot.global_active && local && !out.hover) {
+    pilot.recent_rates.push_back(out.rate);
+    if (pilot.recent_rates.size() > 10) pilot.recent_rates.pop_front();
+    if (pilot.recent_rates.size() == 10) {
+      std::vector<double> r(pilot.recent_rates.begin(), pilot.recent_rates.end());
+      std::nth_element(r.begin(), r.begin() + 5, r.end());
+      pilot.reference_rate = std::max(pilot.reference_rate, r[5]);
+    }
+  }
+  const double ref = pilot.reference_rate;
+
+  if (pilot.global_active) {
+    if (t >= pilot.global_end_t - 1e-9) {
+      pilot.global_active = false;  // arrived: the local planner takes over
+    } else if (local && out.moves > 0 && ref > 0.0 && out.rate >= gc.handback_fraction * ref) {
+      pilot.global_active = false;  // local gain is back
+      ++pilot.global_handbacks;
+      return out;
+    } else {
+      out.mode = FlightMode::kGlobal;
+      out.keep_reference = true;
+      out.committed = Trajectory();
+      out.escape = false;
+      return out;
+    }
+  }
+
+  // Dry: nothing moves the vehicle, or the best rate is a small share of the reference.
+  const bool dry = !local || out.moves == 0 || (ref > 0.0 && out.rate < gc.dry_fraction * ref);
+  pilot.dry_plans = dry ? pilot.dry_plans + 1 : 0;
+  if (pilot.dry_plans < gc.dry_plans) return out;
+  pilot.dry_plans = 0;
+  const GlobalPlan g = global_.plan(
+      map, frontiers->clusters(map.geometry(), gc.bin_size, gc.min_cells), pilot.given_up, start);
+  if (!g.found) {
+    ++pilot.global_failures;
+    return out;
+  }
+  if (++pilot.visits[g.target.key()] >= gc.visit_limit) pilot.given_up.insert(g.target.key());
+  ++pilot.global_moves;
+  pilot.global_active = true;
+  pilot.global_end_t = t + g.trajectory.duration() - 0.5 * lattice_.config().hover_duration;
+  pilot.turns_left = 0;
+  pilot.stuck_plans = 0;
+  out.mode = FlightMode::kGlobal;
+  out.committed = g.trajectory;
+  out.escape = false;
+  out.chosen = -1;
+  out.hover = false;
+  out.gain = GainTerms();
+  out.gain_total = g.gain;
+  out.duration = g.trajectory.duration();
+  out.rate = g.travel_time > 0.0 ? g.gain / g.travel_time : 0.0;
+  out.global = g;
+  return out;
+}
+
+PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& start,
+                                          PilotState& pilot) const {
   const CandidateSet set = lattice_.expand(start);
   const FeasibilityResult feasible = checker_.check(map, set);
   const PlanResult r = planner_.plan(map, set, feasible.candidate_ok);
@@ -105,8 +175,16 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FlatState& start
 bool ExplorationPlanner::committedClear(const VoxelMap& map, const Trajectory& reference,
                                         double tau, bool escape) const {
   const LatticeConfig& lc = lattice_.config();
-  const std::vector<Vec3> samples =
+  std::vector<Vec3> samples =
       pathSamples(reference, tau, escape ? 0.025 : lc.sample_spacing, lc.limits.max_speed);
+  // A long (global) path is re-checked over its next few metres, which every frame moves
+  // along: the check's box stays small, and the far part is checked before it is reached.
+  constexpr double kHorizon = 6.0;
+  for (std::size_t k = 1; k < samples.size(); ++k)
+    if ((samples[k] - samples.front()).cwiseAbs().maxCoeff() > kHorizon) {
+      samples.resize(k);
+      break;
+    }
   if (escape) return checker_.escapeClear(map, samples);
   const FlatState now = reference.sample(tau);
   const bool at_rest = now.v.norm() < 1e-9 && now.a.norm() < 1e-9;

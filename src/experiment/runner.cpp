@@ -167,8 +167,8 @@ void prepareRunFolder(const std::string& dir, bool force) {
           dir + ": the run folder exists and is not empty (use --force to overwrite it)");
     if (force) {
       // Drop the files of the earlier run, so that nothing stale looks like this run's.
-      for (const char* f : {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv", "map.ply",
-                            "map.bt", "map_changes.bin"})
+      for (const char* f : {"summary.json", "entropy.csv", "trajectory.csv", "plans.csv",
+                            "global.csv", "map.ply", "map.bt", "map_changes.bin"})
         fs::remove(fs::path(dir) / f, ec);
     }
   }
@@ -227,11 +227,18 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   const Vec3 takeoff = takeoffVolume(config, scene, start.position, planner.checker().semiAxes(),
                                      map.geometry().resolution);
   map.markFree(start.position, takeoff, VoxelMap::FreeCells::kOverlapping);
+  // Frontiers and thermal targets of the global moves, kept from each update's changes.
+  const bool global = config.global.enabled;
+  FrontierTracker frontiers(config.global.target_variance);
+  if (global) frontiers.update(map);
 
   // Outputs, streamed to temporary names and renamed at the end.
   AtomicFile entropy_csv(dir + "entropy.csv");
   AtomicFile trajectory_csv(dir + "trajectory.csv");
   AtomicFile plans_csv(dir + "plans.csv");
+  AtomicFile global_csv(dir + "global.csv");
+  global_csv.stream() << "t,kind,target_x,target_y,target_z,target_cells,viewpoint_x,viewpoint_y,"
+                         "viewpoint_z,gain,travel_time,path_length,duration,targets,reachable\n";
   entropy_csv.stream() << "t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
                           "surface_coverage,thermal_coverage,thermal_rmse,sources_found\n";
   trajectory_csv.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
@@ -252,9 +259,13 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   plan_start.yaw = start.yaw;
   PilotState pilot;
   SafetyStats safety;
-  bool stuck = false;     // the last plan had no feasible translation
-  bool braking = false;   // flying an emergency stop
-  bool escaping = false;  // flying a recovery's escape path
+  bool stuck = false;                        // the last plan had no feasible translation
+  bool braking = false;                      // flying an emergency stop
+  bool escaping = false;                     // flying a recovery's escape path
+  FlightMode flying = FlightMode::kLocal;    // the mode of the last plan
+  double mode_seconds[5] = {0, 0, 0, 0, 0};  // per FlightMode
+  double path_length = 0.0;
+  double all_found_t = NAN;
   std::int64_t frame = 0;
   std::string crash_reason;
   double t = 0.0;
@@ -281,8 +292,12 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       {
         StageTimer timer(times.map);
         map.integrate(depth, &heat);
+        if (global) frontiers.update(map);
         // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
-        if (config.run.mark_vehicle_free) map.markFree(T_world_body.translation(), contact_axes);
+        if (config.run.mark_vehicle_free) {
+          map.markFree(T_world_body.translation(), contact_axes);
+          if (global) frontiers.update(map);
+        }
         map_recorder.sample(map, t);
       }
       // The motion flown now must stay clear on the new map; if not, replan at once.
@@ -294,6 +309,9 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       const MapMetrics& m = tracker.update(map, t);
       int found = 0;
       for (double ft : m.source_first_observed) found += !std::isnan(ft);
+      if (std::isnan(all_found_t) && found > 0 &&
+          found == static_cast<int>(m.source_first_observed.size()))
+        all_found_t = t;
       const double hs = map.spatialEntropy(), ht = map.thermalEntropy();
       entropy_csv.stream() << fmt(t, 3) << ',' << frame << ',' << fmt(hs, 4) << ',' << fmt(ht, 4)
                            << ',' << fmt(h0_spatial - hs, 4) << ',' << fmt(h0_thermal - ht, 4)
@@ -313,16 +331,43 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
       if (!reference.empty()) plan_start = reference.sample(t - t_ref0);
       StageTimer timer(times.planning);
       const auto w0 = Clock::now();
-      PlanOutcome plan = planner.plan(map, plan_start, pilot);
-      if (!plan.committed.empty()) {
+      PlanOutcome plan = planner.plan(map, global ? &frontiers : nullptr, plan_start, t, pilot);
+      if (plan.keep_reference && !planner.committedClear(map, reference, t - t_ref0, escaping)) {
+        // The global move got blocked: end it, fall back below, retry a global move next.
+        plan.keep_reference = false;
+        plan.mode = FlightMode::kFallback;
+        pilot.global_active = false;
+        pilot.dry_plans = config.global.dry_plans;
+      }
+      if (plan.keep_reference) {
+        next_plan_t = t + config.planner.replan_period;
+      } else if (!plan.committed.empty()) {
         braking = false;
         escaping = plan.escape;
         reference = plan.committed;
         t_ref0 = t;
-        // An escape is flown to its end (it is re-checked every frame all the same).
-        next_plan_t = t + (escaping ? reference.duration() - 0.5 * config.lattice.hover_duration
-                                    : std::min(config.planner.replan_period,
-                                               reference.pieces().front().duration));
+        // An escape is flown to its end (it is re-checked every frame all the same); a global
+        // move is re-examined every replan period (the local planner may take over).
+        if (escaping)
+          next_plan_t = t + reference.duration() - 0.5 * config.lattice.hover_duration;
+        else if (plan.mode == FlightMode::kGlobal)
+          next_plan_t = t + config.planner.replan_period;
+        else
+          next_plan_t =
+              t + std::min(config.planner.replan_period, reference.pieces().front().duration);
+        if (plan.global.found) {
+          const GlobalPlan& g = plan.global;
+          global_csv.stream() << fmt(t, 3) << ','
+                              << (g.target.kind == TargetCluster::kThermal ? "thermal" : "frontier")
+                              << ',' << fmt(g.target.centroid.x(), 3) << ','
+                              << fmt(g.target.centroid.y(), 3) << ','
+                              << fmt(g.target.centroid.z(), 3) << ',' << g.target.cells << ','
+                              << fmt(g.viewpoint.x(), 3) << ',' << fmt(g.viewpoint.y(), 3) << ','
+                              << fmt(g.viewpoint.z(), 3) << ',' << fmt(g.gain, 3) << ','
+                              << fmt(g.travel_time, 3) << ',' << fmt(g.path_length, 3) << ','
+                              << fmt(g.trajectory.duration(), 3) << ',' << g.targets << ','
+                              << g.reachable << '\n';
+        }
       } else if (!reference.empty() &&
                  planner.committedClear(map, reference, t - t_ref0, escaping)) {
         // Nothing feasible: the committed motion, still clear, goes on.
@@ -344,7 +389,8 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
         next_plan_t = t + config.planner.replan_period;
       }
       replan_now = false;
-      stuck = plan.moves == 0 && !plan.escape;
+      stuck = plan.moves == 0 && !plan.escape && plan.mode != FlightMode::kGlobal;
+      flying = plan.mode;
       const double wall_ms = 1e3 * secondsSince(w0);
       ++result.plans;
       plans_csv.stream() << fmt(t, 3) << ',' << flightModeName(plan.mode) << ',' << plan.candidates
@@ -360,8 +406,11 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
     {
       StageTimer timer(times.physics);
       const FlatState ref = reference.sample(t - t_ref0);
+      const Vec3 p_before = quad.state().p;
       quad.step(controller.compute(quad.state(), ref), dt);
       const QuadState& s = quad.state();
+      mode_seconds[static_cast<int>(flying)] += dt;
+      path_length += (s.p - p_before).norm();
       if (k % steps_per_row == 0) {
         // Roll and pitch of R = Rz(yaw) Ry(pitch) Rx(roll), from its last row.
         const Mat3 R = s.R_world_body();
@@ -429,6 +478,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
     entropy_csv.commit();
     trajectory_csv.commit();
     plans_csv.commit();
+    global_csv.commit();
     AtomicFile ply(dir + "map.ply", true);
     writePly(map, ply.stream());
     ply.commit();
@@ -464,6 +514,15 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
   j["emergency_stops"] = safety.emergencies;
   j["pinned_seconds"] = safety.pinned_seconds;
   j["longest_pinned_seconds"] = safety.longest_pinned;
+  j["global_moves"] = pilot.global_moves;
+  j["global_failures"] = pilot.global_failures;
+  j["global_handbacks"] = pilot.global_handbacks;
+  j["targets_given_up"] = pilot.given_up.size();
+  j["path_length"] = path_length;
+  j["all_found_t"] = std::isnan(all_found_t) ? nlohmann::json() : nlohmann::json(all_found_t);
+  nlohmann::json modes;
+  for (int m = 0; m < 5; ++m) modes[flightModeName(static_cast<FlightMode>(m))] = mode_seconds[m];
+  j["mode_seconds"] = modes;
   j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
                         {"map", times.map},           {"metrics", times.metrics},
                         {"planning", times.planning}, {"physics", times.physics},

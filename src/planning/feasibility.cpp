@@ -143,74 +143,84 @@ double FeasibilityChecker::depthBruteForce(const LocalBlockedGrid& local, const 
   return best;
 }
 
-FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local,
-                                                   const CandidateSet& set) const {
+ClearanceMasks FeasibilityChecker::masks(const LocalBlockedGrid& local, const Vec3& axes) {
   const GridGeometry& g = local.geometry;
   const Vec3i& dims = g.dims;
   const size_t n_cells = static_cast<size_t>(g.numCells());
   const double res = g.resolution;
   int K[3];
-  for (int k = 0; k < 3; ++k) K[k] = static_cast<int>(std::ceil(axes_[k] / res)) + 1;
+  for (int k = 0; k < 3; ++k) K[k] = static_cast<int>(std::ceil(axes[k] / res)) + 1;
 
   // Inflated masks by three separable passes each (the kernel is a sum over axes):
   // maybe(c) = min_b sum_i ((max(0, |d_i| - 1) res) / a_i)^2, surely(c) = ... (|d_i| res / a_i)^2.
-  const bool any_blocked =
+  ClearanceMasks m;
+  m.any_blocked =
       std::any_of(local.blocked.begin(), local.blocked.end(), [](std::uint8_t b) { return b; });
-  std::vector<float> maybe, surely;
-  if (any_blocked) {
-    const float inf = std::numeric_limits<float>::infinity();
-    // x: the distance (cells) to the nearest blocked cell of the row, by two sweeps; both
-    // masks start from it. y, z: min-convolutions of the x result.
-    std::vector<int> near_x(n_cells);
-    const int cap = K[0] + 1;
+  if (!m.any_blocked) return m;
+  const float inf = std::numeric_limits<float>::infinity();
+  // x: the distance (cells) to the nearest blocked cell of the row, by two sweeps; both
+  // masks start from it. y, z: min-convolutions of the x result.
+  std::vector<int> near_x(n_cells);
+  const int cap = K[0] + 1;
 #pragma omp parallel for
-    for (int z = 0; z < dims.z(); ++z)
-      for (int y = 0; y < dims.y(); ++y) {
-        const size_t row = static_cast<size_t>(g.index(0, y, z));
-        int d = cap;
-        for (int x = 0; x < dims.x(); ++x) {
-          d = local.blocked[row + static_cast<size_t>(x)] ? 0 : std::min(d + 1, cap);
-          near_x[row + static_cast<size_t>(x)] = d;
-        }
-        d = cap;
-        for (int x = dims.x() - 1; x >= 0; --x) {
-          d = local.blocked[row + static_cast<size_t>(x)] ? 0 : std::min(d + 1, cap);
-          int& v = near_x[row + static_cast<size_t>(x)];
-          v = std::min(v, d);
-        }
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y) {
+      const size_t row = static_cast<size_t>(g.index(0, y, z));
+      int d = cap;
+      for (int x = 0; x < dims.x(); ++x) {
+        d = local.blocked[row + static_cast<size_t>(x)] ? 0 : std::min(d + 1, cap);
+        near_x[row + static_cast<size_t>(x)] = d;
       }
-    std::vector<float> tmp(n_cells), tmp2(n_cells);
-    auto inflate = [&](bool farthest, std::vector<float>& out) {
-      auto kernelOf = [&](int axis) {
-        std::vector<float> kernel(static_cast<size_t>(K[axis]) + 1);
-        for (int d = 0; d <= K[axis]; ++d) {
-          const double gap = (farthest ? d : std::max(0, d - 1)) * res / axes_[axis];
-          kernel[static_cast<size_t>(d)] = static_cast<float>(gap * gap);
-        }
-        return kernel;
-      };
-      const std::vector<float> kx = kernelOf(0);
-      for (size_t i = 0; i < n_cells; ++i)
-        tmp[i] = near_x[i] <= K[0] ? kx[static_cast<size_t>(near_x[i])] : inf;
-      out.resize(n_cells);
-      minConvolve(dims, 1, kernelOf(1), tmp, tmp2);
-      minConvolve(dims, 2, kernelOf(2), tmp2, out);
+      d = cap;
+      for (int x = dims.x() - 1; x >= 0; --x) {
+        d = local.blocked[row + static_cast<size_t>(x)] ? 0 : std::min(d + 1, cap);
+        int& v = near_x[row + static_cast<size_t>(x)];
+        v = std::min(v, d);
+      }
+    }
+  std::vector<float> tmp(n_cells), tmp2(n_cells);
+  auto inflate = [&](bool farthest, std::vector<float>& out) {
+    auto kernelOf = [&](int axis) {
+      std::vector<float> kernel(static_cast<size_t>(K[axis]) + 1);
+      for (int d = 0; d <= K[axis]; ++d) {
+        const double gap = (farthest ? d : std::max(0, d - 1)) * res / axes[axis];
+        kernel[static_cast<size_t>(d)] = static_cast<float>(gap * gap);
+      }
+      return kernel;
     };
-    inflate(false, maybe);
-    inflate(true, surely);
-  }
+    const std::vector<float> kx = kernelOf(0);
+    for (size_t i = 0; i < n_cells; ++i)
+      tmp[i] = near_x[i] <= K[0] ? kx[static_cast<size_t>(near_x[i])] : inf;
+    out.resize(n_cells);
+    minConvolve(dims, 1, kernelOf(1), tmp, tmp2);
+    minConvolve(dims, 2, kernelOf(2), tmp2, out);
+  };
+  inflate(false, m.maybe);
+  inflate(true, m.surely);
+  return m;
+}
 
-  // Depth at a sample: the masks decide all but the thin shell between them; "surely
-  // colliding" is final only when the path is not backing out of contact.
+double FeasibilityChecker::depthMasked(const LocalBlockedGrid& local, const ClearanceMasks& m,
+                                       const Vec3& p, const Vec3& axes, bool in_contact,
+                                       std::int64_t& n_exact) {
+  // The masks decide all but the thin shell between them; "surely colliding" is final only
+  // when the path is not backing out of contact.
+  if (!m.any_blocked) return 1.0;
+  const GridGeometry& g = local.geometry;
+  const Vec3i c = g.cellOf(p);
+  if (!g.inside(c)) return 0.0;
+  const size_t i = static_cast<size_t>(g.index(c));
+  if (m.maybe[i] >= 1.0f + kMaskEps) return 1.0;
+  if (!in_contact && m.surely[i] < 1.0f - kMaskEps) return 0.0;
+  ++n_exact;
+  return depthNear(local, p, axes);
+}
+
+FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local,
+                                                   const CandidateSet& set) const {
+  const ClearanceMasks m = masks(local, axes_);
   auto depthAt = [&](const Vec3& p, bool in_contact, std::int64_t& n_exact) -> double {
-    if (!any_blocked) return 1.0;
-    Vec3i c = g.cellOf(p);
-    if (!g.inside(c)) return 0.0;
-    const size_t i = static_cast<size_t>(g.index(c));
-    if (maybe[i] >= 1.0f + kMaskEps) return 1.0;
-    if (!in_contact && surely[i] < 1.0f - kMaskEps) return 0.0;
-    ++n_exact;
-    return depthNear(local, p, axes_);
+    return depthMasked(local, m, p, axes_, in_contact, n_exact);
   };
 
   const double z_lo = std::min(config_.z_min, set.origin.z());

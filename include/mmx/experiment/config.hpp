@@ -11,6 +11,7 @@
 #include "mmx/map/ground_truth.hpp"
 #include "mmx/map/voxel_map.hpp"
 #include "mmx/planning/feasibility.hpp"
+#include "mmx/planning/global_planner.hpp"
 #include "mmx/planning/lattice.hpp"
 #include "mmx/planning/planner.hpp"
 #include "mmx/scene/scene.hpp"
@@ -104,6 +105,7 @@ struct ExperimentConfig {
   FeasibilityConfig feasibility;
   PlannerConfig planner;
   RecoveryConfig recovery;
+  GlobalConfig global;
   RunConfig run;
 
   template <class V>
@@ -118,6 +120,7 @@ struct ExperimentConfig {
     v.section("feasibility", feasibility, "plan-time feasibility of candidates");
     v.section("planner", planner, "information-gain planner (Sect. III-D)");
     v.section("recovery", recovery, "what the pilot does when no candidate moves the vehicle");
+    v.section("global", global, "global moves to frontiers and thermal targets");
     v.section("run", run, "the experiment");
     v.check(std::abs(sensors.tof.rate_hz - sensors.thermal.rate_hz) < 1e-9, "sensors",
             "tof.rate_hz and thermal.rate_hz must be equal (frames are integrated in pairs)");

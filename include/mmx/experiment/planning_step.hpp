@@ -5,12 +5,20 @@
 // stop. When no candidate moves the vehicle for a few plans, a recovery turns it in place
 // (a full turn in steps of the largest yaw of the lattice) so that its cameras see its
 // flanks, and if that does not free it, escapes to the nearest clear pose (escape.hpp);
-// every recovery is counted.
+// every recovery is counted. When local planning runs dry (its best rate a small share of
+// the run's reference rate for a few plans) or the vehicle is pinned, a global move flies
+// to the best frontier or thermal target (global_planner.hpp); a local plan that is good
+// again, or the arrival, hands back to the local planner.
+#include <deque>
+#include <map>
+#include <set>
 #include <string>
 
 #include "mmx/experiment/config.hpp"
 #include "mmx/planning/escape.hpp"
 #include "mmx/planning/feasibility.hpp"
+#include "mmx/planning/frontiers.hpp"
+#include "mmx/planning/global_planner.hpp"
 #include "mmx/planning/lattice.hpp"
 #include "mmx/planning/planner.hpp"
 
@@ -19,6 +27,7 @@ namespace mmx {
 /// What a planning step (or the runner, when it found nothing) made the vehicle do.
 enum class FlightMode {
   kLocal,      // the best candidate by rate of information gain
+  kGlobal,     // a global move to a frontier or thermal target (started or going on)
   kRecovery,   // a turn in place chosen to see the surroundings
   kFallback,   // no feasible candidate: the committed motion (re-checked) goes on
   kEmergency,  // no feasible candidate and the committed motion is blocked: stop now
@@ -31,6 +40,17 @@ struct PilotState {
   int turns_left = 0;        // recovery turns still to fly
   int next_recovery_at = 0;  // stuck_plans at which the next recovery may start
   int recoveries = 0;
+  // Global moves.
+  bool global_active = false;          // flying a global move
+  double global_end_t = 0.0;           // when it arrives (s)
+  int dry_plans = 0;                   // consecutive dry local plans
+  std::deque<double> recent_rates;     // the last chosen local rates (bits/s)
+  double reference_rate = 0.0;         // the largest median of 10 consecutive chosen rates
+  std::map<std::int64_t, int> visits;  // per target key: times chosen
+  std::set<std::int64_t> given_up;     // target keys chosen visit_limit times
+  int global_moves = 0;
+  int global_failures = 0;   // dry spells in which no target was worth a move or reachable
+  int global_handbacks = 0;  // global moves ended early by a good local plan
 };
 
 struct PlanOutcome {
@@ -45,9 +65,11 @@ struct PlanOutcome {
   bool hover = false;
   GainTerms gain;  // of the whole chosen candidate (bits)
   double gain_total = 0.0;
-  double duration = 0.0;  // of the whole chosen candidate (s)
-  double rate = 0.0;      // gain_total / duration (bits/s)
-  PolyPiece stop_now;     // the hardest stop from the start within the limits (emergency)
+  double duration = 0.0;        // of the whole chosen candidate (s)
+  double rate = 0.0;            // gain_total / duration (bits/s)
+  PolyPiece stop_now;           // the hardest stop from the start within the limits (emergency)
+  bool keep_reference = false;  // a global move goes on: keep flying the current reference
+  GlobalPlan global;            // the global move started by this plan (global.found)
 };
 
 /// Lattice (built once), feasibility checker and information-gain planner of a run.
@@ -55,8 +77,16 @@ struct PlanOutcome {
 class ExplorationPlanner {
  public:
   explicit ExplorationPlanner(const ExperimentConfig& config);
-  /// Plans from a reference state; updates the pilot's recovery state.
-  PlanOutcome plan(const VoxelMap& map, const FlatState& start, PilotState& pilot) const;
+  ExplorationPlanner(const ExplorationPlanner&) = delete;
+  ExplorationPlanner& operator=(const ExplorationPlanner&) = delete;
+  /// Plans from a reference state at time t; updates the pilot's state. With `frontiers`
+  /// (kept up to date by the caller) and global.enabled, global moves are made as well.
+  PlanOutcome plan(const VoxelMap& map, const FrontierTracker* frontiers, const FlatState& start,
+                   double t, PilotState& pilot) const;
+  /// Local planning and recovery only.
+  PlanOutcome plan(const VoxelMap& map, const FlatState& start, PilotState& pilot) const {
+    return plan(map, nullptr, start, 0.0, pilot);
+  }
   /// Whether the rest of `reference` from local time tau may still be flown on `map` (by the
   /// relaxed rule of escape.hpp for an escape path).
   bool committedClear(const VoxelMap& map, const Trajectory& reference, double tau,
@@ -64,12 +94,16 @@ class ExplorationPlanner {
   Strategy strategy() const { return planner_.config().strategy; }
   const Lattice& lattice() const { return lattice_; }
   const FeasibilityChecker& checker() const { return checker_; }
+  const GlobalPlanner& globalPlanner() const { return global_; }
 
  private:
+  PlanOutcome planLocal(const VoxelMap& map, const FlatState& start, PilotState& pilot) const;
+
   Lattice lattice_;
   FeasibilityChecker checker_;
   Planner planner_;
   RecoveryConfig recovery_;
+  GlobalPlanner global_;  // refers to checker_ and planner_
 };
 
 }  // namespace mmx

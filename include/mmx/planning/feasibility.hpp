@@ -95,6 +95,13 @@ struct LocalBlockedGrid {
   std::vector<std::uint8_t> blocked;
 };
 
+/// Inflated masks of a local grid for one ellipsoid (see "How" above): maybe(c) < 1 where
+/// some point of cell c may collide, surely(c) < 1 where every point does.
+struct ClearanceMasks {
+  bool any_blocked = false;  // false: nothing blocked, every point is clear (masks empty)
+  std::vector<float> maybe, surely;
+};
+
 class FeasibilityChecker {
  public:
   /// collision_semi_axes: the vehicle's true ellipsoid (r, r, h), normally
@@ -171,6 +178,14 @@ class FeasibilityChecker {
     return escapeClearLocal(local, samples);
   }
   bool escapeClearLocal(const LocalBlockedGrid& local, const std::vector<Vec3>& samples) const;
+
+  /// The masks of `local` for the ellipsoid `axes` (separable min-convolutions, exact).
+  static ClearanceMasks masks(const LocalBlockedGrid& local, const Vec3& axes);
+  /// Contact depth at p by the masks, the exact test only in the shell between them; while
+  /// not `in_contact` a surely colliding p answers 0. Counts exact tests in n_exact.
+  static double depthMasked(const LocalBlockedGrid& local, const ClearanceMasks& masks,
+                            const Vec3& p, const Vec3& axes, bool in_contact,
+                            std::int64_t& n_exact);
 
   /// The check proper, on a filled local grid.
   FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set) const;

@@ -1,0 +1,67 @@
+#pragma once
+// Frontiers and thermal targets, the places a global move can go to (DESIGN.md, "Modes in
+// the run loop"), kept incrementally from each update's changed cells (VoxelMap::
+// changedCells()), never by a pass over the whole map:
+//  - a frontier cell is known free with an unknown face neighbour (what the depth camera has
+//    still to see, as in Yamauchi's frontiers and FUEL);
+//  - a thermal target is an occupied cell whose temperature variance is still above
+//    `target_variance` (seen by depth, not yet well by the thermal camera: the thermal
+//    frontier) with a known-free face neighbour (its surface faces space a view can be
+//    taken from).
+// A cell's status depends only on itself and its six face neighbours, so re-examining the
+// changed cells and their neighbours after each update keeps the sets exact (tested against
+// a full scan).
+//
+// Clusters: cells binned into cubes of `bin_size` (m) of the map's cells; a bin with at least
+// `min_cells` cells of one kind is a cluster at the centroid of those cells.
+//
+// Thread-safety: update() mutates; the const members may run concurrently with each other.
+#include <cstdint>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "mmx/common/types.hpp"
+#include "mmx/map/voxel_map.hpp"
+
+namespace mmx {
+
+/// A cluster of frontier cells or thermal targets.
+struct TargetCluster {
+  enum Kind : int { kFrontier = 0, kThermal = 1 };
+  Kind kind = kFrontier;
+  std::int64_t bin = 0;  // key of its bin (deterministic order)
+  Vec3 centroid = Vec3::Zero();
+  int cells = 0;
+  /// Identifies the cluster's bin and kind across updates (for give-up lists).
+  std::int64_t key() const { return bin * 2 + kind; }
+};
+
+class FrontierTracker {
+ public:
+  explicit FrontierTracker(double target_variance) : target_variance_(target_variance) {}
+
+  /// Re-examines the cells changed by the map's last update and their face neighbours.
+  void update(const VoxelMap& map);
+  /// Re-examines every cell (the reference of update(), for tests; O(cells)).
+  void rebuild(const VoxelMap& map);
+
+  bool isFrontier(const VoxelMap& map, std::int64_t i) const;
+  bool isThermalTarget(const VoxelMap& map, std::int64_t i) const;
+
+  const std::unordered_set<std::int64_t>& frontiers() const { return frontier_; }
+  const std::unordered_set<std::int64_t>& thermalTargets() const { return thermal_; }
+
+  /// Clusters of both kinds, sorted by (kind, bin).
+  std::vector<TargetCluster> clusters(const GridGeometry& g, double bin_size, int min_cells) const;
+
+ private:
+  void examine(const VoxelMap& map, std::int64_t i);
+
+  double target_variance_;
+  std::unordered_set<std::int64_t> frontier_;
+  std::unordered_set<std::int64_t> thermal_;
+  std::vector<std::int64_t> scratch_;
+};
+
+}  // namespace mmx

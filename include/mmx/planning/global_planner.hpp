@@ -1,0 +1,128 @@
+#pragma once
+// Global repositioning (DESIGN.md "Modes in the run loop", issue 10): when the local lattice
+// runs dry, travel through known free space to the frontier or thermal target whose view
+// promises the most information per second of travel.
+//
+// One global plan:
+//  1. From the reference state, the vehicle first comes to rest (the lattice's stop-and-hover
+//     piece), so that the path proper starts at rest.
+//  2. A box of the map's cells around the start and every cluster (frontiers.hpp) is copied
+//     into a local state grid (clear only when known free, as feasibility.hpp) and its
+//     clearance masks are built for the fully inflated vehicle; a cell is traversable when
+//     its centre lies in the altitude band and the inflated vehicle there is clear.
+//  3. Dijkstra from the rest point over traversable cells (26 neighbours, metric cost) gives
+//     the travel distance to every reachable cell.
+//  4. Viewpoints: per cluster, reachable cells (sampled every other cell) within
+//     [view_distance_min, view_distance_max] of its centroid with a line of sight to it
+//     through cells not known occupied, the `viewpoints_per_target` nearest by travel.
+//  5. Each viewpoint is scored by the strategy's own information terms (Planner::select) over
+//     three views yawed towards the centroid (-0.5, 0, +0.5 rad), divided by the travel time
+//     (path length / max_speed + turning + a hover): mi, mi_mi and cmi_mi choose differently
+//     here as they do locally. Targets below `min_gain` bits are not worth a move.
+//  6. The chosen path is shortened by line of sight (every segment checked by dense samples
+//     against the masks) and flown as rest-to-rest pieces, turning in place to face each
+//     segment (the depth camera looks where the vehicle goes) and, at the end, the target.
+//     The whole trajectory is checked by the strict rule before it is returned; the runner
+//     re-checks it against every new map.
+//
+// Thread-safety: plan() is const (OpenMP inside the scoring only).
+#include <cstdint>
+#include <set>
+#include <vector>
+
+#include "mmx/common/fields.hpp"
+#include "mmx/planning/feasibility.hpp"
+#include "mmx/planning/frontiers.hpp"
+#include "mmx/planning/planner.hpp"
+
+namespace mmx {
+
+/// Config section `global`.
+struct GlobalConfig {
+  bool enabled = true;
+  double dry_fraction = 0.05;       // local is dry below this share of the reference rate
+  int dry_plans = 2;                // consecutive dry plans before a global move
+  double handback_fraction = 0.25;  // a local plan this good ends a global move early
+  double min_gain = 100.0;          // bits: a target's views must promise this much
+  double bin_size = 1.0;            // m: frontier clustering
+  int min_cells = 8;                // cells of a cluster
+  double target_variance = 0.5;     // degC^2: occupied cells above this are thermal targets
+  double view_distance_min = 0.6;   // m
+  double view_distance_max = 2.0;   // m
+  int viewpoints_per_target = 3;
+  int max_targets = 48;         // the clusters nearest to the vehicle (straight line) considered
+  double search_radius = 40.0;  // m: half-size of the searched box around the vehicle
+  double max_speed = 0.6;       // m/s along a global path (at most the lattice's limit)
+  int visit_limit = 2;          // a cluster bin chosen this often is given up
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled, "travel to frontiers and thermal targets when local gain runs dry");
+    v.field("dry_fraction", dry_fraction,
+            "local planning is dry when its best rate is below this share of the reference "
+            "rate (the largest median of 10 consecutive chosen local rates so far)",
+            Range::open(0, 1));
+    v.field("dry_plans", dry_plans, "consecutive dry plans before a global move",
+            Range::atLeast(1));
+    v.field("handback_fraction", handback_fraction,
+            "during a global move, a local plan with at least this share of the reference rate "
+            "takes over",
+            Range::open(0, 1));
+    v.field("min_gain", min_gain, "bits a target's views must promise to be worth a move",
+            Range::nonNegative());
+    v.field("bin_size", bin_size, "edge of the cubes frontier cells are clustered in (m)",
+            Range::positive());
+    v.field("min_cells", min_cells, "cells a cluster needs", Range::atLeast(1));
+    v.field("target_variance", target_variance,
+            "occupied cells with a temperature variance above this are thermal targets (degC^2)",
+            Range::positive());
+    v.field("view_distance_min", view_distance_min, "closest viewpoint to a target (m)",
+            Range::nonNegative());
+    v.field("view_distance_max", view_distance_max, "farthest viewpoint from a target (m)",
+            Range::positive());
+    v.field("viewpoints_per_target", viewpoints_per_target, "viewpoints scored per target",
+            Range::closed(1, 64));
+    v.field("max_targets", max_targets, "targets considered per global plan (the nearest)",
+            Range::closed(1, 4096));
+    v.field("search_radius", search_radius, "half-size of the box searched for paths (m)",
+            Range::positive());
+    v.field("max_speed", max_speed, "speed limit along a global path (m/s)", Range::positive());
+    v.field("visit_limit", visit_limit, "times a target may be chosen before it is given up",
+            Range::atLeast(1));
+    v.check(view_distance_max > view_distance_min, "view_distance_max",
+            "must be greater than view_distance_min");
+  }
+};
+
+struct GlobalPlan {
+  bool found = false;
+  Trajectory trajectory;  // stop, path, final turn and hover (world frame)
+  TargetCluster target;
+  Vec3 viewpoint = Vec3::Zero();
+  double view_yaw = 0.0;
+  double gain = 0.0;         // predicted bits of the views at the viewpoint
+  double travel_time = 0.0;  // s, the score's denominator
+  double path_length = 0.0;  // m
+  int targets = 0;           // clusters considered
+  int reachable = 0;         // of them, with a scored viewpoint
+};
+
+class GlobalPlanner {
+ public:
+  GlobalPlanner(const GlobalConfig& config, const FeasibilityChecker& checker,
+                const LatticeConfig& lattice, const Planner& planner);
+
+  const GlobalConfig& config() const { return config_; }
+
+  /// The best target among `clusters` (bins in `given_up` excluded) and the path to it.
+  GlobalPlan plan(const VoxelMap& map, const std::vector<TargetCluster>& clusters,
+                  const std::set<std::int64_t>& given_up, const FlatState& start) const;
+
+ private:
+  GlobalConfig config_;
+  const FeasibilityChecker& checker_;
+  LatticeConfig lattice_;
+  const Planner& planner_;
+};
+
+}  // namespace mmx

@@ -1,0 +1,109 @@
+#include "mmx/planning/frontiers.hpp"
+
+#include <algorithm>
+#include <map>
+
+namespace mmx {
+namespace {
+
+constexpr int kFace[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+
+}  // namespace
+
+bool FrontierTracker::isFrontier(const VoxelMap& map, std::int64_t i) const {
+  if (!map.free(i)) return false;
+  const GridGeometry& g = map.geometry();
+  const Vec3i c = g.coords(i);
+  for (const auto& f : kFace) {
+    const Vec3i n = c + Vec3i(f[0], f[1], f[2]);
+    if (g.inside(n) && !map.known(g.index(n))) return true;
+  }
+  return false;
+}
+
+bool FrontierTracker::isThermalTarget(const VoxelMap& map, std::int64_t i) const {
+  if (!map.occupied(i) || !(map.thermalVariance(i) > target_variance_)) return false;
+  const GridGeometry& g = map.geometry();
+  const Vec3i c = g.coords(i);
+  for (const auto& f : kFace) {
+    const Vec3i n = c + Vec3i(f[0], f[1], f[2]);
+    if (g.inside(n) && map.free(g.index(n))) return true;
+  }
+  return false;
+}
+
+void FrontierTracker::examine(const VoxelMap& map, std::int64_t i) {
+  if (isFrontier(map, i))
+    frontier_.insert(i);
+  else
+    frontier_.erase(i);
+  if (isThermalTarget(map, i))
+    thermal_.insert(i);
+  else
+    thermal_.erase(i);
+}
+
+void FrontierTracker::update(const VoxelMap& map) {
+  // The changed cells and their face neighbours, each examined once.
+  const GridGeometry& g = map.geometry();
+  scratch_.clear();
+  for (const std::int64_t i : map.changedCells()) {
+    scratch_.push_back(i);
+    const Vec3i c = g.coords(i);
+    for (const auto& f : kFace) {
+      const Vec3i n = c + Vec3i(f[0], f[1], f[2]);
+      if (g.inside(n)) scratch_.push_back(g.index(n));
+    }
+  }
+  std::sort(scratch_.begin(), scratch_.end());
+  scratch_.erase(std::unique(scratch_.begin(), scratch_.end()), scratch_.end());
+  for (const std::int64_t i : scratch_) examine(map, i);
+}
+
+void FrontierTracker::rebuild(const VoxelMap& map) {
+  frontier_.clear();
+  thermal_.clear();
+  for (std::int64_t i = 0; i < map.numCells(); ++i) examine(map, i);
+}
+
+std::vector<TargetCluster> FrontierTracker::clusters(const GridGeometry& g, double bin_size,
+                                                     int min_cells) const {
+  const int bin = std::max(1, static_cast<int>(std::lround(bin_size / g.resolution)));
+  const Vec3i bins((g.dims.x() + bin - 1) / bin, (g.dims.y() + bin - 1) / bin,
+                   (g.dims.z() + bin - 1) / bin);
+  // Integer sums of cell coordinates: exact, so independent of the sets' iteration order.
+  struct Acc {
+    std::int64_t sum[3] = {0, 0, 0};
+    int n = 0;
+  };
+  // Ordered by (kind, bin key): the same clusters in the same order on every run.
+  std::map<std::pair<int, std::int64_t>, Acc> acc;
+  auto add = [&](const std::unordered_set<std::int64_t>& cells, int kind) {
+    for (const std::int64_t i : cells) {
+      const Vec3i c = g.coords(i);
+      const std::int64_t key =
+          (static_cast<std::int64_t>(c.z() / bin) * bins.y() + c.y() / bin) * bins.x() +
+          c.x() / bin;
+      Acc& a = acc[{kind, key}];
+      for (int k = 0; k < 3; ++k) a.sum[k] += c[k];
+      ++a.n;
+    }
+  };
+  add(frontier_, TargetCluster::kFrontier);
+  add(thermal_, TargetCluster::kThermal);
+  std::vector<TargetCluster> out;
+  for (const auto& [k, a] : acc) {
+    if (a.n < min_cells) continue;
+    TargetCluster t;
+    t.kind = static_cast<TargetCluster::Kind>(k.first);
+    t.bin = k.second;
+    const Vec3 mean(static_cast<double>(a.sum[0]) / a.n, static_cast<double>(a.sum[1]) / a.n,
+                    static_cast<double>(a.sum[2]) / a.n);
+    t.centroid = g.origin + (mean.array() + 0.5).matrix() * g.resolution;
+    t.cells = a.n;
+    out.push_back(t);
+  }
+  return out;
+}
+
+}  // namespace mmx

@@ -1,0 +1,279 @@
+#include "mmx/planning/global_planner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
+
+#include "mmx/planning/escape.hpp"
+#include "mmx/planning/primitive.hpp"
+
+namespace mmx {
+namespace {
+
+double wrapAngle(double a) { return std::remainder(a, 2.0 * kPi); }
+
+// A piece within `limits` from rest at (p, yaw0) to rest at (p1, yaw1).
+PolyPiece restPiece(const Vec3& p0, double yaw0, const Vec3& p1, double yaw1,
+                    const MotionLimits& limits) {
+  BoundaryConditions bc;
+  bc.start.p = p0;
+  bc.start.yaw = yaw0;
+  bc.end.p = p1;
+  bc.end.yaw = yaw1;
+  PolyPiece piece;
+  if (!solveMinimumDuration(bc, limits, piece))
+    piece = solvePiece(bc, 2.0 + 4.0 * (p1 - p0).norm() / limits.max_speed +
+                               2.0 * std::abs(yaw1 - yaw0) / limits.max_yaw_rate);
+  return piece;
+}
+
+}  // namespace
+
+GlobalPlanner::GlobalPlanner(const GlobalConfig& config, const FeasibilityChecker& checker,
+                             const LatticeConfig& lattice, const Planner& planner)
+    : config_(config), checker_(checker), lattice_(lattice), planner_(planner) {}
+
+GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetCluster>& clusters,
+                               const std::set<std::int64_t>& given_up,
+                               const FlatState& start) const {
+  GlobalPlan out;
+  MotionLimits limits = lattice_.limits;
+  limits.max_speed = std::min(limits.max_speed, config_.max_speed);
+  const GridGeometry& mg = map.geometry();
+  const double res = mg.resolution;
+  const Vec3& axes = checker_.semiAxes();
+  const FeasibilityConfig& fc = checker_.config();
+
+  // 1. Come to rest first (the lattice's gentle stop) unless at rest already.
+  Trajectory traj;
+  const bool at_rest = start.v.norm() < 1e-9 && start.a.norm() < 1e-9;
+  Vec3 p_rest = start.p;
+  double yaw = start.yaw;
+  if (!at_rest) {
+    const PolyPiece stop = stopAndHoverPiece(start, lattice_.limits, 0.0);
+    traj.append(stop);
+    const FlatState end = stop.sample(stop.duration);
+    p_rest = end.p;
+    yaw = end.yaw;
+  }
+
+  // The targets: not given up, the nearest max_targets by straight-line distance.
+  std::vector<const TargetCluster*> targets;
+  for (const TargetCluster& c : clusters)
+    if (!given_up.count(c.key()) && (c.centroid - p_rest).cwiseAbs().maxCoeff() <
+                                        config_.search_radius - config_.view_distance_max)
+      targets.push_back(&c);
+  std::stable_sort(
+      targets.begin(), targets.end(), [&](const TargetCluster* a, const TargetCluster* b) {
+        return (a->centroid - p_rest).squaredNorm() < (b->centroid - p_rest).squaredNorm();
+      });
+  if (targets.size() > static_cast<size_t>(config_.max_targets))
+    targets.resize(static_cast<size_t>(config_.max_targets));
+  out.targets = static_cast<int>(targets.size());
+  if (targets.empty()) return out;
+
+  // 2. The box: start and every target with its viewpoints, in the altitude band.
+  const Vec3 reach = Vec3::Constant(config_.view_distance_max) + axes + Vec3::Constant(2 * res);
+  Vec3 lo = p_rest - axes - Vec3::Constant(2 * res), hi = p_rest + axes + Vec3::Constant(2 * res);
+  for (const TargetCluster* c : targets) {
+    lo = lo.cwiseMin(c->centroid - reach);
+    hi = hi.cwiseMax(c->centroid + reach);
+  }
+  lo.z() = std::max(lo.z(), std::min(fc.z_min, p_rest.z()) - axes.z() - 2 * res);
+  hi.z() = std::min(hi.z(), std::max(fc.z_max, p_rest.z()) + axes.z() + 2 * res);
+  const Vec3i c_lo = mg.cellOf(lo).cwiseMax(Vec3i::Zero());
+  const Vec3i c_hi = mg.cellOf(hi).cwiseMin(mg.dims - Vec3i::Ones());
+  if ((c_hi.array() < c_lo.array()).any()) return out;
+  LocalBlockedGrid local;
+  local.map_offset = c_lo;
+  local.geometry =
+      GridGeometry(mg.origin + c_lo.cast<double>() * res, res, c_hi - c_lo + Vec3i::Ones());
+  local.blocked.assign(static_cast<size_t>(local.geometry.numCells()), kCellClear);
+  FeasibilityChecker::fill(map, local);
+  const ClearanceMasks masks = FeasibilityChecker::masks(local, axes);
+  const GridGeometry& g = local.geometry;
+  const double z_lo = std::min(fc.z_min, p_rest.z()), z_hi = std::max(fc.z_max, p_rest.z());
+  std::int64_t n_exact = 0;
+  auto clearAt = [&](const Vec3& p) {
+    return p.z() >= z_lo && p.z() <= z_hi &&
+           FeasibilityChecker::depthMasked(local, masks, p, axes, false, n_exact) >= 1.0;
+  };
+  auto segmentClear = [&](const Vec3& a, const Vec3& b) {
+    const int n =
+        std::max(1, static_cast<int>(std::ceil((b - a).norm() / lattice_.sample_spacing)));
+    for (int k = 0; k <= n; ++k)
+      if (!clearAt(a + (b - a) * (static_cast<double>(k) / n))) return false;
+    return true;
+  };
+
+  // 3. Dijkstra over traversable cell centres from the rest point.
+  const std::int64_t n_cells = g.numCells();
+  std::vector<std::uint8_t> trav(static_cast<size_t>(n_cells));
+  for (std::int64_t i = 0; i < n_cells; ++i)
+    trav[static_cast<size_t>(i)] = clearAt(g.center(g.coords(i)));
+  const Vec3i s_c = g.cellOf(p_rest);
+  if (!g.inside(s_c)) return out;
+  const std::int64_t s = g.index(s_c);
+  if (!trav[static_cast<size_t>(s)] || !segmentClear(p_rest, g.center(s_c))) return out;
+  const float inf = std::numeric_limits<float>::infinity();
+  std::vector<float> dist(static_cast<size_t>(n_cells), inf);
+  std::vector<std::int64_t> parent(static_cast<size_t>(n_cells), -1);
+  using Item = std::pair<float, std::int64_t>;  // ties: the lower index first
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  dist[static_cast<size_t>(s)] = static_cast<float>((g.center(s_c) - p_rest).norm());
+  queue.push({dist[static_cast<size_t>(s)], s});
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > dist[static_cast<size_t>(i)]) continue;
+    const Vec3i c = g.coords(i);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (!dx && !dy && !dz) continue;
+          const Vec3i n = c + Vec3i(dx, dy, dz);
+          if (!g.inside(n)) continue;
+          const std::int64_t j = g.index(n);
+          if (!trav[static_cast<size_t>(j)]) continue;
+          const float nd =
+              d + static_cast<float>(res * std::sqrt(double(dx * dx + dy * dy + dz * dz)));
+          if (nd < dist[static_cast<size_t>(j)]) {
+            dist[static_cast<size_t>(j)] = nd;
+            parent[static_cast<size_t>(j)] = i;
+            queue.push({nd, j});
+          }
+        }
+  }
+
+  // 4. Viewpoints: reachable cells around each target with a line of sight to it.
+  struct Viewpoint {
+    int target;
+    std::int64_t cell;
+    double yaw;
+    double travel;
+  };
+  std::vector<Viewpoint> viewpoints;
+  for (size_t t = 0; t < targets.size(); ++t) {
+    const Vec3& c = targets[t]->centroid;
+    const Vec3i a = g.cellOf(c - Vec3::Constant(config_.view_distance_max)).cwiseMax(Vec3i::Zero());
+    const Vec3i b =
+        g.cellOf(c + Vec3::Constant(config_.view_distance_max)).cwiseMin(g.dims - Vec3i::Ones());
+    std::vector<std::pair<float, std::int64_t>> near;
+    for (int z = a.z(); z <= b.z(); z += 2)
+      for (int y = a.y(); y <= b.y(); y += 2)
+        for (int x = a.x(); x <= b.x(); x += 2) {
+          const std::int64_t i = g.index(x, y, z);
+          if (dist[static_cast<size_t>(i)] == inf) continue;
+          const double r = (g.center(Vec3i(x, y, z)) - c).norm();
+          if (r < config_.view_distance_min || r > config_.view_distance_max) continue;
+          near.push_back({dist[static_cast<size_t>(i)], i});
+        }
+    std::sort(near.begin(), near.end());
+    int taken = 0;
+    for (const auto& [d, i] : near) {
+      if (taken >= config_.viewpoints_per_target) break;
+      const Vec3 p = g.center(g.coords(i));
+      // Line of sight: no occupied cell between, the target's own cells excepted.
+      bool sight = true;
+      traverseSegment(g, p, c, [&](std::int64_t k, double, double) {
+        if (local.blocked[static_cast<size_t>(k)] == kCellOccupied &&
+            (g.center(g.coords(k)) - c).norm() > 1.5 * res) {
+          sight = false;
+          return false;
+        }
+        return true;
+      });
+      if (!sight) continue;
+      const Vec3 to = c - p;
+      viewpoints.push_back({static_cast<int>(t), i, std::atan2(to.y(), to.x()), d});
+      ++taken;
+    }
+  }
+  if (viewpoints.empty()) return out;
+
+  // 5. Score: three views per viewpoint by the strategy's own terms, per second of travel.
+  CandidateViews cv;
+  for (size_t v = 0; v < viewpoints.size(); ++v) {
+    const Viewpoint& vp = viewpoints[v];
+    cv.edge_parent.push_back(-1);
+    cv.view_begin.push_back(static_cast<int>(cv.views.size()));
+    const Vec3 p = g.center(g.coords(vp.cell));
+    for (const double dyaw : {-0.5, 0.0, 0.5}) cv.views.push_back(poseFromXyzYaw(p, vp.yaw + dyaw));
+    cv.candidate_end_edge.push_back(static_cast<int>(v));
+    const double turn = 2.0 * kPi / limits.max_yaw_rate / 4.0;  // a quarter turn per path, typical
+    cv.candidate_duration.push_back(1.5 * vp.travel / limits.max_speed + turn +
+                                    lattice_.hover_duration);
+    cv.feasible.push_back(1);
+  }
+  cv.view_begin.push_back(static_cast<int>(cv.views.size()));
+  const Selection sel = planner_.select(planner_.mapView(map), cv);
+  const Strategy strategy = planner_.config().strategy;
+  std::vector<int> order;
+  for (size_t v = 0; v < viewpoints.size(); ++v)
+    if (sel.candidates[v].gain.total(strategy) >= config_.min_gain)
+      order.push_back(static_cast<int>(v));
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return sel.candidates[static_cast<size_t>(a)].rate >
+           sel.candidates[static_cast<size_t>(b)].rate;
+  });
+  out.reachable = static_cast<int>(order.size());
+
+  // 6. The path to the best viewpoint whose trajectory passes the strict check (a few tried).
+  for (size_t k = 0; k < order.size() && k < 4; ++k) {
+    const Viewpoint& vp = viewpoints[static_cast<size_t>(order[k])];
+    std::vector<Vec3> cells;
+    for (std::int64_t i = vp.cell; i >= 0; i = parent[static_cast<size_t>(i)])
+      cells.push_back(g.center(g.coords(i)));
+    cells.push_back(p_rest);
+    std::reverse(cells.begin(), cells.end());
+    // Line of sight shortening; a step between neighbouring cells is checked as well.
+    std::vector<Vec3> way = {cells.front()};
+    bool ok = true;
+    for (size_t at = 0; at + 1 < cells.size() && ok;) {
+      size_t next = 0;
+      for (size_t j = cells.size() - 1; j > at; --j)
+        if (segmentClear(cells[at], cells[j])) {
+          next = j;
+          break;
+        }
+      if (next == 0) ok = false;
+      way.push_back(cells[next]);
+      at = next;
+    }
+    if (!ok) continue;
+    Trajectory t = traj;
+    Vec3 p = p_rest;
+    double y = yaw;
+    double length = 0.0;
+    for (size_t w = 1; w < way.size(); ++w) {
+      const Vec3 d = way[w] - p;
+      if (d.head<2>().norm() > 0.05) {
+        const double heading = y + wrapAngle(std::atan2(d.y(), d.x()) - y);
+        if (std::abs(heading - y) > 0.1) t.append(restPiece(p, y, p, heading, limits));
+        y = heading;
+      }
+      t.append(restPiece(p, y, way[w], y, limits));
+      length += d.norm();
+      p = way[w];
+    }
+    const double face = y + wrapAngle(vp.yaw - y);
+    if (std::abs(face - y) > 0.1) t.append(restPiece(p, y, p, face, limits));
+    t.append(PolyPiece::constant(p, face, lattice_.hover_duration));
+    const std::vector<Vec3> samples =
+        pathSamples(t, 0.0, lattice_.sample_spacing, lattice_.limits.max_speed);
+    if (!checker_.pathClearLocal(local, samples, at_rest)) continue;
+    out.found = true;
+    out.trajectory = t;
+    out.target = *targets[static_cast<size_t>(vp.target)];
+    out.viewpoint = p;
+    out.view_yaw = face;
+    out.gain = sel.candidates[static_cast<size_t>(order[k])].gain.total(strategy);
+    out.travel_time = cv.candidate_duration[static_cast<size_t>(order[k])];
+    out.path_length = length;
+    return out;
+  }
+  return out;
+}
+
+}  // namespace mmx
