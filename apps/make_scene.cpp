@@ -1,32 +1,56 @@
-// Generates the bundled default scene deterministically: scenes/office.ply and the labels of
-// its people and heat sources, scenes/office.sources.yaml.
+// Generates the bundled procedural scenes deterministically: the office (scenes/office.ply),
+// the building (scenes/building.ply) or the two rooms, each with the labels of its people
+// and heat sources beside it (<name>.sources.yaml).
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <map>
 
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/scene_files.hpp"
+#include "mmx/scene/building.hpp"
 #include "mmx/scene/office.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"make_scene: generate the procedural office scene"};
-  std::string out = "scenes/office.ply";
-  double max_edge = 0.05;
+  CLI::App app{"make_scene: generate a procedural scene (office, building, two rooms)"};
+  std::string scene = "office";
+  std::string out;
+  double max_edge = 0.0;
   bool ascii = false;
-  app.add_option("-o,--out", out, "output PLY (the labels go beside it as .sources.yaml)");
-  app.add_option("--max-edge", max_edge, "subdivision: longest edge (m)")
+  // Per scene: the default output and subdivision.
+  struct Defaults {
+    std::string out;
+    double max_edge;
+  };
+  const std::map<std::string, Defaults> defaults = {
+      {"office", {"scenes/office.ply", 0.05}},
+      {"building", {"scenes/building.ply", 0.1}},
+      {"two_rooms", {"scenes/two_rooms.ply", 0.1}},
+  };
+  app.add_option("--scene", scene, "which scene")
+      ->check(CLI::IsMember({"office", "building", "two_rooms"}));
+  app.add_option("-o,--out", out,
+                 "output PLY (default scenes/<scene>.ply; the labels go beside it as "
+                 ".sources.yaml)");
+  app.add_option("--max-edge", max_edge,
+                 "subdivision: longest edge (m); default 0.05 for the office, 0.1 otherwise")
       ->check(CLI::PositiveNumber);
   app.add_flag("--ascii", ascii, "ASCII PLY instead of binary");
   CLI11_PARSE(app, argc, argv);
+  const Defaults& d = defaults.at(scene);
+  if (out.empty()) out = d.out;
+  if (max_edge <= 0.0) max_edge = d.max_edge;
   try {
-    const mmx::OfficeScene office = mmx::makeOffice(max_edge);
-    mmx::writeMeshPly(out, office.mesh, !ascii);
+    const mmx::OfficeScene generated = scene == "office"     ? mmx::makeOffice(max_edge)
+                                       : scene == "building" ? mmx::makeBuilding(max_edge)
+                                                             : mmx::makeTwoRooms(max_edge);
+    mmx::writeMeshPly(out, generated.mesh, !ascii);
     std::string labels = out;
     const auto dot = labels.rfind(".ply");
     labels = (dot == std::string::npos ? labels : labels.substr(0, dot)) + ".sources.yaml";
-    mmx::writeHeatSources(labels, office.sources);
-    std::cout << out << ": " << office.mesh.numVertices() << " vertices, "
-              << office.mesh.numTriangles() << " triangles; " << labels << ": "
-              << office.sources.size() << " sources\n";
+    mmx::writeHeatSources(labels, generated.sources);
+    std::cout << out << ": " << generated.mesh.numVertices() << " vertices, "
+              << generated.mesh.numTriangles() << " triangles; " << labels << ": "
+              << generated.sources.size() << " sources\n";
   } catch (const std::exception& e) {
     std::cerr << "make_scene: " << e.what() << "\n";
     return 1;

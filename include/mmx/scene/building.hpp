@@ -20,4 +20,10 @@ namespace mmx {
 /// room 1, (2.1, 2.1, 1.2), yaw 0 (facing door 1). Walls 19-20.5 degC (warmer up high).
 OfficeScene makeTwoRooms(double max_edge = 0.1);
 
+/// One floor of 20 x 12 x 2.8 m: a corridor along x, rooms on both sides, outer walls 0.15 m
+/// and inner walls 0.1 m thick. The exact layout (rooms, doors, people, temperatures) is in
+/// scenes/README.md and in the constants of building.cpp. Suggested start: the corridor at
+/// (10.0, 6.0, 1.2), yaw 0.
+OfficeScene makeBuilding(double max_edge = 0.1);
+
 }  // namespace mmx
