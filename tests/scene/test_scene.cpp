@@ -3,9 +3,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/io.hpp"
+#include "mmx/experiment/scene_files.hpp"
 #include "mmx/scene/office.hpp"
 #include "mmx/scene/scene.hpp"
 
@@ -296,12 +298,20 @@ TEST(Office, DeterministicAndComplete) {
 }
 
 TEST(Office, BundledSceneFileMatchesTheGenerator) {
-  SceneConfig c;
-  c.mesh = std::string(MMX_SOURCE_DIR) + "/scenes/office.ply";
-  const TriangleMesh loaded = loadMesh(c, ".", nullptr, nullptr);
+  // The whole file, byte for byte (written by the same writer), and the labels beside it.
+  const fs::path dir = tempDir("office_bundled");
   const OfficeScene generated = makeOffice();
-  EXPECT_EQ(loaded.numTriangles(), generated.mesh.numTriangles())
+  writeMeshPly((dir / "office.ply").string(), generated.mesh, true);
+  writeHeatSources((dir / "office.sources.yaml").string(), generated.sources);
+  const auto bytes = [](const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::string scenes = std::string(MMX_SOURCE_DIR) + "/scenes/";
+  EXPECT_TRUE(bytes(scenes + "office.ply") == bytes(dir / "office.ply"))
       << "scenes/office.ply is stale: regenerate it with build/apps/make_scene";
+  EXPECT_EQ(bytes(scenes + "office.sources.yaml"), bytes(dir / "office.sources.yaml"))
+      << "scenes/office.sources.yaml is stale: regenerate it with build/apps/make_scene";
 }
 
 }  // namespace
