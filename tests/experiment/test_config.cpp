@@ -171,7 +171,7 @@ TEST(Config, ConfigsReadmeHoldsTheCurrentReference) {
 }
 
 TEST(Config, BundledConfigsAreValid) {
-  for (const char* f : {"default.yaml", "mi.yaml", "mi_mi.yaml", "cmi_mi.yaml"}) {
+  for (const char* f : {"default.yaml", "mi.yaml", "mi_mi.yaml", "cmi_mi.yaml", "building.yaml"}) {
     const ExperimentConfig c = loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/" + f, {});
     EXPECT_TRUE(std::filesystem::exists(c.scene.mesh)) << f;
   }

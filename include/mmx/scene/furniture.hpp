@@ -37,7 +37,7 @@ void table(MeshBuilder& b, double x, double y, double yaw_deg, double length, do
            double height, float temp);
 /// Sofa 2.0 long (frame y), 0.9 deep, seat at 0.42 m, backrest at -x of its frame.
 void sofa(MeshBuilder& b, double x, double y, double yaw_deg);
-/// Closed cabinet (frame x = depth, y = width, z = height), base on the floor, at `temp`.
+/// Closed box of `size` along its frame's axes (a cabinet, a bed), base on the floor.
 void cabinet(MeshBuilder& b, double x, double y, double yaw_deg, const Vec3& size,
              const TemperatureField& temp);
 
