@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 namespace mmx {
 namespace {
@@ -77,6 +79,8 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
       map, frontiers->clusters(map.geometry(), gc.bin_size, gc.min_cells), pilot.given_up, start);
   if (!g.found) {
     ++pilot.global_failures;
+    if (std::getenv("MMX_DEBUG_GLOBAL"))
+      std::fprintf(stderr, "global: t %.1f none: targets %d reachable %d frontiers %zu thermal %zu\n", t, g.targets, g.reachable, frontiers->frontiers().size(), frontiers->thermalTargets().size());
     return out;
   }
   if (++pilot.visits[g.target.key()] >= gc.visit_limit) pilot.given_up.insert(g.target.key());

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <queue>
 
@@ -51,7 +53,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   Vec3 p_rest = start.p;
   double yaw = start.yaw;
   if (!at_rest) {
-    const PolyPiece stop = stopAndHoverPiece(start, lattice_.limits, 0.0);
+    const PolyPiece stop = stopAndHoverPiece(start, lattice_.limits, lattice_.hover_duration);
     traj.append(stop);
     const FlatState end = stop.sample(stop.duration);
     p_rest = end.p;
@@ -115,7 +117,10 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   const Vec3i s_c = g.cellOf(p_rest);
   if (!g.inside(s_c)) return out;
   const std::int64_t s = g.index(s_c);
-  if (!trav[static_cast<size_t>(s)] || !segmentClear(p_rest, g.center(s_c))) return out;
+  if (!trav[static_cast<size_t>(s)] || !segmentClear(p_rest, g.center(s_c))) {
+    if (std::getenv("MMX_DEBUG_GLOBAL")) std::fprintf(stderr, "global: start cell not traversable\n");
+    return out;
+  }
   const float inf = std::numeric_limits<float>::infinity();
   std::vector<float> dist(static_cast<size_t>(n_cells), inf);
   std::vector<std::int64_t> parent(static_cast<size_t>(n_cells), -1);
@@ -164,7 +169,8 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       for (int y = a.y(); y <= b.y(); y += 2)
         for (int x = a.x(); x <= b.x(); x += 2) {
           const std::int64_t i = g.index(x, y, z);
-          if (dist[static_cast<size_t>(i)] == inf) continue;
+          if (dist[static_cast<size_t>(i)] == inf || dist[static_cast<size_t>(i)] < config_.min_travel)
+            continue;
           const double r = (g.center(Vec3i(x, y, z)) - c).norm();
           if (r < config_.view_distance_min || r > config_.view_distance_max) continue;
           near.push_back({dist[static_cast<size_t>(i)], i});
@@ -189,6 +195,16 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       viewpoints.push_back({static_cast<int>(t), i, std::atan2(to.y(), to.x()), d});
       ++taken;
     }
+  }
+  if (std::getenv("MMX_DEBUG_GLOBAL")) {
+    std::int64_t n_trav = 0, n_reach = 0;
+    for (std::int64_t i = 0; i < n_cells; ++i) {
+      n_trav += trav[static_cast<size_t>(i)];
+      n_reach += dist[static_cast<size_t>(i)] != inf;
+    }
+    std::fprintf(stderr, "global: box %d x %d x %d, traversable %lld, reachable %lld, viewpoints %zu\n",
+                 g.dims.x(), g.dims.y(), g.dims.z(), (long long)n_trav, (long long)n_reach,
+                 viewpoints.size());
   }
   if (viewpoints.empty()) return out;
 
@@ -219,8 +235,12 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   });
   out.reachable = static_cast<int>(order.size());
 
-  // 6. The path to the best viewpoint whose trajectory passes the strict check (a few tried).
-  for (size_t k = 0; k < order.size() && k < 4; ++k) {
+  // 6. The paths to the best few viewpoints by that estimate, each shortened, turned into a
+  // trajectory and checked by the strict rule; the best by gain per second of the actual
+  // trajectory wins (the estimate only preselects).
+  constexpr size_t kPaths = 6;
+  double best_rate = -1.0;
+  for (size_t k = 0; k < order.size() && k < kPaths; ++k) {
     const Viewpoint& vp = viewpoints[static_cast<size_t>(order[k])];
     std::vector<Vec3> cells;
     for (std::int64_t i = vp.cell; i >= 0; i = parent[static_cast<size_t>(i)])
@@ -246,32 +266,41 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     Vec3 p = p_rest;
     double y = yaw;
     double length = 0.0;
+    // Each segment turns the vehicle towards its own heading while it flies, the last one
+    // towards the target (the path lies in known free space, so where the camera looks
+    // matters for mapping only); a turn of more than kTurnFirst is made in place first, so
+    // that the camera sees the way.
+    constexpr double kTurnFirst = 1.2;  // rad
     for (size_t w = 1; w < way.size(); ++w) {
       const Vec3 d = way[w] - p;
-      if (d.head<2>().norm() > 0.05) {
-        const double heading = y + wrapAngle(std::atan2(d.y(), d.x()) - y);
-        if (std::abs(heading - y) > 0.1) t.append(restPiece(p, y, p, heading, limits));
+      double heading = y;
+      if (d.head<2>().norm() > 0.05) heading = y + wrapAngle(std::atan2(d.y(), d.x()) - y);
+      if (std::abs(heading - y) > kTurnFirst) {
+        t.append(restPiece(p, y, p, heading, limits));
         y = heading;
       }
-      t.append(restPiece(p, y, way[w], y, limits));
+      const double end_yaw = w + 1 == way.size() ? y + wrapAngle(vp.yaw - y) : heading;
+      t.append(restPiece(p, y, way[w], end_yaw, limits));
+      y = end_yaw;
       length += d.norm();
       p = way[w];
     }
-    const double face = y + wrapAngle(vp.yaw - y);
-    if (std::abs(face - y) > 0.1) t.append(restPiece(p, y, p, face, limits));
-    t.append(PolyPiece::constant(p, face, lattice_.hover_duration));
+    t.append(PolyPiece::constant(p, y, lattice_.hover_duration));
     const std::vector<Vec3> samples =
         pathSamples(t, 0.0, lattice_.sample_spacing, lattice_.limits.max_speed);
     if (!checker_.pathClearLocal(local, samples, at_rest)) continue;
+    const double gain = sel.candidates[static_cast<size_t>(order[k])].gain.total(strategy);
+    const double rate = gain / t.duration();
+    if (rate <= best_rate) continue;
+    best_rate = rate;
     out.found = true;
     out.trajectory = t;
     out.target = *targets[static_cast<size_t>(vp.target)];
     out.viewpoint = p;
-    out.view_yaw = face;
-    out.gain = sel.candidates[static_cast<size_t>(order[k])].gain.total(strategy);
-    out.travel_time = cv.candidate_duration[static_cast<size_t>(order[k])];
+    out.view_yaw = y;
+    out.gain = gain;
+    out.travel_time = t.duration();
     out.path_length = length;
-    return out;
   }
   return out;
 }

@@ -40,7 +40,7 @@ namespace mmx {
 /// Config section `global`.
 struct GlobalConfig {
   bool enabled = true;
-  double dry_fraction = 0.05;       // local is dry below this share of the reference rate
+  double dry_fraction = 0.2;       // local is dry below this share of the reference rate
   int dry_plans = 2;                // consecutive dry plans before a global move
   double handback_fraction = 0.25;  // a local plan this good ends a global move early
   double min_gain = 100.0;          // bits: a target's views must promise this much
@@ -49,8 +49,9 @@ struct GlobalConfig {
   double target_variance = 0.5;     // degC^2: occupied cells above this are thermal targets
   double view_distance_min = 0.6;   // m
   double view_distance_max = 2.0;   // m
+  double min_travel = 1.5;  // m: closer viewpoints are the local planner's business
   int viewpoints_per_target = 3;
-  int max_targets = 48;         // the clusters nearest to the vehicle (straight line) considered
+  int max_targets = 256;        // the clusters nearest to the vehicle (straight line) considered
   double search_radius = 40.0;  // m: half-size of the searched box around the vehicle
   double max_speed = 0.6;       // m/s along a global path (at most the lattice's limit)
   int visit_limit = 2;          // a cluster bin chosen this often is given up
@@ -80,6 +81,9 @@ struct GlobalConfig {
             Range::nonNegative());
     v.field("view_distance_max", view_distance_max, "farthest viewpoint from a target (m)",
             Range::positive());
+    v.field("min_travel", min_travel,
+            "viewpoints closer than this (path length, m) are left to the local planner",
+            Range::nonNegative());
     v.field("viewpoints_per_target", viewpoints_per_target, "viewpoints scored per target",
             Range::closed(1, 64));
     v.field("max_targets", max_targets, "targets considered per global plan (the nearest)",
