@@ -32,9 +32,11 @@ t0=$(date +%s)
 # ASan at -O1 (its first case was checked to pass with clang); the checker's code runs
 # sanitized in every other feasibility test and in the sanitized runs below.
 # ClosedLoopSafety (18 runs of 120 s, ~50 s each under ASan) is left to the main step too: the
-# sanitized 60 s run per strategy below covers the same code.
+# sanitized 60 s run per strategy below covers the same code. So is ClosedLoopGlobal (its
+# assertions are about where a GCC-built flight goes; clang flies other trajectories): the
+# global planner runs sanitized in its unit tests (tests/planning/test_global_planner.cpp).
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" \
-  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety' \
+  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal' \
   >"$BUILD/ctest.log" 2>&1 || {
   status=1
   grep -E "Failed|\*\*\*|ERROR: AddressSanitizer|runtime error" "$BUILD/ctest.log" | head -40

@@ -1,0 +1,117 @@
+// Beyond one room (issue 10): two rooms joined by a 4 m corridor (scene/building.hpp). From
+// the middle of room 1 the local lattice alone does not get the vehicle into room 2 within
+// two minutes (it wanders on the residual gains of room 1 and the corridor); global moves
+// to frontiers must take it there, through both doors, safely, and find the person standing
+// in room 2 out of sight of room 1.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "common/temp_dir.hpp"
+#include "mmx/experiment/config.hpp"
+#include "mmx/experiment/io.hpp"
+#include "mmx/experiment/runner.hpp"
+#include "mmx/experiment/scene_files.hpp"
+#include "mmx/scene/building.hpp"
+
+namespace mmx {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The generated scene, written once per process: mesh and its labels.
+const fs::path& twoRooms() {
+  static const fs::path dir = [] {
+    const fs::path d = test::tempDir("global");
+    const OfficeScene scene = makeTwoRooms();
+    writeMeshPly((d / "two_rooms.ply").string(), scene.mesh);
+    writeHeatSources((d / "two_rooms.sources.yaml").string(), scene.sources);
+    return d;
+  }();
+  return dir;
+}
+
+struct TwoRoomsRun {
+  nlohmann::json summary;
+  double max_x = 0.0;     // farthest the vehicle got along the rooms (m)
+  double room2_t = -1.0;  // first time inside room 2 (x > 8.4), -1 never
+  int global_rows = 0;    // plans.csv rows in mode global
+  bool crashed = false;
+};
+
+TwoRoomsRun fly(const std::string& strategy, bool global, double duration) {
+  const fs::path& d = twoRooms();
+  const std::vector<Override> sets = {
+      {"scene.mesh", (d / "two_rooms.ply").string(), ""},
+      {"scene.heat_sources_file", (d / "two_rooms.sources.yaml").string(), ""},
+      {"run.start_position", "[2.1, 2.1, 1.2]", ""},
+      {"feasibility.z_max", "2.0", ""},  // the ceiling is at 2.6 m
+      {"planner.strategy", strategy, ""},
+      {"global.enabled", global ? "true" : "false", ""},
+      {"run.duration", std::to_string(duration), ""},
+  };
+  const ExperimentConfig config =
+      loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/default.yaml", sets);
+  RunOptions options;
+  options.out_dir = (d / (strategy + (global ? "_global" : "_local"))).string();
+  options.force = true;
+  options.quiet = true;
+  TwoRoomsRun out;
+  out.crashed = runExperiment(config, options).crashed;
+  std::ifstream in(options.out_dir + "/summary.json");
+  out.summary = nlohmann::json::parse(in);
+  std::ifstream traj(options.out_dir + "/trajectory.csv");
+  std::string line;
+  std::getline(traj, line);  // header: t,x,...
+  while (std::getline(traj, line)) {
+    std::istringstream row(line);
+    std::string t, x;
+    std::getline(row, t, ',');
+    std::getline(row, x, ',');
+    out.max_x = std::max(out.max_x, std::stod(x));
+    if (out.room2_t < 0 && std::stod(x) > 8.4) out.room2_t = std::stod(t);
+  }
+  std::ifstream plans(options.out_dir + "/plans.csv");
+  while (std::getline(plans, line)) out.global_rows += line.find(",global,") != std::string::npos;
+  return out;
+}
+
+class ClosedLoopGlobal : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ClosedLoopGlobal, ReachesTheSecondRoomSafely) {
+  const TwoRoomsRun r = fly(GetParam(), true, 150.0);
+  const nlohmann::json& j = r.summary;
+  EXPECT_FALSE(r.crashed) << j.value("crash", "");
+  EXPECT_TRUE(j["complete"].get<bool>());
+  EXPECT_GT(j["min_clearance"].get<double>(), 0.0);
+  EXPECT_GT(r.room2_t, 0.0) << "never entered room 2; got to x = " << r.max_x;
+  EXPECT_GE(j["global_moves"].get<int>(), 1);
+  EXPECT_GT(r.global_rows, 0);
+  EXPECT_GT(j["mode_seconds"]["global"].get<double>(), 0.0);
+  EXPECT_GT(j["path_length"].get<double>(), 8.0);  // at least the way from room 1 to room 2
+  EXPECT_GT(j["final"]["surface_coverage"].get<double>(), 0.7);
+  if (GetParam() != "mi") {
+    // The strategies that map heat find the person (hidden from room 1) once in room 2.
+    EXPECT_FALSE(j["all_found_t"].is_null());
+    EXPECT_FALSE(j["sources"][0]["first_found_t"].is_null());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Strategies, ClosedLoopGlobal, ::testing::Values("mi", "mi_mi", "cmi_mi"));
+
+// The same flight with global moves off stays out of room 2: the test above is one the
+// local planner alone fails.
+TEST(ClosedLoopGlobalBaseline, TheLocalPlannerAloneStaysOutOfRoom2) {
+  const TwoRoomsRun r = fly("cmi_mi", false, 150.0);
+  EXPECT_FALSE(r.crashed);
+  EXPECT_LT(r.room2_t, 0.0) << "the local planner reached room 2 at t = " << r.room2_t;
+  EXPECT_EQ(r.summary["global_moves"].get<int>(), 0);
+  EXPECT_EQ(r.global_rows, 0);
+}
+
+}  // namespace
+}  // namespace mmx
