@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace mmx {
 namespace {
@@ -77,10 +75,10 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   pilot.dry_plans = 0;
   const GlobalPlan g = global_.plan(
       map, frontiers->clusters(map.geometry(), gc.bin_size, gc.min_cells), pilot.given_up, start);
+  out.global_tried = true;
+  out.global = g;
   if (!g.found) {
     ++pilot.global_failures;
-    if (std::getenv("MMX_DEBUG_GLOBAL"))
-      std::fprintf(stderr, "global: t %.1f none: targets %d reachable %d frontiers %zu thermal %zu\n", t, g.targets, g.reachable, frontiers->frontiers().size(), frontiers->thermalTargets().size());
     return out;
   }
   if (++pilot.visits[g.target.key()] >= gc.visit_limit) pilot.given_up.insert(g.target.key());
@@ -98,7 +96,6 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   out.gain_total = g.gain;
   out.duration = g.trajectory.duration();
   out.rate = g.travel_time > 0.0 ? g.gain / g.travel_time : 0.0;
-  out.global = g;
   return out;
 }
 

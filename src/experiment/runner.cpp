@@ -355,19 +355,7 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
         else
           next_plan_t =
               t + std::min(config.planner.replan_period, reference.pieces().front().duration);
-        if (plan.global.found) {
-          const GlobalPlan& g = plan.global;
-          global_csv.stream() << fmt(t, 3) << ','
-                              << (g.target.kind == TargetCluster::kThermal ? "thermal" : "frontier")
-                              << ',' << fmt(g.target.centroid.x(), 3) << ','
-                              << fmt(g.target.centroid.y(), 3) << ','
-                              << fmt(g.target.centroid.z(), 3) << ',' << g.target.cells << ','
-                              << fmt(g.viewpoint.x(), 3) << ',' << fmt(g.viewpoint.y(), 3) << ','
-                              << fmt(g.viewpoint.z(), 3) << ',' << fmt(g.gain, 3) << ','
-                              << fmt(g.travel_time, 3) << ',' << fmt(g.path_length, 3) << ','
-                              << fmt(g.trajectory.duration(), 3) << ',' << g.targets << ','
-                              << g.reachable << '\n';
-        }
+
       } else if (!reference.empty() &&
                  planner.committedClear(map, reference, t - t_ref0, escaping)) {
         // Nothing feasible: the committed motion, still clear, goes on.
@@ -400,6 +388,21 @@ RunResult runExperiment(const ExperimentConfig& config, const RunOptions& option
                          << fmt(plan.gain.m_z_given_o) << ',' << fmt(plan.gain.m_o_given_z) << ','
                          << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4) << ','
                          << fmt(plan.rate) << ',' << fmt(wall_ms, 3) << '\n';
+      if (plan.global_tried) {
+        // Every search for a global move, found or not (kind "none": no target worth it).
+        const GlobalPlan& g = plan.global;
+        const char* kind = !g.found                                   ? "none"
+                           : g.target.kind == TargetCluster::kThermal ? "thermal"
+                                                                      : "frontier";
+        global_csv.stream() << fmt(t, 3) << ',' << kind << ',' << fmt(g.target.centroid.x(), 3)
+                            << ',' << fmt(g.target.centroid.y(), 3) << ','
+                            << fmt(g.target.centroid.z(), 3) << ',' << g.target.cells << ','
+                            << fmt(g.viewpoint.x(), 3) << ',' << fmt(g.viewpoint.y(), 3) << ','
+                            << fmt(g.viewpoint.z(), 3) << ',' << fmt(g.gain, 3) << ','
+                            << fmt(g.travel_time, 3) << ',' << fmt(g.path_length, 3) << ','
+                            << fmt(g.trajectory.duration(), 3) << ',' << g.targets << ','
+                            << g.reachable << '\n';
+      }
     }
 
     // Physics: track the reference, integrate one fixed step, check contact with the mesh.

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <queue>
 
@@ -117,10 +115,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   const Vec3i s_c = g.cellOf(p_rest);
   if (!g.inside(s_c)) return out;
   const std::int64_t s = g.index(s_c);
-  if (!trav[static_cast<size_t>(s)] || !segmentClear(p_rest, g.center(s_c))) {
-    if (std::getenv("MMX_DEBUG_GLOBAL")) std::fprintf(stderr, "global: start cell not traversable\n");
-    return out;
-  }
+  if (!trav[static_cast<size_t>(s)] || !segmentClear(p_rest, g.center(s_c))) return out;
   const float inf = std::numeric_limits<float>::infinity();
   std::vector<float> dist(static_cast<size_t>(n_cells), inf);
   std::vector<std::int64_t> parent(static_cast<size_t>(n_cells), -1);
@@ -169,7 +164,8 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       for (int y = a.y(); y <= b.y(); y += 2)
         for (int x = a.x(); x <= b.x(); x += 2) {
           const std::int64_t i = g.index(x, y, z);
-          if (dist[static_cast<size_t>(i)] == inf || dist[static_cast<size_t>(i)] < config_.min_travel)
+          if (dist[static_cast<size_t>(i)] == inf ||
+              dist[static_cast<size_t>(i)] < config_.min_travel)
             continue;
           const double r = (g.center(Vec3i(x, y, z)) - c).norm();
           if (r < config_.view_distance_min || r > config_.view_distance_max) continue;
@@ -195,16 +191,6 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       viewpoints.push_back({static_cast<int>(t), i, std::atan2(to.y(), to.x()), d});
       ++taken;
     }
-  }
-  if (std::getenv("MMX_DEBUG_GLOBAL")) {
-    std::int64_t n_trav = 0, n_reach = 0;
-    for (std::int64_t i = 0; i < n_cells; ++i) {
-      n_trav += trav[static_cast<size_t>(i)];
-      n_reach += dist[static_cast<size_t>(i)] != inf;
-    }
-    std::fprintf(stderr, "global: box %d x %d x %d, traversable %lld, reachable %lld, viewpoints %zu\n",
-                 g.dims.x(), g.dims.y(), g.dims.z(), (long long)n_trav, (long long)n_reach,
-                 viewpoints.size());
   }
   if (viewpoints.empty()) return out;
 

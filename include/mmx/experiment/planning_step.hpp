@@ -69,7 +69,8 @@ struct PlanOutcome {
   double rate = 0.0;            // gain_total / duration (bits/s)
   PolyPiece stop_now;           // the hardest stop from the start within the limits (emergency)
   bool keep_reference = false;  // a global move goes on: keep flying the current reference
-  GlobalPlan global;            // the global move started by this plan (global.found)
+  bool global_tried = false;    // this plan looked for a global move
+  GlobalPlan global;            // what it found (global.found: the move started)
 };
 
 /// Lattice (built once), feasibility checker and information-gain planner of a run.
