@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "mmx/common/random.hpp"
@@ -176,391 +177,477 @@ void prepareRunFolder(const std::string& dir, bool force) {
   if (ec) throw OutputError(dir + ": cannot create the folder (" + ec.message() + ")");
 }
 
-RunResult runExperiment(const ExperimentConfig& config, const RunOptions& options) {
-  const auto wall0 = Clock::now();
-  StageTimes times;
-  RunResult result;
-  prepareRunFolder(options.out_dir, options.force);
-  const std::string dir = options.out_dir + "/";
+namespace {
 
-  // Start-up: scene, ground truth, map, vehicle, planner.
-  std::vector<std::string> warnings;
-  const Scene scene = [&] {
-    StageTimer timer(times.load);
-    return loadScene(config.scene, ".", &warnings);
-  }();
-  if (options.progress)
-    for (const auto& w : warnings) *options.progress << "mmexplore: warning: " << w << "\n";
-  checkRunResources(config, scene);  // every large allocation below, the start pose
-  VoxelMap map(config.map, scene.boundsMin(), scene.boundsMax());
-  GroundTruthTracker tracker(
-      voxelizeSurface(map.geometry(), scene.mesh().vertices, scene.mesh().indices,
-                      scene.mesh().temperature, scene.mesh().source),
-      config.metrics);
-  const CameraSimulator tof(config.sensors.tof, SensorKind::kDepth);
-  const CameraSimulator thermal(config.sensors.thermal, SensorKind::kThermal);
-  const ExplorationPlanner planner(config);
+// One run as a loop of named stages (DESIGN.md "Modes in the run loop"):
+//   sense -> integrate -> record -> plan (in the current mode) -> fly
+// Each stage is a member function over the run's state below; runExperiment() is the loop.
+class Run {
+ public:
+  Run(const ExperimentConfig& config, const RunOptions& options);
 
-  const QuadrotorConfig& vc = config.vehicle;
-  const double dt = 1.0 / vc.physics_rate_hz;
-  const auto steps_per_frame =
-      static_cast<std::int64_t>(std::llround(vc.physics_rate_hz / config.sensors.tof.rate_hz));
-  const auto steps_per_row =
-      std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / config.run.trajectory_rate_hz));
-  const auto total_steps =
-      static_cast<std::int64_t>(std::llround(config.run.duration * vc.physics_rate_hz));
-  if (std::abs(steps_per_frame * config.sensors.tof.rate_hz - vc.physics_rate_hz) >
-      1e-6 * vc.physics_rate_hz) {
+  std::int64_t totalSteps() const { return total_steps_; }
+  bool frameDue(std::int64_t k) const { return k % steps_per_frame_ == 0; }
+  bool planDue(double t) const {
+    return reference_.empty() || replan_now_ || t >= next_plan_t_ - 1e-9;
+  }
+
+  void sense(double t);      // both cameras from the true pose
+  void integrate(double t);  // the map, the frontiers, and the re-check of the committed motion
+  void record(double t);     // the ground-truth metrics and the entropy row
+  void plan(double t);       // receding horizon in the current mode
+  bool fly(std::int64_t k, double t);  // one physics step; false: the run ends (crash)
+  void progress(std::int64_t k, double t) const;
+  bool interrupted() const { return options_.interrupt && options_.interrupt->load(); }
+  RunResult finish(double t, bool interrupted);
+
+ private:
+  void startGlobalRow(double t, const PlanOutcome& plan);
+  void writeSummary();
+
+  const ExperimentConfig& config_;
+  const RunOptions& options_;
+  const Clock::time_point wall0_ = Clock::now();
+  StageTimes times_;
+  RunResult result_;
+  std::string dir_;
+  std::vector<std::string> warnings_;
+
+  // The world, the vehicle and what it knows.
+  Scene scene_;
+  VoxelMap map_;
+  GroundTruthTracker tracker_;
+  CameraSimulator tof_, thermal_;
+  ExplorationPlanner planner_;
+  SE3Controller controller_;
+  StartPose start_;
+  Vec3 takeoff_;
+  Quadrotor quad_;
+  FrontierTracker frontiers_;
+  bool global_;
+
+  // Step counts and fixed quantities.
+  double dt_;
+  std::int64_t steps_per_frame_, steps_per_row_, total_steps_, safety_every_, progress_every_;
+  Vec3 contact_axes_;
+  double h0_spatial_, h0_thermal_;
+
+  // Outputs, streamed to temporary names and renamed at the end.
+  AtomicFile entropy_csv_, trajectory_csv_, plans_csv_, global_csv_;
+  std::optional<MapRecorder> map_recorder_;  // from the map after take-off
+
+  // The frame of this step.
+  std::int64_t frame_ = 0;
+  CameraFrame depth_, heat_;
+
+  // The reference the controller follows: a piece of trajectory from t_ref0 on.
+  Trajectory reference_;
+  double t_ref0_ = 0.0;
+  double next_plan_t_ = 0.0;
+  bool replan_now_ = false;
+  PilotState pilot_;
+  bool stuck_ = false;                        // the last plan had no feasible translation
+  bool braking_ = false;                      // flying an emergency stop
+  bool escaping_ = false;                     // flying a recovery's escape path
+  FlightMode flying_ = FlightMode::kLocal;    // the mode of the last plan
+  double mode_seconds_[5] = {0, 0, 0, 0, 0};  // per FlightMode
+
+  // Safety and search metrics.
+  SafetyStats safety_;
+  std::string crash_reason_;
+  double path_length_ = 0.0;
+  double all_found_t_ = NAN;
+  static constexpr double kClearanceCap = 0.5;  // m: min_clearance is reported up to this
+};
+
+Scene loadTimed(const ExperimentConfig& config, StageTimes& times,
+                std::vector<std::string>& warnings) {
+  StageTimer timer(times.load);
+  return loadScene(config.scene, ".", &warnings);
+}
+
+std::int64_t stepsPerFrame(const ExperimentConfig& config) {
+  const double rate = config.vehicle.physics_rate_hz;
+  const auto n = static_cast<std::int64_t>(std::llround(rate / config.sensors.tof.rate_hz));
+  if (std::abs(n * config.sensors.tof.rate_hz - rate) > 1e-6 * rate)
     throw ConfigError(
         {"vehicle.physics_rate_hz: must be a whole multiple of sensors.tof.rate_hz (" +
          fmt(config.sensors.tof.rate_hz, 3) + " Hz)"});
-  }
-  const Vec3 contact_axes(vc.collision_radius, vc.collision_radius, vc.collision_half_height);
-  const auto seed = static_cast<std::uint64_t>(config.run.seed);
-  const bool noise = config.sensors.noise;
-  const StartPose start =
-      chooseStart(config, scene, planner.checker().semiAxes(), map.geometry().resolution);
-  Quadrotor quad(vc, Quadrotor(vc).hoverState(start.position, start.yaw));
-  const SE3Controller controller(vc, config.controller);
-  // The take-off volume is known to be empty (checked against the mesh with a cell's
-  // diagonal to spare): its cells are free, so that the vehicle can set off.
-  const Vec3 takeoff = takeoffVolume(config, scene, start.position, planner.checker().semiAxes(),
-                                     map.geometry().resolution);
-  map.markFree(start.position, takeoff, VoxelMap::FreeCells::kOverlapping);
-  // Frontiers and thermal targets of the global moves, kept from each update's changes.
-  const bool global = config.global.enabled;
-  FrontierTracker frontiers(config.global.target_variance);
-  if (global) frontiers.update(map);
+  return n;
+}
 
-  // Outputs, streamed to temporary names and renamed at the end.
-  AtomicFile entropy_csv(dir + "entropy.csv");
-  AtomicFile trajectory_csv(dir + "trajectory.csv");
-  AtomicFile plans_csv(dir + "plans.csv");
-  AtomicFile global_csv(dir + "global.csv");
-  global_csv.stream() << "t,kind,target_x,target_y,target_z,target_cells,viewpoint_x,viewpoint_y,"
-                         "viewpoint_z,gain,travel_time,path_length,duration,targets,reachable\n";
-  entropy_csv.stream() << "t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
-                          "surface_coverage,thermal_coverage,thermal_rmse,sources_found\n";
-  trajectory_csv.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
-  plans_csv.stream() << "t,mode,candidates,feasible,moves,chosen,hover,start_depth,gain_spatial,"
-                        "gain_thermal_mi,gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,"
-                        "rate,wall_ms\n";
-  MapRecorder map_recorder(map, config.run.record_map_every, dir + "map_changes.bin");
-  const double h0_spatial = map.spatialEntropy();
-  const double h0_thermal = map.thermalEntropy();
-
-  // The reference the controller follows: a piece of trajectory from t_ref0 on.
-  Trajectory reference;
-  double t_ref0 = 0.0;
-  double next_plan_t = 0.0;
-  bool replan_now = false;
-  FlatState plan_start;
-  plan_start.p = start.position;
-  plan_start.yaw = start.yaw;
-  PilotState pilot;
-  SafetyStats safety;
-  bool stuck = false;                        // the last plan had no feasible translation
-  bool braking = false;                      // flying an emergency stop
-  bool escaping = false;                     // flying a recovery's escape path
-  FlightMode flying = FlightMode::kLocal;    // the mode of the last plan
-  double mode_seconds[5] = {0, 0, 0, 0, 0};  // per FlightMode
-  double path_length = 0.0;
-  double all_found_t = NAN;
-  std::int64_t frame = 0;
-  std::string crash_reason;
-  double t = 0.0;
-  // Clearance of the true ellipsoid to the mesh, at 100 Hz (1 cm of flight at most between
-  // two), up to 0.5 m.
-  constexpr double kClearanceCap = 0.5;
-  const std::int64_t safety_every =
-      std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / 100));
-  // Progress: every simulated second on a terminal, every simulated minute in a log.
-  const std::int64_t progress_every = std::max<std::int64_t>(
+Run::Run(const ExperimentConfig& config, const RunOptions& options)
+    : config_(config),
+      options_(options),
+      dir_((prepareRunFolder(options.out_dir, options.force), options.out_dir + "/")),
+      scene_(loadTimed(config, times_, warnings_)),
+      // checkRunResources (every large allocation below, the start pose) runs first.
+      map_((checkRunResources(config, scene_), config.map), scene_.boundsMin(), scene_.boundsMax()),
+      tracker_(voxelizeSurface(map_.geometry(), scene_.mesh().vertices, scene_.mesh().indices,
+                               scene_.mesh().temperature, scene_.mesh().source),
+               config.metrics),
+      tof_(config.sensors.tof, SensorKind::kDepth),
+      thermal_(config.sensors.thermal, SensorKind::kThermal),
+      planner_(config),
+      controller_(config.vehicle, config.controller),
+      start_(
+          chooseStart(config, scene_, planner_.checker().semiAxes(), map_.geometry().resolution)),
+      takeoff_(takeoffVolume(config, scene_, start_.position, planner_.checker().semiAxes(),
+                             map_.geometry().resolution)),
+      quad_(config.vehicle, Quadrotor(config.vehicle).hoverState(start_.position, start_.yaw)),
+      frontiers_(config.global.target_variance),
+      global_(config.global.enabled),
+      entropy_csv_(dir_ + "entropy.csv"),
+      trajectory_csv_(dir_ + "trajectory.csv"),
+      plans_csv_(dir_ + "plans.csv"),
+      global_csv_(dir_ + "global.csv") {
+  if (options.progress)
+    for (const auto& w : warnings_) *options.progress << "mmexplore: warning: " << w << "\n";
+  const QuadrotorConfig& vc = config.vehicle;
+  dt_ = 1.0 / vc.physics_rate_hz;
+  steps_per_frame_ = stepsPerFrame(config);
+  steps_per_row_ =
+      std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / config.run.trajectory_rate_hz));
+  total_steps_ = static_cast<std::int64_t>(std::llround(config.run.duration * vc.physics_rate_hz));
+  // Clearance of the true ellipsoid to the mesh at 100 Hz (1 cm of flight at most between
+  // two samples); progress every simulated second on a terminal, every minute in a log.
+  safety_every_ = std::max<std::int64_t>(1, std::llround(vc.physics_rate_hz / 100));
+  progress_every_ = std::max<std::int64_t>(
       1, std::llround(vc.physics_rate_hz * (options.progress_in_place ? 1.0 : 60.0)));
+  contact_axes_ = Vec3(vc.collision_radius, vc.collision_radius, vc.collision_half_height);
 
-  for (std::int64_t k = 0; k <= total_steps; ++k) {
-    t = k * dt;
-    // Both cameras from the true pose; then the map and the metrics.
-    if (k % steps_per_frame == 0) {
-      const Isometry3 T_world_body = bodyPose(quad.state());
-      CameraFrame depth, heat;
-      {
-        StageTimer timer(times.sensors);
-        depth = tof.render(scene, T_world_body, frame, t, seed, noise);
-        heat = thermal.render(scene, T_world_body, frame, t, seed, noise);
-      }
-      {
-        StageTimer timer(times.map);
-        map.integrate(depth, &heat);
-        if (global) frontiers.update(map);
-        // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
-        if (config.run.mark_vehicle_free) {
-          map.markFree(T_world_body.translation(), contact_axes);
-          if (global) frontiers.update(map);
-        }
-        map_recorder.sample(map, t);
-      }
-      // The motion flown now must stay clear on the new map; if not, replan at once.
-      if (!reference.empty()) {
-        StageTimer timer(times.planning);
-        if (!planner.committedClear(map, reference, t - t_ref0, escaping)) replan_now = true;
-      }
-      StageTimer timer(times.metrics);
-      const MapMetrics& m = tracker.update(map, t);
-      int found = 0;
-      for (double ft : m.source_first_observed) found += !std::isnan(ft);
-      if (std::isnan(all_found_t) && found > 0 &&
-          found == static_cast<int>(m.source_first_observed.size()))
-        all_found_t = t;
-      const double hs = map.spatialEntropy(), ht = map.thermalEntropy();
-      entropy_csv.stream() << fmt(t, 3) << ',' << frame << ',' << fmt(hs, 4) << ',' << fmt(ht, 4)
-                           << ',' << fmt(h0_spatial - hs, 4) << ',' << fmt(h0_thermal - ht, 4)
-                           << ',' << fmt(m.surface_coverage) << ',' << fmt(m.thermal_coverage)
-                           << ',' << fmt(m.thermal_rmse) << ',' << found << '\n';
-      ++frame;
-      if (options.interrupt && options.interrupt->load()) {
-        result.interrupted = true;
-        break;
-      }
+  // The take-off volume is known to be empty (checked against the mesh with a cell's
+  // diagonal to spare): its cells are free, so that the vehicle can set off. Frontiers and
+  // thermal targets of the global moves are kept from each update's changed cells.
+  map_.markFree(start_.position, takeoff_, VoxelMap::FreeCells::kOverlapping);
+  if (global_) frontiers_.update(map_);
+  map_recorder_.emplace(map_, config.run.record_map_every, dir_ + "map_changes.bin");
+
+  global_csv_.stream() << "t,kind,target_x,target_y,target_z,target_cells,viewpoint_x,viewpoint_y,"
+                          "viewpoint_z,gain,travel_time,path_length,duration,targets,reachable\n";
+  entropy_csv_.stream() << "t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
+                           "surface_coverage,thermal_coverage,thermal_rmse,sources_found\n";
+  trajectory_csv_.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
+  plans_csv_.stream() << "t,mode,candidates,feasible,moves,chosen,hover,start_depth,gain_spatial,"
+                         "gain_thermal_mi,gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,"
+                         "rate,wall_ms\n";
+  h0_spatial_ = map_.spatialEntropy();
+  h0_thermal_ = map_.thermalEntropy();
+}
+
+void Run::sense(double t) {
+  StageTimer timer(times_.sensors);
+  const Isometry3 T_world_body = bodyPose(quad_.state());
+  const auto seed = static_cast<std::uint64_t>(config_.run.seed);
+  depth_ = tof_.render(scene_, T_world_body, frame_, t, seed, config_.sensors.noise);
+  heat_ = thermal_.render(scene_, T_world_body, frame_, t, seed, config_.sensors.noise);
+}
+
+void Run::integrate(double t) {
+  {
+    StageTimer timer(times_.map);
+    map_.integrate(depth_, &heat_);
+    if (global_) frontiers_.update(map_);
+    // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
+    if (config_.run.mark_vehicle_free) {
+      map_.markFree(quad_.state().p, contact_axes_);
+      if (global_) frontiers_.update(map_);
     }
-    if (k == total_steps) break;
-
-    // Receding horizon: replan every replan_period (at the latest where the first primitive
-    // ends), or at once when the committed motion got blocked, from the reference state then.
-    if (reference.empty() || replan_now || t >= next_plan_t - 1e-9) {
-      if (!reference.empty()) plan_start = reference.sample(t - t_ref0);
-      StageTimer timer(times.planning);
-      const auto w0 = Clock::now();
-      PlanOutcome plan = planner.plan(map, global ? &frontiers : nullptr, plan_start, t, pilot);
-      if (plan.keep_reference && !planner.committedClear(map, reference, t - t_ref0, escaping)) {
-        // The global move got blocked: end it, fall back below, retry a global move next.
-        plan.keep_reference = false;
-        plan.mode = FlightMode::kFallback;
-        pilot.global_active = false;
-        pilot.dry_plans = config.global.dry_plans;
-      }
-      if (plan.keep_reference) {
-        next_plan_t = t + config.planner.replan_period;
-      } else if (!plan.committed.empty()) {
-        braking = false;
-        escaping = plan.escape;
-        reference = plan.committed;
-        t_ref0 = t;
-        // An escape is flown to its end (it is re-checked every frame all the same); a global
-        // move is re-examined every replan period (the local planner may take over).
-        if (escaping)
-          next_plan_t = t + reference.duration() - 0.5 * config.lattice.hover_duration;
-        else if (plan.mode == FlightMode::kGlobal)
-          next_plan_t = t + config.planner.replan_period;
-        else
-          next_plan_t =
-              t + std::min(config.planner.replan_period, reference.pieces().front().duration);
-
-      } else if (!reference.empty() &&
-                 planner.committedClear(map, reference, t - t_ref0, escaping)) {
-        // Nothing feasible: the committed motion, still clear, goes on.
-        plan.mode = FlightMode::kFallback;
-        ++safety.fallbacks;
-        next_plan_t = t + config.planner.replan_period;
-      } else {
-        // Nothing feasible and the committed motion is blocked: brake as hard as the limits
-        // allow, once (braking again from the braking state would never end), replanning
-        // each frame until a candidate is feasible again.
-        plan.mode = FlightMode::kEmergency;
-        if (!braking) {
-          ++safety.emergencies;
-          escaping = false;
-          reference = Trajectory({plan.stop_now});
-          t_ref0 = t;
-          braking = true;
-        }
-        next_plan_t = t + config.planner.replan_period;
-      }
-      replan_now = false;
-      stuck = plan.moves == 0 && !plan.escape && plan.mode != FlightMode::kGlobal;
-      flying = plan.mode;
-      const double wall_ms = 1e3 * secondsSince(w0);
-      ++result.plans;
-      plans_csv.stream() << fmt(t, 3) << ',' << flightModeName(plan.mode) << ',' << plan.candidates
-                         << ',' << plan.feasible << ',' << plan.moves << ',' << plan.chosen << ','
-                         << (plan.hover ? 1 : 0) << ',' << fmt(plan.start_depth, 4) << ','
-                         << fmt(plan.gain.occupancy) << ',' << fmt(plan.gain.thermal_mi) << ','
-                         << fmt(plan.gain.m_z_given_o) << ',' << fmt(plan.gain.m_o_given_z) << ','
-                         << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4) << ','
-                         << fmt(plan.rate) << ',' << fmt(wall_ms, 3) << '\n';
-      if (plan.global_tried) {
-        // Every search for a global move, found or not (kind "none": no target worth it).
-        const GlobalPlan& g = plan.global;
-        const char* kind = !g.found                                   ? "none"
-                           : g.target.kind == TargetCluster::kThermal ? "thermal"
-                                                                      : "frontier";
-        global_csv.stream() << fmt(t, 3) << ',' << kind << ',' << fmt(g.target.centroid.x(), 3)
-                            << ',' << fmt(g.target.centroid.y(), 3) << ','
-                            << fmt(g.target.centroid.z(), 3) << ',' << g.target.cells << ','
-                            << fmt(g.viewpoint.x(), 3) << ',' << fmt(g.viewpoint.y(), 3) << ','
-                            << fmt(g.viewpoint.z(), 3) << ',' << fmt(g.gain, 3) << ','
-                            << fmt(g.travel_time, 3) << ',' << fmt(g.path_length, 3) << ','
-                            << fmt(g.trajectory.duration(), 3) << ',' << g.targets << ','
-                            << g.reachable << '\n';
-      }
-    }
-
-    // Physics: track the reference, integrate one fixed step, check contact with the mesh.
-    {
-      StageTimer timer(times.physics);
-      const FlatState ref = reference.sample(t - t_ref0);
-      const Vec3 p_before = quad.state().p;
-      quad.step(controller.compute(quad.state(), ref), dt);
-      const QuadState& s = quad.state();
-      mode_seconds[static_cast<int>(flying)] += dt;
-      path_length += (s.p - p_before).norm();
-      if (k % steps_per_row == 0) {
-        // Roll and pitch of R = Rz(yaw) Ry(pitch) Rx(roll), from its last row.
-        const Mat3 R = s.R_world_body();
-        const double roll = std::atan2(R(2, 1), R(2, 2));
-        const double pitch = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
-        // Euler yaw rate from the body rates (ZYX kinematics).
-        const Vec3& w = s.omega_body;
-        const double yaw_rate = (w.y() * std::sin(roll) + w.z() * std::cos(roll)) / std::cos(pitch);
-        trajectory_csv.stream() << fmt(t, 3) << ',' << fmt(s.p.x()) << ',' << fmt(s.p.y()) << ','
-                                << fmt(s.p.z()) << ',' << fmt(s.yaw()) << ',' << fmt(s.v.x()) << ','
-                                << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ',' << fmt(yaw_rate)
-                                << ',' << fmt(roll) << ',' << fmt(pitch) << '\n';
-      }
-      if (stuck) {
-        safety.pinned_seconds += dt;
-        safety.pinned_stretch += dt;
-        safety.longest_pinned = std::max(safety.longest_pinned, safety.pinned_stretch);
-      } else {
-        safety.pinned_stretch = 0.0;
-      }
-      // Only the running minimum is reported: a sample whose ellipsoid, inflated by that
-      // minimum, touches nothing cannot lower it (one point query instead of a bisection).
-      if (k % safety_every == 0) {
-        const double bound = std::min(safety.min_clearance, kClearanceCap);
-        if (scene.touchesEllipsoid(s.p, contact_axes + Vec3::Constant(bound)))
-          safety.min_clearance =
-              std::min(safety.min_clearance, scene.ellipsoidClearance(s.p, contact_axes, bound));
-      }
-      if (!result.crashed && scene.touchesEllipsoid(s.p, contact_axes)) {
-        result.crashed = true;
-        crash_reason = "contact with the mesh at t = " + fmt(t + dt, 3) + " s, position (" +
-                       fmt(s.p.x(), 3) + ", " + fmt(s.p.y(), 3) + ", " + fmt(s.p.z(), 3) + ")";
-        if (options.progress) *options.progress << "\nmmexplore: crash: " << crash_reason << "\n";
-        if (config.run.on_crash == RunConfig::OnCrash::kEnd) {
-          t += dt;
-          break;
-        }
-        // Stop and hover where the vehicle is.
-        reference = Trajectory({PolyPiece::constant(s.p, s.yaw(), config.run.duration)});
-        t_ref0 = t;
-      }
-    }
-
-    if (options.progress && !options.quiet && k % progress_every == 0) {
-      const double wall = secondsSince(wall0);
-      std::ostringstream line;
-      line << "t " << fmt(t, 1) << "/" << fmt(config.run.duration, 0) << " s  x"
-           << fmt(wall > 0 ? t / wall : 0.0, 1) << " realtime  H_spatial "
-           << fmt(map.spatialEntropy(), 0) << "  H_thermal " << fmt(map.thermalEntropy(), 0)
-           << "  plans " << result.plans;
-      *options.progress << (options.progress_in_place ? "\r" : "") << line.str()
-                        << (options.progress_in_place ? "" : "\n") << std::flush;
-    }
+    map_recorder_->sample(map_, t);
   }
-  if (options.progress && options.progress_in_place && !options.quiet) *options.progress << "\n";
+  // The motion flown now must stay clear on the new map; if not, replan at once.
+  if (!reference_.empty()) {
+    StageTimer timer(times_.planning);
+    if (!planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) replan_now_ = true;
+  }
+}
 
-  result.sim_seconds = t;
-  result.frames = frame;
-  result.complete =
-      !result.interrupted && !(result.crashed && config.run.on_crash == RunConfig::OnCrash::kEnd);
+void Run::record(double t) {
+  StageTimer timer(times_.metrics);
+  const MapMetrics& m = tracker_.update(map_, t);
+  int found = 0;
+  for (double ft : m.source_first_observed) found += !std::isnan(ft);
+  if (std::isnan(all_found_t_) && found > 0 &&
+      found == static_cast<int>(m.source_first_observed.size()))
+    all_found_t_ = t;
+  const double hs = map_.spatialEntropy(), ht = map_.thermalEntropy();
+  entropy_csv_.stream() << fmt(t, 3) << ',' << frame_ << ',' << fmt(hs, 4) << ',' << fmt(ht, 4)
+                        << ',' << fmt(h0_spatial_ - hs, 4) << ',' << fmt(h0_thermal_ - ht, 4) << ','
+                        << fmt(m.surface_coverage) << ',' << fmt(m.thermal_coverage) << ','
+                        << fmt(m.thermal_rmse) << ',' << found << '\n';
+  ++frame_;
+}
 
+void Run::plan(double t) {
+  // Receding horizon: replan every replan_period (at the latest where the first primitive
+  // ends), or at once when the committed motion got blocked, from the reference state then.
+  FlatState plan_start;
+  plan_start.p = start_.position;
+  plan_start.yaw = start_.yaw;
+  if (!reference_.empty()) plan_start = reference_.sample(t - t_ref0_);
+  StageTimer timer(times_.planning);
+  const auto w0 = Clock::now();
+  PlanOutcome plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
+  const double replan_period = config_.planner.replan_period;
+  if (plan.keep_reference && !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
+    // The global move got blocked: end it, fall back below, retry a global move next.
+    plan.keep_reference = false;
+    plan.mode = FlightMode::kFallback;
+    pilot_.global_active = false;
+    pilot_.dry_plans = config_.global.dry_plans;
+  }
+  if (plan.keep_reference) {
+    next_plan_t_ = t + replan_period;  // the global move goes on
+  } else if (!plan.committed.empty()) {
+    braking_ = false;
+    escaping_ = plan.escape;
+    reference_ = plan.committed;
+    t_ref0_ = t;
+    // An escape is flown to its end (it is re-checked every frame all the same); a global
+    // move is re-examined every replan period (the local planner may take over).
+    if (escaping_)
+      next_plan_t_ = t + reference_.duration() - 0.5 * config_.lattice.hover_duration;
+    else if (plan.mode == FlightMode::kGlobal)
+      next_plan_t_ = t + replan_period;
+    else
+      next_plan_t_ = t + std::min(replan_period, reference_.pieces().front().duration);
+  } else if (!reference_.empty() &&
+             planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
+    // Nothing feasible: the committed motion, still clear, goes on.
+    plan.mode = FlightMode::kFallback;
+    ++safety_.fallbacks;
+    next_plan_t_ = t + replan_period;
+  } else {
+    // Nothing feasible and the committed motion is blocked: brake as hard as the limits
+    // allow, once (braking again from the braking state would never end), replanning each
+    // frame until a candidate is feasible again.
+    plan.mode = FlightMode::kEmergency;
+    if (!braking_) {
+      ++safety_.emergencies;
+      escaping_ = false;
+      reference_ = Trajectory({plan.stop_now});
+      t_ref0_ = t;
+      braking_ = true;
+    }
+    next_plan_t_ = t + replan_period;
+  }
+  replan_now_ = false;
+  stuck_ = plan.moves == 0 && !plan.escape && plan.mode != FlightMode::kGlobal;
+  flying_ = plan.mode;
+  const double wall_ms = 1e3 * secondsSince(w0);
+  ++result_.plans;
+  plans_csv_.stream() << fmt(t, 3) << ',' << flightModeName(plan.mode) << ',' << plan.candidates
+                      << ',' << plan.feasible << ',' << plan.moves << ',' << plan.chosen << ','
+                      << (plan.hover ? 1 : 0) << ',' << fmt(plan.start_depth, 4) << ','
+                      << fmt(plan.gain.occupancy) << ',' << fmt(plan.gain.thermal_mi) << ','
+                      << fmt(plan.gain.m_z_given_o) << ',' << fmt(plan.gain.m_o_given_z) << ','
+                      << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4) << ','
+                      << fmt(plan.rate) << ',' << fmt(wall_ms, 3) << '\n';
+  if (plan.global_tried) startGlobalRow(t, plan);
+}
+
+void Run::startGlobalRow(double t, const PlanOutcome& plan) {
+  // Every search for a global move, found or not (kind "none": no target worth it).
+  const GlobalPlan& g = plan.global;
+  const char* kind = !g.found                                   ? "none"
+                     : g.target.kind == TargetCluster::kThermal ? "thermal"
+                                                                : "frontier";
+  global_csv_.stream() << fmt(t, 3) << ',' << kind << ',' << fmt(g.target.centroid.x(), 3) << ','
+                       << fmt(g.target.centroid.y(), 3) << ',' << fmt(g.target.centroid.z(), 3)
+                       << ',' << g.target.cells << ',' << fmt(g.viewpoint.x(), 3) << ','
+                       << fmt(g.viewpoint.y(), 3) << ',' << fmt(g.viewpoint.z(), 3) << ','
+                       << fmt(g.gain, 3) << ',' << fmt(g.travel_time, 3) << ','
+                       << fmt(g.path_length, 3) << ',' << fmt(g.trajectory.duration(), 3) << ','
+                       << g.targets << ',' << g.reachable << '\n';
+}
+
+bool Run::fly(std::int64_t k, double t) {
+  // Physics: track the reference, integrate one fixed step, check contact with the mesh.
+  StageTimer timer(times_.physics);
+  const FlatState ref = reference_.sample(t - t_ref0_);
+  const Vec3 p_before = quad_.state().p;
+  quad_.step(controller_.compute(quad_.state(), ref), dt_);
+  const QuadState& s = quad_.state();
+  mode_seconds_[static_cast<int>(flying_)] += dt_;
+  path_length_ += (s.p - p_before).norm();
+  if (k % steps_per_row_ == 0) {
+    // Roll and pitch of R = Rz(yaw) Ry(pitch) Rx(roll), from its last row.
+    const Mat3 R = s.R_world_body();
+    const double roll = std::atan2(R(2, 1), R(2, 2));
+    const double pitch = -std::asin(std::clamp(R(2, 0), -1.0, 1.0));
+    // Euler yaw rate from the body rates (ZYX kinematics).
+    const Vec3& w = s.omega_body;
+    const double yaw_rate = (w.y() * std::sin(roll) + w.z() * std::cos(roll)) / std::cos(pitch);
+    trajectory_csv_.stream() << fmt(t, 3) << ',' << fmt(s.p.x()) << ',' << fmt(s.p.y()) << ','
+                             << fmt(s.p.z()) << ',' << fmt(s.yaw()) << ',' << fmt(s.v.x()) << ','
+                             << fmt(s.v.y()) << ',' << fmt(s.v.z()) << ',' << fmt(yaw_rate) << ','
+                             << fmt(roll) << ',' << fmt(pitch) << '\n';
+  }
+  if (stuck_) {
+    safety_.pinned_seconds += dt_;
+    safety_.pinned_stretch += dt_;
+    safety_.longest_pinned = std::max(safety_.longest_pinned, safety_.pinned_stretch);
+  } else {
+    safety_.pinned_stretch = 0.0;
+  }
+  // Only the running minimum is reported: a sample whose ellipsoid, inflated by that
+  // minimum, touches nothing cannot lower it (one point query instead of a bisection).
+  if (k % safety_every_ == 0) {
+    const double bound = std::min(safety_.min_clearance, kClearanceCap);
+    if (scene_.touchesEllipsoid(s.p, contact_axes_ + Vec3::Constant(bound)))
+      safety_.min_clearance =
+          std::min(safety_.min_clearance, scene_.ellipsoidClearance(s.p, contact_axes_, bound));
+  }
+  if (!result_.crashed && scene_.touchesEllipsoid(s.p, contact_axes_)) {
+    result_.crashed = true;
+    crash_reason_ = "contact with the mesh at t = " + fmt(t + dt_, 3) + " s, position (" +
+                    fmt(s.p.x(), 3) + ", " + fmt(s.p.y(), 3) + ", " + fmt(s.p.z(), 3) + ")";
+    if (options_.progress) *options_.progress << "\nmmexplore: crash: " << crash_reason_ << "\n";
+    if (config_.run.on_crash == RunConfig::OnCrash::kEnd) return false;
+    // Stop and hover where the vehicle is.
+    reference_ = Trajectory({PolyPiece::constant(s.p, s.yaw(), config_.run.duration)});
+    t_ref0_ = t;
+  }
+  return true;
+}
+
+void Run::progress(std::int64_t k, double t) const {
+  if (!options_.progress || options_.quiet || k % progress_every_ != 0) return;
+  const double wall = secondsSince(wall0_);
+  std::ostringstream line;
+  line << "t " << fmt(t, 1) << "/" << fmt(config_.run.duration, 0) << " s  x"
+       << fmt(wall > 0 ? t / wall : 0.0, 1) << " realtime  H_spatial "
+       << fmt(map_.spatialEntropy(), 0) << "  H_thermal " << fmt(map_.thermalEntropy(), 0)
+       << "  plans " << result_.plans;
+  *options_.progress << (options_.progress_in_place ? "\r" : "") << line.str()
+                     << (options_.progress_in_place ? "" : "\n") << std::flush;
+}
+
+RunResult Run::finish(double t, bool interrupted) {
+  if (options_.progress && options_.progress_in_place && !options_.quiet)
+    *options_.progress << "\n";
+  result_.interrupted = interrupted;
+  result_.sim_seconds = t;
+  result_.frames = frame_;
+  result_.complete = !result_.interrupted &&
+                     !(result_.crashed && config_.run.on_crash == RunConfig::OnCrash::kEnd);
   // Files: the CSVs, the map, then the summary that marks the run as finished.
   {
-    StageTimer timer(times.output);
-    entropy_csv.commit();
-    trajectory_csv.commit();
-    plans_csv.commit();
-    global_csv.commit();
-    AtomicFile ply(dir + "map.ply", true);
-    writePly(map, ply.stream());
+    StageTimer timer(times_.output);
+    entropy_csv_.commit();
+    trajectory_csv_.commit();
+    plans_csv_.commit();
+    global_csv_.commit();
+    AtomicFile ply(dir_ + "map.ply", true);
+    writePly(map_, ply.stream());
     ply.commit();
-    if (config.run.write_octomap) {
-      AtomicFile bt(dir + "map.bt", true);
-      writeOctomapBinary(map, bt.stream());
+    if (config_.run.write_octomap) {
+      AtomicFile bt(dir_ + "map.bt", true);
+      writeOctomapBinary(map_, bt.stream());
       bt.commit();
     }
-    map_recorder.commit(map, t);
+    map_recorder_->commit(map_, t);
   }
-  result.wall_seconds = secondsSince(wall0);
+  result_.wall_seconds = secondsSince(wall0_);
+  writeSummary();
+  return result_;
+}
 
+void Run::writeSummary() {
+  const RunResult& result = result_;
   nlohmann::json j;
   j["version"] = versionString();
   j["git"] = gitRevision();
-  j["strategy"] = strategyName(planner.strategy());
-  j["seed"] = config.run.seed;
+  j["strategy"] = strategyName(planner_.strategy());
+  j["seed"] = config_.run.seed;
   j["complete"] = result.complete;
   j["interrupted"] = result.interrupted;
   j["crashed"] = result.crashed;
-  if (result.crashed) j["crash"] = crash_reason;
+  if (result.crashed) j["crash"] = crash_reason_;
   j["sim_seconds"] = result.sim_seconds;
   j["wall_seconds"] = result.wall_seconds;
   j["realtime_factor"] = result.wall_seconds > 0 ? result.sim_seconds / result.wall_seconds : 0.0;
   j["frames"] = result.frames;
   j["plans"] = result.plans;
-  j["start"] = {{"position", {start.position.x(), start.position.y(), start.position.z()}},
-                {"yaw_deg", start.yaw / kDegToRad},
-                {"clear_volume", {takeoff.x(), takeoff.y(), takeoff.z()}}};
-  j["min_clearance"] = std::min(safety.min_clearance, kClearanceCap);  // capped at 0.5 m
-  j["recoveries"] = pilot.recoveries;
-  j["fallbacks"] = safety.fallbacks;
-  j["emergency_stops"] = safety.emergencies;
-  j["pinned_seconds"] = safety.pinned_seconds;
-  j["longest_pinned_seconds"] = safety.longest_pinned;
-  j["global_moves"] = pilot.global_moves;
-  j["global_failures"] = pilot.global_failures;
-  j["global_handbacks"] = pilot.global_handbacks;
-  j["targets_given_up"] = pilot.given_up.size();
-  j["path_length"] = path_length;
-  j["all_found_t"] = std::isnan(all_found_t) ? nlohmann::json() : nlohmann::json(all_found_t);
+  j["start"] = {{"position", {start_.position.x(), start_.position.y(), start_.position.z()}},
+                {"yaw_deg", start_.yaw / kDegToRad},
+                {"clear_volume", {takeoff_.x(), takeoff_.y(), takeoff_.z()}}};
+  j["min_clearance"] = std::min(safety_.min_clearance, kClearanceCap);  // capped at 0.5 m
+  j["recoveries"] = pilot_.recoveries;
+  j["fallbacks"] = safety_.fallbacks;
+  j["emergency_stops"] = safety_.emergencies;
+  j["pinned_seconds"] = safety_.pinned_seconds;
+  j["longest_pinned_seconds"] = safety_.longest_pinned;
+  j["global_moves"] = pilot_.global_moves;
+  j["global_failures"] = pilot_.global_failures;
+  j["global_handbacks"] = pilot_.global_handbacks;
+  j["targets_given_up"] = pilot_.given_up.size();
+  j["path_length"] = path_length_;
+  j["all_found_t"] = std::isnan(all_found_t_) ? nlohmann::json() : nlohmann::json(all_found_t_);
   nlohmann::json modes;
-  for (int m = 0; m < 5; ++m) modes[flightModeName(static_cast<FlightMode>(m))] = mode_seconds[m];
+  for (int m = 0; m < 5; ++m) modes[flightModeName(static_cast<FlightMode>(m))] = mode_seconds_[m];
   j["mode_seconds"] = modes;
+  const StageTimes& times = times_;
   j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
                         {"map", times.map},           {"metrics", times.metrics},
                         {"planning", times.planning}, {"physics", times.physics},
                         {"output", times.output}};
-  const MapMetrics& m = tracker.metrics();
-  j["final"] = {{"spatial_entropy", map.spatialEntropy()},
-                {"thermal_entropy", map.thermalEntropy()},
-                {"spatial_gain", h0_spatial - map.spatialEntropy()},
-                {"thermal_gain", h0_thermal - map.thermalEntropy()},
+  const MapMetrics& m = tracker_.metrics();
+  j["final"] = {{"spatial_entropy", map_.spatialEntropy()},
+                {"thermal_entropy", map_.thermalEntropy()},
+                {"spatial_gain", h0_spatial_ - map_.spatialEntropy()},
+                {"thermal_gain", h0_thermal_ - map_.thermalEntropy()},
                 {"surface_coverage", m.surface_coverage},
                 {"thermal_coverage", m.thermal_coverage},
                 {"thermal_rmse",
                  std::isnan(m.thermal_rmse) ? nlohmann::json() : nlohmann::json(m.thermal_rmse)}};
   nlohmann::json sources = nlohmann::json::array();
-  for (std::size_t i = 0; i < scene.sources().size(); ++i) {
-    const SourceInfo& s = scene.sources()[i];
+  for (std::size_t i = 0; i < scene_.sources().size(); ++i) {
+    const SourceInfo& s = scene_.sources()[i];
     const double first = i < m.source_first_observed.size() ? m.source_first_observed[i] : NAN;
     sources.push_back(
         {{"name", s.name},
          {"kind", s.kind},
          {"position", {s.position.x(), s.position.y(), s.position.z()}},
          {"cells",
-          i < tracker.truth().source_cells.size() ? tracker.truth().source_cells[i].size() : 0},
+          i < tracker_.truth().source_cells.size() ? tracker_.truth().source_cells[i].size() : 0},
          {"first_found_t", std::isnan(first) ? nlohmann::json() : nlohmann::json(first)}});
   }
   j["sources"] = sources;
   j["scene"] = {
-      {"mesh", config.scene.mesh},
-      {"triangles", scene.mesh().numTriangles()},
-      {"bounds_min", {scene.boundsMin().x(), scene.boundsMin().y(), scene.boundsMin().z()}},
-      {"bounds_max", {scene.boundsMax().x(), scene.boundsMax().y(), scene.boundsMax().z()}}};
-  j["warnings"] = warnings;
-  j["config"] = nlohmann::json::parse(configToJson(config));
-  writeFileAtomic(dir + "summary.json", j.dump(2) + "\n");
-  return result;
+      {"mesh", config_.scene.mesh},
+      {"triangles", scene_.mesh().numTriangles()},
+      {"bounds_min", {scene_.boundsMin().x(), scene_.boundsMin().y(), scene_.boundsMin().z()}},
+      {"bounds_max", {scene_.boundsMax().x(), scene_.boundsMax().y(), scene_.boundsMax().z()}}};
+  j["warnings"] = warnings_;
+  j["config"] = nlohmann::json::parse(configToJson(config_));
+  writeFileAtomic(dir_ + "summary.json", j.dump(2) + "\n");
+}
+
+}  // namespace
+
+RunResult runExperiment(const ExperimentConfig& config, const RunOptions& options) {
+  Run run(config, options);
+  const double dt = 1.0 / config.vehicle.physics_rate_hz;
+  double t = 0.0;
+  bool interrupted = false;
+  for (std::int64_t k = 0; k <= run.totalSteps(); ++k) {
+    t = k * dt;
+    if (run.frameDue(k)) {
+      run.sense(t);
+      run.integrate(t);
+      run.record(t);
+      if ((interrupted = run.interrupted())) break;
+    }
+    if (k == run.totalSteps()) break;
+    if (run.planDue(t)) run.plan(t);
+    if (!run.fly(k, t)) {
+      t += dt;  // the crash happened during this step
+      break;
+    }
+    run.progress(k, t);
+  }
+  return run.finish(t, interrupted);
 }
 
 }  // namespace mmx
