@@ -251,6 +251,7 @@ class Run {
   bool escaping_ = false;                     // flying a recovery's escape path
   FlightMode flying_ = FlightMode::kLocal;    // the mode of the last plan
   double mode_seconds_[5] = {0, 0, 0, 0, 0};  // per FlightMode
+  int mode_switches_ = 0;
 
   // Safety and search metrics.
   SafetyStats safety_;
@@ -433,6 +434,7 @@ void Run::plan(double t) {
   }
   replan_now_ = false;
   stuck_ = plan.moves == 0 && !plan.escape && plan.mode != FlightMode::kGlobal;
+  mode_switches_ += plan.mode != flying_;
   flying_ = plan.mode;
   const double wall_ms = 1e3 * secondsSince(w0);
   ++result_.plans;
@@ -587,6 +589,7 @@ void Run::writeSummary() {
   nlohmann::json modes;
   for (int m = 0; m < 5; ++m) modes[flightModeName(static_cast<FlightMode>(m))] = mode_seconds_[m];
   j["mode_seconds"] = modes;
+  j["mode_switches"] = mode_switches_;
   const StageTimes& times = times_;
   j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
                         {"map", times.map},           {"metrics", times.metrics},
