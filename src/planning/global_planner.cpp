@@ -73,18 +73,34 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   out.targets = static_cast<int>(targets.size());
   if (targets.empty()) return out;
 
-  // 2. The box: start and every target with its viewpoints, in the altitude band.
+  // 2. The box: start and the targets with their viewpoints, in the altitude band; targets
+  // are added nearest first while the box stays within kMaxCells (its state, distances and
+  // parents take 13 bytes a cell: 52 MB at most, whatever the scene's size).
+  constexpr double kMaxCells = 4.0e6;
   const Vec3 reach = Vec3::Constant(config_.view_distance_max) + axes + Vec3::Constant(2 * res);
+  const double z_band_lo = std::min(fc.z_min, p_rest.z()) - axes.z() - 2 * res;
+  const double z_band_hi = std::max(fc.z_max, p_rest.z()) + axes.z() + 2 * res;
+  auto cellsOf = [&](Vec3 a, Vec3 b, Vec3i& c_a, Vec3i& c_b) {
+    a.z() = std::max(a.z(), z_band_lo);
+    b.z() = std::min(b.z(), z_band_hi);
+    c_a = mg.cellOf(a).cwiseMax(Vec3i::Zero());
+    c_b = mg.cellOf(b).cwiseMin(mg.dims - Vec3i::Ones());
+    const Vec3i n = (c_b - c_a + Vec3i::Ones()).cwiseMax(Vec3i::Zero());
+    return static_cast<double>(n.x()) * n.y() * n.z();
+  };
   Vec3 lo = p_rest - axes - Vec3::Constant(2 * res), hi = p_rest + axes + Vec3::Constant(2 * res);
-  for (const TargetCluster* c : targets) {
-    lo = lo.cwiseMin(c->centroid - reach);
-    hi = hi.cwiseMax(c->centroid + reach);
+  Vec3i c_lo, c_hi;
+  size_t kept = 0;
+  for (; kept < targets.size(); ++kept) {
+    const Vec3 a = lo.cwiseMin(targets[kept]->centroid - reach);
+    const Vec3 b = hi.cwiseMax(targets[kept]->centroid + reach);
+    if (cellsOf(a, b, c_lo, c_hi) > kMaxCells) break;
+    lo = a;
+    hi = b;
   }
-  lo.z() = std::max(lo.z(), std::min(fc.z_min, p_rest.z()) - axes.z() - 2 * res);
-  hi.z() = std::min(hi.z(), std::max(fc.z_max, p_rest.z()) + axes.z() + 2 * res);
-  const Vec3i c_lo = mg.cellOf(lo).cwiseMax(Vec3i::Zero());
-  const Vec3i c_hi = mg.cellOf(hi).cwiseMin(mg.dims - Vec3i::Ones());
-  if ((c_hi.array() < c_lo.array()).any()) return out;
+  targets.resize(kept);
+  out.targets = static_cast<int>(targets.size());
+  if (targets.empty() || cellsOf(lo, hi, c_lo, c_hi) <= 0.0) return out;
   LocalBlockedGrid local;
   local.map_offset = c_lo;
   local.geometry =
