@@ -60,10 +60,10 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
       ++pilot.global_handbacks;
       return out;
     } else {
+      // The global move goes on; the local plan stays in `committed` for the runner to take
+      // should the move turn out blocked on this map.
       out.mode = FlightMode::kGlobal;
       out.keep_reference = true;
-      out.committed = Trajectory();
-      out.escape = false;
       return out;
     }
   }

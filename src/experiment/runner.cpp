@@ -391,9 +391,12 @@ void Run::plan(double t) {
   PlanOutcome plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
   const double replan_period = config_.planner.replan_period;
   if (plan.keep_reference && !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
-    // The global move got blocked: end it, fall back below, retry a global move next.
+    // The global move got blocked: end it, take this step's local plan (or fall back below),
+    // and look for a global move again at the next plan.
     plan.keep_reference = false;
-    plan.mode = FlightMode::kFallback;
+    plan.mode = plan.committed.empty() ? FlightMode::kFallback
+                : plan.escape          ? FlightMode::kRecovery
+                                       : FlightMode::kLocal;
     pilot_.global_active = false;
     pilot_.dry_plans = config_.global.dry_plans;
   }

@@ -68,7 +68,9 @@ struct PlanOutcome {
   double duration = 0.0;        // of the whole chosen candidate (s)
   double rate = 0.0;            // gain_total / duration (bits/s)
   PolyPiece stop_now;           // the hardest stop from the start within the limits (emergency)
-  bool keep_reference = false;  // a global move goes on: keep flying the current reference
+  // A global move goes on: keep flying the current reference (`committed` then holds this
+  // step's local plan, for the runner to take if the move is blocked).
+  bool keep_reference = false;
   bool global_tried = false;    // this plan looked for a global move
   GlobalPlan global;            // what it found (global.found: the move started)
 };
