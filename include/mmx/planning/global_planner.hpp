@@ -53,7 +53,7 @@ struct GlobalConfig {
   int viewpoints_per_target = 3;
   int max_targets = 256;        // the clusters nearest to the vehicle (straight line) considered
   double search_radius = 40.0;  // m: half-size of the searched box around the vehicle
-  double max_speed = 0.6;       // m/s along a global path (at most the lattice's limit)
+  double max_speed = 1.0;       // m/s along a global path (at most the lattice's limit)
   int visit_limit = 2;          // a cluster bin chosen this often is given up
 
   template <class V>
