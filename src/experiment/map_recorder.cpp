@@ -1,5 +1,6 @@
 #include "mmx/experiment/map_recorder.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -29,11 +30,17 @@ MapRecorder::MapRecorder(const VoxelMap& map, double every, const std::string& p
   if (n > std::int64_t(std::numeric_limits<std::uint32_t>::max()))
     throw OutputError(path + ": the map has more cells than a 32-bit index addresses");
   file_ = std::make_unique<AtomicFile>(path, true);
-  // Before the first frame every cell is unknown: its stored values are the ones to diff
-  // against (log-odds at the prior, no temperature).
-  log_odds_.assign(map.logOddsData(), map.logOddsData() + n);
-  temperature_.assign(map.thermalMeanData(), map.thermalMeanData() + n);
-  flags_.assign(map.flagsData(), map.flagsData() + n);
+  // The map as it is now is what the first record diffs against: the blocks already written
+  // copied, every other block at the prior (copied when first allocated).
+  static_assert(sizeof(Snapshot::flags) == CellBlock::kCells, "snapshot of one block");
+  snapshot_.resize(static_cast<std::size_t>(map.blocks().numBlocks()));
+  map.blocks().forEachAllocated([&](std::int64_t b, const CellBlock& blk) {
+    auto& snap = snapshot_[static_cast<std::size_t>(b)];
+    snap = std::make_unique<Snapshot>();
+    std::memcpy(snap->log_odds, blk.log_odds, sizeof snap->log_odds);
+    std::memcpy(snap->temperature, blk.thermal_mean, sizeof snap->temperature);
+    std::memcpy(snap->flags, blk.flags, sizeof snap->flags);
+  });
   const GridGeometry& g = map.geometry();
   std::vector<char> h;
   h.insert(h.end(), {'M', 'M', 'X', 'M', 'A', 'P', 'C', '1'});
@@ -59,30 +66,51 @@ void MapRecorder::commit(const VoxelMap& map, double t) {
 }
 
 void MapRecorder::record(const VoxelMap& map, double t) {
-  const std::int64_t n = map.numCells();
-  const float* lo = map.logOddsData();
-  const float* temp = map.thermalMeanData();
-  const std::uint8_t* fl = map.flagsData();
+  // Only allocated blocks can differ from the snapshot (a block never written is at the
+  // prior, as its snapshot); the changes go out in flat-index order.
+  const CellBlocks& blocks = map.blocks();
+  changes_.clear();
+  blocks.forEachAllocated([&](std::int64_t b, const CellBlock& blk) {
+    auto& snap = snapshot_[static_cast<std::size_t>(b)];
+    if (!snap) {
+      snap = std::make_unique<Snapshot>();
+      for (int o = 0; o < CellBlock::kCells; ++o) {
+        snap->log_odds[o] = static_cast<float>(map.config().log_odds_prior);
+        snap->temperature[o] = std::numeric_limits<float>::quiet_NaN();
+        snap->flags[o] = 0;
+      }
+    }
+    const Vec3i lo = blocks.blockOrigin(b);
+    const Vec3i hi = (lo + Vec3i::Constant(CellBlock::kEdge)).cwiseMin(map.geometry().dims);
+    for (int z = lo.z(); z < hi.z(); ++z)
+      for (int y = lo.y(); y < hi.y(); ++y)
+        for (int x = lo.x(); x < hi.x(); ++x) {
+          const int o = CellBlock::offset(x, y, z);
+          if (blk.flags[o] == snap->flags[o] && sameBits(blk.log_odds[o], snap->log_odds[o]) &&
+              sameBits(blk.thermal_mean[o], snap->temperature[o]))
+            continue;
+          snap->log_odds[o] = blk.log_odds[o];
+          snap->temperature[o] = blk.thermal_mean[o];
+          snap->flags[o] = blk.flags[o];
+          changes_.push_back({static_cast<std::uint32_t>(map.geometry().index(x, y, z)),
+                              blk.log_odds[o], blk.thermal_mean[o], blk.flags[o]});
+        }
+  });
+  std::sort(changes_.begin(), changes_.end(),
+            [](const Change& a, const Change& b) { return a.index < b.index; });
   buffer_.clear();
-  std::uint32_t changed = 0;
+  const std::uint32_t changed = static_cast<std::uint32_t>(changes_.size());
   put(buffer_, t);
-  put(buffer_, changed);  // patched below
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (fl[i] == flags_[i] && sameBits(lo[i], log_odds_[i]) && sameBits(temp[i], temperature_[i]))
-      continue;
-    log_odds_[i] = lo[i];
-    temperature_[i] = temp[i];
-    flags_[i] = fl[i];
-    put(buffer_, static_cast<std::uint32_t>(i));
-    put(buffer_, lo[i]);
-    put(buffer_, (fl[i] & VoxelMap::kTemperature) ? temp[i] : std::nanf(""));
-    put(buffer_, fl[i]);
-    ++changed;
+  put(buffer_, changed);
+  for (const Change& c : changes_) {
+    put(buffer_, c.index);
+    put(buffer_, c.log_odds);
+    put(buffer_, (c.flags & VoxelMap::kTemperature) ? c.temperature : std::nanf(""));
+    put(buffer_, c.flags);
   }
   // An empty record is still worth its 12 bytes on the schedule (the replay's clock), but
   // not as the last one.
   if (changed == 0 && records_ > 0 && t + 1e-9 < next_t_) return;
-  std::memcpy(buffer_.data() + sizeof(double), &changed, sizeof(changed));
   file_->stream().write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
   ++records_;
 }

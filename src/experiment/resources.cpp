@@ -20,10 +20,6 @@ constexpr double kBytesPerPixel = 64;       // ray, direction, range, temperatur
 constexpr double kBytesPerBeamCell = 64;    // ViewScratch: p, mu, sigma, var, range, flags, cells
 constexpr double kBytesPerSample = 2 * 24;  // a Vec3 in the tree and in each plan's copy
 constexpr double kBytesPerTriangle = 128;   // indices, source, ~1.5 vertices, Embree BVH
-// Per map cell beyond the grid itself: the planner's predicted probability (double) and,
-// per planner thread, two count-once stamps (uint32).
-constexpr double kPlannerBytesPerCell = 8;
-constexpr double kMarkBytesPerCellThread = 8;
 
 std::string num(double x) {
   std::ostringstream s;
@@ -213,10 +209,12 @@ std::vector<ResourceItem> estimateResources(const ExperimentConfig& c, const Sce
                    "inserted heat-source triangles", triangles * kBytesPerTriangle});
 
   if (scene) {
+    // The map's storage is allocated as cells are observed (bounded by the budget during
+    // the run, VoxelMap); what is known up front is the block table over the whole grid.
     const double cells = gridCells(c.map, *scene);
-    items.push_back({"map.resolution", "map grid",
-                     cells * (static_cast<double>(VoxelMap::kBytesPerCell) + kPlannerBytesPerCell +
-                              kMarkBytesPerCellThread * threads)});
+    items.push_back(
+        {"map.resolution", "map grid block table",
+         cells / CellBlock::kCells * static_cast<double>(CellBlocks::kTableEntryBytes)});
   }
   return items;
 }

@@ -1,15 +1,11 @@
 #include "mmx/info/view_gain.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace mmx {
 namespace {
-
-inline double probabilityOf(const MapView& map, std::size_t i) {
-  if (map.probability) return map.probability[i];
-  return predictedProbability(map, static_cast<std::int64_t>(i));
-}
 
 // Camera-frame unit rays of every stride-th pixel per axis, centred in each stride block.
 std::vector<Vec3> stridedRays(const PinholeModel& m, int stride) {
@@ -23,28 +19,48 @@ std::vector<Vec3> stridedRays(const PinholeModel& m, int stride) {
 }  // namespace
 
 double predictedProbability(const MapView& map, std::int64_t i) {
-  const std::size_t u = static_cast<std::size_t>(i);
-  const float l = map.log_odds[u];
-  if (l <= map.saturated_free_log_odds && (map.flags[u] & map.known_flag)) return 0.0;
+  int o;
+  const CellBlock* b = map.cells->cell(i, o);
+  const float l = b->log_odds[o];
+  if (l <= map.saturated_free_log_odds && (b->flags[o] & map.known_flag)) return 0.0;
   return 1.0 - 1.0 / (1.0 + std::exp(static_cast<double>(l)));  // eq. (2)
 }
 
-void predictProbabilities(const MapView& map, std::vector<double>& out) {
-  const std::int64_t n = map.geometry.numCells();
-  out.resize(static_cast<std::size_t>(n));
-#pragma omp parallel for schedule(static)
-  for (std::int64_t i = 0; i < n; ++i)
-    out[static_cast<std::size_t>(i)] = predictedProbability(map, i);
+void CellSet::clear() {
+  size_ = 0;
+  if (++current_ == 0) {  // generations wrapped: forget every slot once
+    std::fill(gen_.begin(), gen_.end(), 0u);
+    current_ = 1;
+  }
 }
 
-void ViewMarks::reset(std::int64_t num_cells) {
-  const std::size_t n = static_cast<std::size_t>(num_cells);
-  if (occupancy.size() != n || current == std::numeric_limits<std::uint32_t>::max()) {
-    occupancy.assign(n, 0);
-    thermal.assign(n, 0);
-    current = 0;
+void CellSet::insert(std::int64_t i) {
+  if (2 * (size_ + 1) > key_.size()) grow();
+  for (std::size_t s = slot(i);; s = (s + 1) & mask_) {
+    if (gen_[s] != current_) {
+      gen_[s] = current_;
+      key_[s] = i;
+      ++size_;
+      return;
+    }
+    if (key_[s] == i) return;
   }
-  ++current;
+}
+
+void CellSet::grow() {
+  std::vector<std::int64_t> live;
+  live.reserve(size_);
+  for (std::size_t s = 0; s < key_.size(); ++s)
+    if (gen_[s] == current_) live.push_back(key_[s]);
+  const std::size_t cap = std::max<std::size_t>(1024, 2 * key_.size());
+  key_.assign(cap, 0);
+  gen_.assign(cap, 0);
+  current_ = 1;
+  mask_ = cap - 1;
+  shift_ = 64;
+  for (std::size_t c = cap; c > 1; c >>= 1) --shift_;
+  size_ = 0;
+  for (const std::int64_t i : live) insert(i);
 }
 
 ViewGain::ViewGain(const ViewGainConfig& config, const CameraConfig& tof,
@@ -81,26 +97,39 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   double* mu_out = s.mu.data();
   double* sigma_out = s.sigma.data();
   // Gather the cells up to max range, stopping after the first near-certain one (the cells
-  // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2).
-  traverseSegment(map.geometry, o + r0 * d, o + tof_.max_range * d,
-                  [&](std::int64_t i, double t0, double t1) {
-                    double p = probabilityOf(map, static_cast<std::size_t>(i));
-                    // Count-once: a cell seen by an earlier view of the candidate is predicted
-                    // known: free unless it was likely occupied.
-                    if (marks && marks->occupancy[static_cast<std::size_t>(i)] == marks->current)
-                      p = p > 0.5 ? 1.0 : 0.0;
-                    // A certainly free cell is no event and leaves every product unchanged
-                    // (q = 1, (1 - p)^2 / q = 1): dropping it is exact and keeps explored
-                    // space cheap.
-                    if (p == 0.0) return true;
-                    const double mu = r0 + 0.5 * (t0 + t1);
-                    p_out[n] = p;
-                    mu_out[n] = mu;
-                    sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu;
-                    ++n;
-                    if (marks) s.seen_occupancy.push_back(i);
-                    return p < stop;
-                  });
+  // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2). One block lookup per block
+  // crossed; p(o) through the memo (no per-plan pass over the map).
+  const CellBlocks& cells = *map.cells;
+  const float saturated = map.saturated_free_log_odds;
+  const std::uint8_t known = map.known_flag;
+  std::int64_t cached = -1;
+  const CellBlock* blk = nullptr;
+  traverseCells(map.geometry, o + r0 * d, o + tof_.max_range * d,
+                [&](const GridCell& c, double t0, double t1) {
+                  const std::int64_t b = cells.blockOf(c.x, c.y, c.z);
+                  if (b != cached) {
+                    cached = b;
+                    blk = cells.block(b);
+                  }
+                  const int off = CellBlock::offset(c.x, c.y, c.z);
+                  const float l = blk->log_odds[off];
+                  double p = l <= saturated && (blk->flags[off] & known) ? 0.0 : s.probability(l);
+                  const std::int64_t i = c.index;
+                  // Count-once: a cell seen by an earlier view of the candidate is predicted
+                  // known: free unless it was likely occupied.
+                  if (marks && marks->occupancy.contains(i)) p = p > 0.5 ? 1.0 : 0.0;
+                  // A certainly free cell is no event and leaves every product unchanged
+                  // (q = 1, (1 - p)^2 / q = 1): dropping it is exact and keeps explored
+                  // space cheap.
+                  if (p == 0.0) return true;
+                  const double mu = r0 + 0.5 * (t0 + t1);
+                  p_out[n] = p;
+                  mu_out[n] = mu;
+                  sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu;
+                  ++n;
+                  if (marks) s.seen_occupancy.push_back(i);
+                  return p < stop;
+                });
   if (n == 0) return 0.0;
   CsqmiBeam beam;
   beam.p = p_out;
@@ -125,17 +154,27 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d,
   const bool cmi = config_.strategy == Strategy::kCmiMi;
   const double r0 = thermal_.min_range;
   const double stop = config_.stop_probability;
-  traverseSegment(
+  const CellBlocks& cells = *map.cells;
+  std::int64_t cached = -1;
+  const CellBlock* blk = nullptr;
+  traverseCells(
       map.geometry, o + r0 * d, o + thermal_.max_range * d,
-      [&](std::int64_t i, double t0, double t1) {
-        const std::size_t ui = static_cast<std::size_t>(i);
-        const float l = map.log_odds[ui];
-        double p = probabilityOf(map, ui);
-        const bool known_occupied = (map.flags[ui] & map.known_flag) && l > map.occupied_log_odds;
-        if (marks && marks->occupancy[ui] == marks->current) p = p > 0.5 ? 1.0 : 0.0;
+      [&](const GridCell& c, double t0, double t1) {
+        const std::int64_t b = cells.blockOf(c.x, c.y, c.z);
+        if (b != cached) {
+          cached = b;
+          blk = cells.block(b);
+        }
+        const int off = CellBlock::offset(c.x, c.y, c.z);
+        const std::int64_t i = c.index;
+        const float l = blk->log_odds[off];
+        const bool is_known = blk->flags[off] & map.known_flag;
+        double p = l <= map.saturated_free_log_odds && is_known ? 0.0 : s.probability(l);
+        const bool known_occupied = is_known && l > map.occupied_log_odds;
+        if (marks && marks->occupancy.contains(i)) p = p > 0.5 ? 1.0 : 0.0;
         if (p == 0.0) return true;  // no event, no factor: exact to drop (see tofBeam)
-        double var = map.thermal_var[ui];
-        if (marks && marks->thermal[ui] == marks->current) var = 0.0;  // already credited
+        double var = blk->thermal_var[off];
+        if (marks && marks->thermal.contains(i)) var = 0.0;  // already credited
         const double range = r0 + 0.5 * (t0 + t1);
         std::uint8_t f = known_occupied ? kCellKnownOccupied : 0;
         if (cmi) {
@@ -205,10 +244,8 @@ GainTerms ViewGain::score(const MapView& map, const Isometry3& T_world_body, Vie
     g.m_o_given_z = th.m_o_given_z * thermal_scale_;
   }
   if (marks) {
-    for (std::int64_t i : s.seen_occupancy)
-      marks->occupancy[static_cast<std::size_t>(i)] = marks->current;
-    for (std::int64_t i : s.seen_thermal)
-      marks->thermal[static_cast<std::size_t>(i)] = marks->current;
+    for (std::int64_t i : s.seen_occupancy) marks->occupancy.insert(i);
+    for (std::int64_t i : s.seen_thermal) marks->thermal.insert(i);
   }
   return g;
 }

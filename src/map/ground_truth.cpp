@@ -169,10 +169,8 @@ GroundTruthTracker::GroundTruthTracker(GroundTruth truth, const MetricsConfig& c
 const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
   const std::int64_t n_cells = map.numCells();
   const float threshold = static_cast<float>(config_.thermal_variance_threshold);
-  const float* var = map.thermalVarianceData();
-  const float* mean = map.thermalMeanData();
   auto temperatureKnown = [&](std::int64_t i) {
-    return map.hasTemperature(i) && var[i] < threshold;
+    return map.hasTemperature(i) && map.thermalVariance(i) < threshold;
   };
 
   std::int64_t occupied = 0, known_temperature = 0, estimated = 0;
@@ -184,7 +182,7 @@ const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
     occupied += map.occupied(i);
     known_temperature += temperatureKnown(i);
     if (map.hasTemperature(i)) {
-      const double e = static_cast<double>(mean[i]) - truth_.temperature[k];
+      const double e = static_cast<double>(map.thermalMean(i)) - truth_.temperature[k];
       squared_error += e * e;
       ++estimated;
     }

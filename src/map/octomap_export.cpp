@@ -2,8 +2,10 @@
 
 #include <octomap/OcTree.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
 #include "mmx/map/voxel_map.hpp"
 
@@ -28,8 +30,13 @@ std::int64_t writeOctomapBinary(const VoxelMap& map, std::ostream& out) {
       throw std::runtime_error("map.bt: the map lies outside OctoMap's key range");
   }
   std::int64_t written = 0;
-  for (std::int64_t i = 0; i < map.numCells(); ++i) {
-    if (!map.known(i)) continue;
+  // Known cells lie in allocated blocks; inserted in flat-index order.
+  std::vector<std::int64_t> known;
+  map.blocks().forEachAllocatedCell([&](std::int64_t i, const CellBlock& b, int o) {
+    if (b.flags[o] & VoxelMap::kKnown) known.push_back(i);
+  });
+  std::sort(known.begin(), known.end());
+  for (const std::int64_t i : known) {
     const Vec3i c = g.coords(i);
     const octomap::OcTreeKey key(static_cast<octomap::key_type>(c.x() + offset.x()),
                                  static_cast<octomap::key_type>(c.y() + offset.y()),

@@ -45,9 +45,13 @@ void putLittleEndian(std::ostream& out, T value) {
 
 std::int64_t writePly(const VoxelMap& map, std::ostream& out, const PlyOptions& options) {
   const GridGeometry& g = map.geometry();
+  // Occupied cells are known, so they lie in allocated blocks; in flat-index order.
   std::vector<std::int64_t> cells;
-  for (std::int64_t i = 0; i < map.numCells(); ++i)
-    if (map.occupied(i)) cells.push_back(i);
+  map.blocks().forEachAllocatedCell([&](std::int64_t i, const CellBlock& b, int o) {
+    if ((b.flags[o] & VoxelMap::kKnown) && b.log_odds[o] > map.occupiedLogOdds())
+      cells.push_back(i);
+  });
+  std::sort(cells.begin(), cells.end());
 
   out << "ply\n"
       << "format " << (options.binary ? "binary_little_endian" : "ascii") << " 1.0\n"

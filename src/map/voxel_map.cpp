@@ -42,13 +42,11 @@ inline std::int64_t memoQuanta(std::atomic<std::uint64_t>* memo, int memo_bits, 
 }  // namespace
 
 // The free-space (miss) update of a range of beams, kept out of integrate() so that the
-// traversal loop gets the registers to itself: raw channel pointers copied into locals,
-// nothing that a store to the flags could alias.
+// traversal loop gets the registers to itself: pointers copied into locals, nothing that a
+// store to the flags could alias.
 struct VoxelMap::MissKernel {
   GridGeometry geometry;
-  float* log_odds;
-  std::uint8_t* flags;
-  std::atomic<std::uint32_t>* stamp;
+  CellBlocks* blocks;
   std::atomic<std::uint64_t>* memo;
   std::uint32_t miss_tag;  // hit tag = miss_tag - 1
   float step, lmin, lmax;
@@ -56,43 +54,60 @@ struct VoxelMap::MissKernel {
 
   // Beams [begin, end) from o to ends[k] where clears[k]; kAtomic claims cells with a
   // compare-and-swap (several threads), else with a plain store. Two loops: the traversal
-  // only claims cells (stamp test, tag, index into `claimed`), then the claimed cells are
-  // updated, which keeps the traversal loop small enough for the registers.
+  // only claims cells (block lookup once per block crossed, allocating it on first write,
+  // stamp test, tag), then the claimed cells are updated, which keeps the traversal loop
+  // small enough for the registers.
   template <bool kAtomic>
   void run(const Vec3& o, const Vec3* ends, const std::uint8_t* clears, int begin, int end,
-           std::vector<std::int64_t>& claimed, std::vector<std::int64_t>& changed,
+           std::vector<Claim>& claimed, std::vector<std::int64_t>& changed,
            std::int64_t& entropy_delta, std::int64_t& count) const {
     claimed.clear();
-    std::atomic<std::uint32_t>* const st = stamp;
+    CellBlocks* const bl = blocks;
     const std::uint32_t tag = miss_tag;
+    // The block ids' strides in locals: the stamp stores below are atomic, after which the
+    // compiler would reload anything read through bl.
+    const std::int64_t bdx = bl->blockDims().x();
+    const std::int64_t bplane = bdx * bl->blockDims().y();
+    constexpr int kShift = CellBlock::kShift;
+    const std::atomic<CellBlock*>* const table = bl->table();
+    const CellBlock* const prior = bl->priorBlock();
     for (int k = begin; k < end; ++k) {
       if (!clears[k]) continue;
-      traverseSegment(geometry, o, ends[k], [st, tag, &claimed](std::int64_t i, double, double) {
-        std::uint32_t seen = st[i].load(std::memory_order_relaxed);
-        if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
-        if (kAtomic) {
-          if (!st[i].compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
-        } else {
-          st[i].store(tag, std::memory_order_relaxed);
-        }
-        claimed.push_back(i);
-        return true;
-      });
+      traverseCells(
+          geometry, o, ends[k],
+          [bl, table, prior, tag, bdx, bplane, &claimed](const GridCell& c, double, double) {
+            // One table load per cell (an L1 hit), the block allocated on first write.
+            const std::int64_t b =
+                (c.z >> kShift) * bplane + (c.y >> kShift) * bdx + (c.x >> kShift);
+            CellBlock* blk = table[b].load(std::memory_order_acquire);
+            if (blk == prior) blk = bl->touch(b);
+            const int off = CellBlock::offset(c.x, c.y, c.z);
+            std::atomic<std::uint32_t>& st = blk->stamp[off];
+            std::uint32_t seen = st.load(std::memory_order_relaxed);
+            if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
+            if (kAtomic) {
+              if (!st.compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
+            } else {
+              st.store(tag, std::memory_order_relaxed);
+            }
+            claimed.push_back({blk, off});
+            return true;
+          });
     }
     // The miss update of each claimed cell, eq. (3).
-    float* const lo = log_odds;
-    std::uint8_t* const fl = flags;
     auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
     std::int64_t delta = 0;
-    for (const std::int64_t i : claimed) {
-      const bool was_known = fl[i] & kKnown;
-      fl[i] |= kKnown;
-      const float before = lo[i];
+    for (const Claim& cl : claimed) {
+      std::uint8_t& fl = cl.block->flags[cl.offset];
+      float& lo = cl.block->log_odds[cl.offset];
+      const bool was_known = fl & kKnown;
+      fl |= kKnown;
+      const float before = lo;
       const float after = std::clamp(before + step, lmin, lmax);
-      lo[i] = after;
+      lo = after;
       if (!was_known || (before < free_lo) != (after < free_lo) ||
           (before > occ_lo) != (after > occ_lo))
-        changed.push_back(i);
+        changed.push_back(geometry.index(cl.block->cellAt(cl.offset)));
       delta += memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
                memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
     }
@@ -137,15 +152,22 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
     cells *= n;
     dims[a] = n > 2e9 ? 0 : static_cast<int>(n);
   }
-  const double bytes_needed = cells * static_cast<double>(kBytesPerCell);
+  // The storage to start with: the block table (8 bytes per 8^3 cells) and the prior block.
+  double table_entries = 1.0;
+  for (int a = 0; a < 3; ++a)
+    table_entries *=
+        std::ceil(std::max(1.0, std::ceil(extent[a] / c.resolution - 1e-9)) / CellBlock::kEdge);
+  const double bytes_needed = table_entries * static_cast<double>(CellBlocks::kTableEntryBytes) +
+                              static_cast<double>(CellBlocks::kBlockBytes);
   const double budget = c.memory_budget_mb * 1024.0 * 1024.0;
   if (bytes_needed > budget || dims.minCoeff() == 0) {
     std::ostringstream s;
     s << "map: a grid of " << std::ceil(extent.x() / c.resolution) << " x "
       << std::ceil(extent.y() / c.resolution) << " x " << std::ceil(extent.z() / c.resolution)
-      << " cells at resolution " << c.resolution << " m needs " << bytes_needed << " bytes ("
-      << bytes_needed / (1024.0 * 1024.0) << " MiB), over the memory budget of " << budget
-      << " bytes (memory_budget_mb = " << c.memory_budget_mb << ")";
+      << " cells (" << cells << ") at resolution " << c.resolution << " m needs a block table of "
+      << bytes_needed << " bytes (" << bytes_needed / (1024.0 * 1024.0)
+      << " MiB) before any cell is stored, over the memory "
+      << "budget of " << budget << " bytes (memory_budget_mb = " << c.memory_budget_mb << ")";
     throw MapBudgetError(s.str(), static_cast<std::int64_t>(std::min(bytes_needed, 9.0e18)),
                          static_cast<std::int64_t>(std::min(budget, 9.0e18)));
   }
@@ -159,32 +181,49 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
   occupied_log_odds_ = logit(c.occupied_probability);
   free_log_odds_ = logit(c.free_probability);
 
-  const std::size_t n = static_cast<std::size_t>(geometry_.numCells());
-  log_odds_.assign(n, l0_);
-  flags_.assign(n, 0);
-  thermal_mean_.assign(n, std::numeric_limits<float>::quiet_NaN());
-  thermal_var_.assign(n, static_cast<float>(c.thermal_prior_variance));
-  stamp_.reset(new std::atomic<std::uint32_t>[n]);
-  for (std::size_t i = 0; i < n; ++i) stamp_[i].store(0, std::memory_order_relaxed);
+  blocks_ = CellBlocks(geometry_, l0_, static_cast<float>(c.thermal_prior_variance));
 
   entropy_memo_.reset(new std::atomic<std::uint64_t>[kMemoSize]);
   for (std::size_t k = 0; k < kMemoSize; ++k)
     entropy_memo_[k].store(kMemoEmpty, std::memory_order_relaxed);
 
-  spatial_entropy_q_ = static_cast<std::int64_t>(n) * spatialQuanta(l0_);
-  thermal_entropy_q_ = static_cast<std::int64_t>(n) * thermalQuanta(thermal_var_[0]);
+  const std::int64_t n = geometry_.numCells();
+  spatial_entropy_q_ = n * spatialQuanta(l0_);
+  thermal_entropy_q_ = n * thermalQuanta(static_cast<float>(c.thermal_prior_variance));
+}
+
+void VoxelMap::checkBudget() const {
+  const double budget = config_.memory_budget_mb * 1024.0 * 1024.0;
+  const double bytes = static_cast<double>(blocks_.bytes());
+  if (bytes <= budget) return;
+  std::ostringstream s;
+  s << "map: the observed volume needs " << blocks_.allocatedBlocks() << " blocks of "
+    << CellBlock::kCells << " cells, " << bytes << " bytes (" << bytes / (1024.0 * 1024.0)
+    << " MiB) with the block table, over the memory budget of " << budget
+    << " bytes (memory_budget_mb = " << config_.memory_budget_mb << ") after " << frames_
+    << " frames";
+  throw MapBudgetError(s.str(), static_cast<std::int64_t>(bytes),
+                       static_cast<std::int64_t>(std::min(budget, 9.0e18)));
 }
 
 double VoxelMap::spatialEntropyFull() const {
-  std::int64_t q = 0;
-  for (const float l : log_odds_) q += spatialQuanta(l);
-  return fromQuanta(q);
+  // Allocated cells by their terms, every other cell of the grid at the prior.
+  std::int64_t q = 0, counted = 0;
+  blocks_.forEachAllocatedCell([&](std::int64_t, const CellBlock& b, int o) {
+    q += spatialQuanta(b.log_odds[o]);
+    ++counted;
+  });
+  return fromQuanta(q + (numCells() - counted) * spatialQuanta(l0_));
 }
 
 double VoxelMap::thermalEntropyFull() const {
-  std::int64_t q = 0;
-  for (const float v : thermal_var_) q += thermalQuanta(v);
-  return fromQuanta(q);
+  std::int64_t q = 0, counted = 0;
+  blocks_.forEachAllocatedCell([&](std::int64_t, const CellBlock& b, int o) {
+    q += thermalQuanta(b.thermal_var[o]);
+    ++counted;
+  });
+  return fromQuanta(q + (numCells() - counted) *
+                            thermalQuanta(static_cast<float>(config_.thermal_prior_variance)));
 }
 
 double VoxelMap::thermalMeasurementVariance(double p_occupied, double r_m) const {
@@ -198,10 +237,10 @@ void VoxelMap::nextStamp() {
   // observed before the last wrap-around of the tags, when every other stamp is folded to 1 so no
   // old tag can match.
   if (miss_tag_ >= 0xFFFFFFF0u) {
-    const std::size_t n = static_cast<std::size_t>(geometry_.numCells());
-    for (std::size_t i = 0; i < n; ++i)
-      if (stamp_[i].load(std::memory_order_relaxed) != 0)
-        stamp_[i].store(1, std::memory_order_relaxed);
+    blocks_.forEachAllocatedMutable([](std::int64_t, CellBlock& b) {
+      for (auto& st : b.stamp)
+        if (st.load(std::memory_order_relaxed) != 0) st.store(1, std::memory_order_relaxed);
+    });
     miss_tag_ = 1;
   }
   hit_tag_ = miss_tag_ + 1;
@@ -229,6 +268,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
                                 " values for " + std::to_string(n_tof) + " pixels");
   tof_points_world_.resize(static_cast<std::size_t>(n_tof));
   tof_hit_cell_.resize(static_cast<std::size_t>(n_tof));
+  tof_hit_block_.resize(static_cast<std::size_t>(n_tof));
+  tof_hit_offset_.resize(static_cast<std::size_t>(n_tof));
   hit_changed_.assign(static_cast<std::size_t>(n_tof), 0);
   changed_.clear();
 
@@ -237,7 +278,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
 
   // Returns, their cells, and the segments that clear free space. A range below min_range is
   // not a valid return (dropped); a range beyond max_range is no return (cleared up to
-  // max_range or dropped, config.no_return). Independent per pixel.
+  // max_range or dropped, config.no_return). Independent per pixel; a return's block is
+  // allocated here (thread-safe, the same blocks whatever the threads).
   const bool clear_no_return = config_.no_return == NoReturn::kClear;
   const double max_range = tof.max_range;
   const double min_range = tof.min_range;
@@ -260,7 +302,11 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     if (!is_return) continue;
     tof_points_world_[kk] = end;
     const Vec3i c = geometry_.cellOf(end);
-    if (geometry_.inside(c)) tof_hit_cell_[kk] = geometry_.index(c);
+    if (geometry_.inside(c)) {
+      tof_hit_cell_[kk] = geometry_.index(c);
+      tof_hit_block_[kk] = blocks_.touch(blocks_.blockOf(c.x(), c.y(), c.z()));
+      tof_hit_offset_[kk] = CellBlock::offset(c.x(), c.y(), c.z());
+    }
   }
 
   // Thermal association (Sect. III-B) before the occupancy update, because case 2 must see
@@ -311,16 +357,29 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       const Vec3 ray = R_world_th * thermal_rays_cam_[static_cast<std::size_t>(j)];
       const Vec3 end = o_th + thermal->max_range * ray;
       std::int64_t found = -1;
+      float found_log_odds = 0.0f;
+      Vec3i found_cell = Vec3i::Zero();
       const double th_min_range = thermal->min_range;
-      traverseSegment(geometry_, o_th, end, [&](std::int64_t i, double, double t1) {
-        if (t1 < th_min_range || !occupied(i)) return true;
-        found = i;
+      std::int64_t cached = -1;
+      const CellBlock* blk = nullptr;
+      traverseCells(geometry_, o_th, end, [&](const GridCell& c, double, double t1) {
+        if (t1 < th_min_range) return true;
+        const std::int64_t b = blocks_.blockOf(c.x, c.y, c.z);
+        if (b != cached) {
+          cached = b;
+          blk = blocks_.block(b);
+        }
+        const int o = CellBlock::offset(c.x, c.y, c.z);
+        if (!(blk->flags[o] & kKnown) || !(blk->log_odds[o] > occupied_log_odds_)) return true;
+        found = c.index;
+        found_log_odds = blk->log_odds[o];
+        found_cell = Vec3i(c.x, c.y, c.z);
         return false;
       });
       if (found >= 0) {
-        const double r = (geometry_.center(geometry_.coords(found)) - o_th).norm();
-        thermal_obs_.push_back(
-            {found, j, 2, s, static_cast<float>(r), static_cast<float>(probability(found))});
+        const double r = (geometry_.center(found_cell) - o_th).norm();
+        thermal_obs_.push_back({found, j, 2, s, static_cast<float>(r),
+                                static_cast<float>(probabilityFromLogOdds(found_log_odds))});
         ++stats.thermal_case2;
       }
     }
@@ -333,15 +392,17 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1) \
     reduction(+ : spatial_delta, hits)
   for (int k = 0; k < n_tof; ++k) {
-    const std::int64_t i = tof_hit_cell_[static_cast<std::size_t>(k)];
-    if (i < 0) continue;
-    std::atomic<std::uint32_t>& st = stamp_[idx(i)];
+    const std::size_t kk = static_cast<std::size_t>(k);
+    if (tof_hit_cell_[kk] < 0) continue;
+    CellBlock* const blk = tof_hit_block_[kk];
+    const int o = tof_hit_offset_[kk];
+    std::atomic<std::uint32_t>& st = blk->stamp[o];
     std::uint32_t seen = st.load(std::memory_order_relaxed);
     if (seen == hit_tag) continue;
     if (!st.compare_exchange_strong(seen, hit_tag, std::memory_order_relaxed)) continue;
-    const bool was_known = flags_[idx(i)] & kKnown;
-    flags_[idx(i)] |= kKnown;
-    float& l = log_odds_[idx(i)];
+    const bool was_known = blk->flags[o] & kKnown;
+    blk->flags[o] |= kKnown;
+    float& l = blk->log_odds[o];
     const float l_before = l;
     const std::int64_t before = spatialQuantaMemo(l);
     l = std::clamp(l + hit_step, lmin_, lmax_);
@@ -358,10 +419,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   // parallel; a cell is claimed by exactly one beam through a compare-and-swap on its
   // stamp, and the update does not depend on which beam claims it, so the result (and the
   // integer entropy sum) is the same for any number of threads.
-  const MissKernel kernel{
-      geometry_,         log_odds_.data(), flags_.data(), stamp_.get(), entropy_memo_.get(),
-      miss_tag,          miss_ - l0_,      lmin_,         lmax_,        free_log_odds_,
-      occupied_log_odds_};
+  const MissKernel kernel{geometry_, &blocks_, entropy_memo_.get(), miss_tag,          miss_ - l0_,
+                          lmin_,     lmax_,    free_log_odds_,      occupied_log_odds_};
   std::int64_t misses = 0;
   const Vec3* ends = tof_clear_end_.data();
   const std::uint8_t* clears = tof_clears_.data();
@@ -418,6 +477,7 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   // One order whatever the threads (the per-thread lists depend on the partition).
   std::sort(changed_.begin(), changed_.end());
   changed_.erase(std::unique(changed_.begin(), changed_.end()), changed_.end());
+  checkBudget();
   return stats;
 }
 
@@ -438,16 +498,19 @@ void VoxelMap::updateThermal(const ThermalObservation* obs, std::size_t n) {
   const double s = s_sum / static_cast<double>(m);
   const double sigma_r2 = r2_sum / static_cast<double>(m);
 
-  float& mean = thermal_mean_[idx(i)];
-  float& var = thermal_var_[idx(i)];
+  const Vec3i c = blocks_.coords(i);
+  CellBlock* const blk = blocks_.touch(blocks_.blockOf(c.x(), c.y(), c.z()));
+  const int o = CellBlock::offset(c.x(), c.y(), c.z());
+  float& mean = blk->thermal_mean[o];
+  float& var = blk->thermal_var[o];
   const std::int64_t before = thermalQuanta(var);
   const double var_pred = static_cast<double>(var) + config_.thermal_process_noise;
   const double g = var_pred / (var_pred + sigma_r2);  // eq. (4)
-  if (flags_[idx(i)] & kTemperature) {
+  if (blk->flags[o] & kTemperature) {
     mean = static_cast<float>(mean + g * (s - mean));  // eq. (5)
   } else {
     mean = static_cast<float>(s);  // s_hat initialised by the first observation (Sect. II-C)
-    flags_[idx(i)] |= kTemperature;
+    blk->flags[o] |= kTemperature;
   }
   var = static_cast<float>((1.0 - g) * var_pred);  // eq. (6)
   thermal_entropy_q_ += thermalQuanta(var) - before;
@@ -462,8 +525,9 @@ std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes, FreeC
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {
-        const std::int64_t i = geometry_.index(x, y, z);
-        if (flags_[idx(i)] & kKnown) continue;
+        const std::int64_t b = blocks_.blockOf(x, y, z);
+        const int o = CellBlock::offset(x, y, z);
+        if (blocks_.block(b)->flags[o] & kKnown) continue;
         // Overlapping: the cell's closest point to the centre is inside the ellipsoid;
         // contained: its farthest point (a corner) is.
         const Vec3 c = geometry_.center(Vec3i(x, y, z));
@@ -473,17 +537,19 @@ std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes, FreeC
                            : Vec3(off + Vec3::Constant(half));
         const double s = q.cwiseQuotient(semi_axes).squaredNorm();
         if (which == FreeCells::kOverlapping ? s >= 1.0 : s > 1.0) continue;
-        flags_[idx(i)] |= kKnown;
-        float& l = log_odds_[idx(i)];
+        CellBlock* const blk = blocks_.touch(b);
+        blk->flags[o] |= kKnown;
+        float& l = blk->log_odds[o];
         const std::int64_t before = spatialQuantaMemo(l);
         l = std::clamp(l + (miss_ - l0_), lmin_, lmax_);
         spatial_delta += spatialQuantaMemo(l) - before;
-        changed_.push_back(i);  // became known (z, y, x order: sorted)
+        changed_.push_back(geometry_.index(x, y, z));  // became known (z, y, x order: sorted)
         ++marked;
       }
     }
   }
   spatial_entropy_q_ += spatial_delta;
+  checkBudget();
   return marked;
 }
 

@@ -7,6 +7,23 @@
 
 namespace mmx {
 
+namespace {
+
+// Scratch of the gain prediction, one per OS thread and kept across plans: no allocation per
+// plan, no lock, and no shared mutable state in a const member (a thread scores one view at a
+// time). Its contents never change a result (buffers and a memo of a pure function).
+ViewScratch& threadScratch() {
+  thread_local ViewScratch scratch;
+  return scratch;
+}
+
+ViewMarks& threadMarks() {
+  thread_local ViewMarks marks;
+  return marks;
+}
+
+}  // namespace
+
 ViewGainConfig viewGainConfig(const PlannerConfig& c, const ThermalModel& thermal_noise) {
   ViewGainConfig v;
   v.strategy = c.strategy;
@@ -45,9 +62,7 @@ Planner::Planner(const PlannerConfig& config, const CameraConfig& tof, const Cam
 MapView Planner::mapView(const VoxelMap& map) const {
   MapView v;
   v.geometry = map.geometry();
-  v.log_odds = map.logOddsData();
-  v.flags = map.flagsData();
-  v.thermal_var = map.thermalVarianceData();
+  v.cells = &map.blocks();
   v.known_flag = VoxelMap::kKnown;
   v.occupied_log_odds = map.occupiedLogOdds();
   if (config_.saturated_free_certain)
@@ -99,15 +114,8 @@ PlanResult Planner::plan(const VoxelMap& map, const CandidateSet& set,
   return r;
 }
 
-Selection Planner::select(const MapView& map_in, const CandidateViews& c) const {
+Selection Planner::select(const MapView& map, const CandidateViews& c) const {
   Selection out;
-  // Eq. (2) once per cell for the whole step, instead of once per cell visit.
-  MapView map = map_in;
-  std::vector<double> probability;
-  if (!map.probability) {
-    predictProbabilities(map, probability);
-    map.probability = probability.data();
-  }
   const int n_edges = c.numEdges();
   const int n_cand = c.numCandidates();
   out.num_candidates = n_cand;
@@ -126,8 +134,6 @@ Selection Planner::select(const MapView& map_in, const CandidateViews& c) const 
   out.num_feasible = static_cast<int>(feasible_ids.size());
   if (feasible_ids.empty()) return out;
 
-  const int n_threads = omp_get_max_threads();
-  std::vector<ViewScratch> scratch(static_cast<std::size_t>(n_threads));
   const bool weighted = !c.view_weight.empty();
   auto weight = [&](int v) { return weighted ? c.view_weight[static_cast<std::size_t>(v)] : 1.0; };
 
@@ -146,8 +152,7 @@ Selection Planner::select(const MapView& map_in, const CandidateViews& c) const 
     for (int j = 0; j < n_jobs; ++j) {
       const int v = jobs[static_cast<std::size_t>(j)];
       view_gain[static_cast<std::size_t>(v)] =
-          view_gain_.score(map, c.views[static_cast<std::size_t>(v)],
-                           scratch[static_cast<std::size_t>(omp_get_thread_num())]);
+          view_gain_.score(map, c.views[static_cast<std::size_t>(v)], threadScratch());
     }
     out.views_scored = n_jobs;
     std::vector<GainTerms> edge_gain(static_cast<std::size_t>(n_edges));
@@ -172,15 +177,14 @@ Selection Planner::select(const MapView& map_in, const CandidateViews& c) const 
   } else {
     // Count-once: each candidate scored serially by one thread, its views in time order,
     // marking the cells each view credits; in parallel over candidates.
-    std::vector<ViewMarks> marks(static_cast<std::size_t>(n_threads));
     const int n_feasible = static_cast<int>(feasible_ids.size());
     std::vector<std::int64_t> views_per_candidate(static_cast<std::size_t>(n_feasible), 0);
 #pragma omp parallel for schedule(dynamic, 1)
     for (int f = 0; f < n_feasible; ++f) {
       const int k = feasible_ids[static_cast<std::size_t>(f)];
-      const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
-      ViewMarks& m = marks[t];
-      m.reset(map.geometry.numCells());
+      ViewScratch& scratch = threadScratch();
+      ViewMarks& m = threadMarks();
+      m.reset();
       std::vector<int> chain;
       for (int e = c.candidate_end_edge[static_cast<std::size_t>(k)]; e >= 0;
            e = c.edge_parent[static_cast<std::size_t>(e)])
@@ -189,7 +193,7 @@ Selection Planner::select(const MapView& map_in, const CandidateViews& c) const 
       for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
         for (int v = c.view_begin[static_cast<std::size_t>(*it)];
              v < c.view_begin[static_cast<std::size_t>(*it) + 1]; ++v) {
-          g += view_gain_.score(map, c.views[static_cast<std::size_t>(v)], scratch[t], &m)
+          g += view_gain_.score(map, c.views[static_cast<std::size_t>(v)], scratch, &m)
                    .scaled(weight(v));
           ++views_per_candidate[static_cast<std::size_t>(f)];
         }

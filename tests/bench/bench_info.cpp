@@ -100,11 +100,7 @@ void BM_ViewScore(benchmark::State& state) {
   cfg.beam_stride = 1;
   const ViewGain gain(cfg, CameraConfig::tofDefaults(), CameraConfig::thermalDefaults());
   ViewScratch scratch;
-  const MapView view = m.view();
-  std::vector<double> probability;
-  predictProbabilities(view, probability);
-  MapView fast = view;
-  fast.probability = probability.data();
+  const MapView fast = m.view();
   int k = 0;
   for (auto _ : state) {
     const Isometry3 pose = poseFromXyzYaw(Vec3(-1.0, 0.0, 1.5), 0.05 * (k++ % 16));

@@ -81,7 +81,7 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
   const Recording& rec = recording();
   MapConfig config = mapConfig(state.range(0) * 1e-3);
   config.threads = static_cast<int>(state.range(1));
-  double entropy = 0.0;
+  double entropy = 0.0, map_bytes = 0.0, dense_bytes = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     VoxelMap map(config, rec.bounds_min, rec.bounds_max);
@@ -89,6 +89,8 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
     for (std::size_t k = 0; k < rec.tof.size(); ++k)
       map.integrate(rec.tof[k], with_thermal ? &rec.thermal[k] : nullptr);
     entropy = map.spatialEntropy();
+    map_bytes = static_cast<double>(map.memoryBytes());
+    dense_bytes = static_cast<double>(map.numCells() * VoxelMap::kBytesPerCell);
     // The const overload: the mutable one of benchmark 1.7 may put a double in a
     // general-purpose register ("+m,r") and hand back garbage.
     benchmark::DoNotOptimize(static_cast<const double&>(entropy));
@@ -97,6 +99,10 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
       benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
   state.counters["spatial_entropy_bits"] = entropy;
+  // The map's storage after the recording (block table and allocated blocks) and what the
+  // dense grid of the first version held for the same grid.
+  state.counters["map_MiB"] = map_bytes / (1024.0 * 1024.0);
+  state.counters["dense_grid_MiB"] = dense_bytes / (1024.0 * 1024.0);
 }
 // One thread: rates from CPU time, robust on a shared machine (OctoMap's the same way);
 // several threads: wall-clock time.
@@ -147,6 +153,43 @@ void BM_Traverse(benchmark::State& state) {
   state.counters["cells_per_beam"] = static_cast<double>(cells) / beams;
 }
 BENCHMARK(BM_Traverse)->Arg(100)->Unit(benchmark::kMillisecond);
+
+// The same traversal handing out cell coordinates and looking up each cell's block, as the
+// sparse map's miss pass does: the cost of the addressing alone.
+void BM_TraverseBlocks(benchmark::State& state) {
+  const Recording& rec = recording();
+  VoxelMap map(mapConfig(state.range(0) * 1e-3), rec.bounds_min, rec.bounds_max);
+  for (std::size_t k = 0; k < rec.tof.size(); ++k) map.integrate(rec.tof[k], nullptr);
+  const GridGeometry& g = map.geometry();
+  const CellBlocks& blocks = map.blocks();
+  std::vector<Vec3> origins, ends;
+  for (const CameraFrame& f : rec.tof) {
+    const Vec3 o = f.T_world_cam.translation();
+    for (int v = 0; v < f.model.height; ++v) {
+      for (int u = 0; u < f.model.width; ++u) {
+        const float r = f.values[static_cast<std::size_t>(v * f.model.width + u)];
+        const double range = std::isnan(r) ? f.max_range : static_cast<double>(r);
+        origins.push_back(o);
+        ends.push_back(o + range * (f.T_world_cam.linear() * f.model.ray(u, v)));
+      }
+    }
+  }
+  std::int64_t cells = 0, sum = 0;
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < ends.size(); ++k) {
+      traverseCells(g, origins[k], ends[k], [&](const GridCell& c, double, double) {
+        const CellBlock* b = blocks.block(blocks.blockOf(c.x, c.y, c.z));
+        sum += b->flags[CellBlock::offset(c.x, c.y, c.z)];
+        ++cells;
+        return true;
+      });
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  const double beams = static_cast<double>(ends.size()) * static_cast<double>(state.iterations());
+  state.counters["beams_per_s"] = benchmark::Counter(beams, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_TraverseBlocks)->Arg(100)->Unit(benchmark::kMillisecond);
 
 // Ground truth of the office: voxelising the mesh once per run, and the per-frame metrics
 // on the map after the whole recording.

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "../map/analytic_world.hpp"
+#include "../map/map_channels.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/map_recorder.hpp"
 #include "mmx/map/voxel_map.hpp"
@@ -58,9 +59,9 @@ TEST(MapRecorder, ReplayingTheRecordsGivesTheMapAtEachRecord) {
       if (rec.records() > before) {
         record_t.push_back(t);
         Replay r;
-        r.log_odds.assign(m.logOddsData(), m.logOddsData() + m.numCells());
-        r.temperature.assign(m.thermalMeanData(), m.thermalMeanData() + m.numCells());
-        r.flags.assign(m.flagsData(), m.flagsData() + m.numCells());
+        r.log_odds = testing_maps::denseLogOdds(m);
+        r.temperature = testing_maps::denseThermalMean(m);
+        r.flags = testing_maps::denseFlags(m);
         expected.push_back(r);
       }
     }
@@ -107,9 +108,9 @@ TEST(MapRecorder, ReplayingTheRecordsGivesTheMapAtEachRecord) {
       want = &expected[records];
     } else {
       EXPECT_EQ(t, 1.8);
-      final_state.log_odds.assign(m.logOddsData(), m.logOddsData() + m.numCells());
-      final_state.temperature.assign(m.thermalMeanData(), m.thermalMeanData() + m.numCells());
-      final_state.flags.assign(m.flagsData(), m.flagsData() + m.numCells());
+      final_state.log_odds = testing_maps::denseLogOdds(m);
+      final_state.temperature = testing_maps::denseThermalMean(m);
+      final_state.flags = testing_maps::denseFlags(m);
       want = &final_state;
     }
     std::int64_t wrong = 0;

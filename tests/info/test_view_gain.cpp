@@ -160,7 +160,7 @@ TEST(ViewGain, CountOnceCreditsARepeatedViewNothing) {
     const ViewGain gain(cfg, CameraConfig::tofDefaults(), CameraConfig::thermalDefaults());
     ViewScratch scratch;
     ViewMarks marks;
-    marks.reset(map.geometry.numCells());
+    marks.reset();
     const Isometry3 pose = poseFromXyzYaw(Vec3(0, 0, 1.5), 0.0);
     const GainTerms plain = gain.score(map.view(), pose, scratch);
     const GainTerms first = gain.score(map.view(), pose, scratch, &marks);
@@ -168,7 +168,7 @@ TEST(ViewGain, CountOnceCreditsARepeatedViewNothing) {
     EXPECT_EQ(first.total(strategy), plain.total(strategy));
     EXPECT_GT(first.total(strategy), 0.0);
     EXPECT_EQ(second.total(strategy), 0.0);
-    marks.reset(map.geometry.numCells());  // a new candidate starts clean
+    marks.reset();  // a new candidate starts clean
     EXPECT_EQ(gain.score(map.view(), pose, scratch, &marks).total(strategy), plain.total(strategy));
   }
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "analytic_world.hpp"
+#include "map_channels.hpp"
 #include "mmx/map/voxel_map.hpp"
 
 namespace mmx {
@@ -130,12 +131,16 @@ TEST(Determinism, SameMapForAnyNumberOfThreads) {
     omp_set_num_threads(saved);
   }
   const std::size_t n = static_cast<std::size_t>(maps[0].numCells());
+  using namespace testing_maps;
   for (std::size_t k = 1; k < maps.size(); ++k) {
-    EXPECT_EQ(std::memcmp(maps[0].logOddsData(), maps[k].logOddsData(), n * sizeof(float)), 0);
-    EXPECT_EQ(std::memcmp(maps[0].flagsData(), maps[k].flagsData(), n), 0);
-    EXPECT_EQ(std::memcmp(maps[0].thermalVarianceData(), maps[k].thermalVarianceData(),
-                          n * sizeof(float)),
+    EXPECT_EQ(
+        std::memcmp(denseLogOdds(maps[0]).data(), denseLogOdds(maps[k]).data(), n * sizeof(float)),
+        0);
+    EXPECT_EQ(std::memcmp(denseFlags(maps[0]).data(), denseFlags(maps[k]).data(), n), 0);
+    EXPECT_EQ(std::memcmp(denseThermalVariance(maps[0]).data(),
+                          denseThermalVariance(maps[k]).data(), n * sizeof(float)),
               0);
+    EXPECT_EQ(maps[0].blocks().allocatedBlocks(), maps[k].blocks().allocatedBlocks());
     EXPECT_EQ(maps[0].spatialEntropy(), maps[k].spatialEntropy());
     EXPECT_EQ(maps[0].thermalEntropy(), maps[k].thermalEntropy());
   }
@@ -174,6 +179,53 @@ TEST(MapConfig, VisitListsEveryKeyAndDefaultsPassTheChecks) {
   ASSERT_EQ(bad.failed_checks.size(), 1u);
   EXPECT_EQ(bad.failed_checks[0], "log_odds_hit");
   EXPECT_THROW(VoxelMap(c, Vec3::Zero(), Vec3::Ones()), std::invalid_argument);
+}
+
+// Sparse storage: a map whose grid is 80 m wider on each side (block-aligned, so the same cells
+// and blocks) holds the same cells after the same flight, allocates the same blocks (the
+// observed volume), and its entropies differ by exactly the extra cells at the prior.
+TEST(SparseStorage, FollowsTheObservedVolumeNotTheGrid) {
+  const World w = warmRoom();
+  const Flight f = randomFlight(w, 6, 5);
+  const MapConfig c;
+  VoxelMap small(c, w.room.lo, w.room.hi);
+  const Vec3 grow(40.0, 40.0, 4.0);  // 400 x 400 x 40 cells = 50 x 50 x 5 blocks
+  VoxelMap big(c, w.room.lo - grow, w.room.hi + grow);
+  EXPECT_GT(big.numCells(), 100 * small.numCells());
+  for (std::size_t k = 0; k < f.tof.size(); ++k) {
+    small.integrate(f.tof[k], &f.thermal[k]);
+    big.integrate(f.tof[k], &f.thermal[k]);
+  }
+  EXPECT_EQ(small.blocks().allocatedBlocks(), big.blocks().allocatedBlocks());
+  EXPECT_LT(big.memoryBytes(), big.numCells() * VoxelMap::kBytesPerCell / 50);
+  const Vec3i shift(400, 400, 40);
+  std::int64_t differ = 0;
+  for (std::int64_t i = 0; i < small.numCells(); ++i) {
+    const std::int64_t j = big.geometry().index(small.geometry().coords(i) + shift);
+    differ += small.logOdds(i) != big.logOdds(j) || small.known(i) != big.known(j) ||
+              small.thermalVariance(i) != big.thermalVariance(j) ||
+              small.hasTemperature(i) != big.hasTemperature(j);
+  }
+  EXPECT_EQ(differ, 0);
+  const double extra = static_cast<double>(big.numCells() - small.numCells());
+  EXPECT_NEAR(big.spatialEntropy() - small.spatialEntropy(), extra, 1e-3);
+  EXPECT_EQ(big.spatialEntropy(), big.spatialEntropyFull());
+  EXPECT_EQ(big.thermalEntropy(), big.thermalEntropyFull());
+}
+
+TEST(SparseStorage, StopsWithTheKeyWhenTheObservedVolumeOutgrowsTheBudget) {
+  const World w = warmRoom();
+  const Flight f = randomFlight(w, 6, 5);
+  MapConfig c;
+  c.memory_budget_mb = 0.5;  // the table fits, the blocks of a few frames do not
+  VoxelMap m(c, w.room.lo, w.room.hi);
+  try {
+    for (std::size_t k = 0; k < f.tof.size(); ++k) m.integrate(f.tof[k], &f.thermal[k]);
+    FAIL() << "no MapBudgetError";
+  } catch (const MapBudgetError& e) {
+    EXPECT_NE(std::string(e.what()).find("memory_budget_mb"), std::string::npos) << e.what();
+    EXPECT_GT(e.bytesNeeded(), e.budgetBytes());
+  }
 }
 
 }  // namespace

@@ -62,11 +62,18 @@ TEST(Occupancy, RefusesGridsOverTheBudget) {
     FAIL() << "no MapBudgetError";
   } catch (const MapBudgetError& e) {
     EXPECT_EQ(e.budgetBytes(), 1024 * 1024);
-    EXPECT_EQ(e.bytesNeeded(), 1001LL * 1001 * 301 * VoxelMap::kBytesPerCell);
+    // Sparse storage: at construction only the block table (8 bytes per 8^3 cells) and the
+    // prior block are needed; 1001 x 1001 x 301 cells need 126 x 126 x 38 blocks.
+    EXPECT_EQ(e.bytesNeeded(),
+              126LL * 126 * 38 * CellBlocks::kTableEntryBytes + CellBlocks::kBlockBytes);
+    EXPECT_EQ(CellBlocks::tableEntries(Vec3i(1001, 1001, 301)), 126LL * 126 * 38);
     EXPECT_NE(std::string(e.what()).find("memory_budget_mb"), std::string::npos);
   }
   c.memory_budget_mb = 100.0;
   c.resolution = 0.1;
+  EXPECT_NO_THROW(VoxelMap(c, Vec3(0, 0, 0), Vec3(10, 10, 3)));
+  // A virtual grid of 1001 x 1001 x 301 cells (5.1 GB dense) fits 100 MiB until observed.
+  c.resolution = 0.01;
   EXPECT_NO_THROW(VoxelMap(c, Vec3(0, 0, 0), Vec3(10, 10, 3)));
 }
 

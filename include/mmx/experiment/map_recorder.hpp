@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "mmx/experiment/io.hpp"
+#include "mmx/map/cell_blocks.hpp"
 
 namespace mmx {
 
@@ -54,9 +55,20 @@ class MapRecorder {
   double every_ = 0.0;
   double next_t_ = 0.0;
   std::int64_t records_ = 0;
-  // The state at the previous record, to find what changed.
-  std::vector<float> log_odds_, temperature_;
-  std::vector<std::uint8_t> flags_;
+  // The state at the previous record, to find what changed: per map block, a copy made when
+  // the block is first recorded (a block allocated later started at the prior), so the
+  // snapshot's size follows the observed volume too.
+  struct Snapshot {
+    float log_odds[512], temperature[512];
+    std::uint8_t flags[512];
+  };
+  struct Change {
+    std::uint32_t index;
+    float log_odds, temperature;
+    std::uint8_t flags;
+  };
+  std::vector<std::unique_ptr<Snapshot>> snapshot_;  // per block id, null until recorded
+  std::vector<Change> changes_;
   std::vector<char> buffer_;  // one record's bytes
 };
 

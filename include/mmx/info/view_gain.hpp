@@ -5,13 +5,17 @@
 //
 // Thread-safety: ViewGain is immutable after construction and score() is const; each thread
 // passes its own ViewScratch (and, for count-once scoring, its own ViewMarks).
+#include <array>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
 #include "mmx/common/types.hpp"
 #include "mmx/info/csqmi.hpp"
 #include "mmx/info/thermal.hpp"
+#include "mmx/map/cell_blocks.hpp"
 #include "mmx/map/grid.hpp"
 #include "mmx/sensors/camera.hpp"
 
@@ -24,29 +28,49 @@ enum class Strategy {
   kCmiMi,  // + I(M; Z | O) + I(M; O | Z), eqs. 7-13
 };
 
-/// Read-only view of the map's flat channels (the layout of VoxelMap: log-odds, flags with a
-/// "known" bit, thermal variance with the prior where never observed). No ownership.
+/// Read-only view of the map's storage (the layout of VoxelMap: blocks of cells with log-odds,
+/// flags with a "known" bit, thermal variance with the prior where never observed; a block
+/// never written reads as the prior). No ownership.
 struct MapView {
   GridGeometry geometry;
-  const float* log_odds = nullptr;      // natural-log odds, eq. (1)
-  const std::uint8_t* flags = nullptr;  // bit known_flag: observed at least once
-  const float* thermal_var = nullptr;   // sigma_m^2 (degC^2)
+  const CellBlocks* cells = nullptr;
   std::uint8_t known_flag = 1;
   float occupied_log_odds = 0.405f;  // known and log-odds above this = occupied
   // Known cells at or below this log-odds (the map's lower clamp, log_odds_min) are predicted
   // certainly free (p = 0); -inf keeps their clamped p. See MODEL.md sect. 5.
   float saturated_free_log_odds = -std::numeric_limits<float>::infinity();
-  // Optional: p(o) of every cell as predicted (predictedProbability), computed once per
-  // planning step so that beams do not evaluate eq. (2) per cell visit. nullptr: on the fly.
-  const double* probability = nullptr;
 };
 
 /// p(o) of cell i as the gains use it: eq. (2) of its log-odds, or 0 for a known cell at or
-/// below saturated_free_log_odds. Ignores map.probability.
+/// below saturated_free_log_odds.
 double predictedProbability(const MapView& map, std::int64_t i);
 
-/// predictedProbability of every cell into `out` (resized), in parallel with OpenMP.
-void predictProbabilities(const MapView& map, std::vector<double>& out);
+/// Eq. (2), p(o) = 1 - 1 / (1 + e^l), memoised by the bits of the float log-odds: the map's
+/// log-odds take few distinct values (sums of the hit and miss steps, clamped), so the exp
+/// runs rarely and no pass over the map is needed before a plan. Bit-identical to evaluating
+/// it. Direct-mapped, per thread (part of ViewScratch).
+class ProbabilityMemo {
+ public:
+  ProbabilityMemo() { key_.fill(kEmpty); }
+  double operator()(float l) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &l, sizeof bits);
+    const std::size_t slot = (bits * 2654435761u) >> (32 - kBits);
+    if (key_[slot] == bits) return value_[slot];
+    const double p = 1.0 - 1.0 / (1.0 + std::exp(static_cast<double>(l)));  // eq. (2)
+    if (bits != kEmpty) {
+      key_[slot] = bits;
+      value_[slot] = p;
+    }
+    return p;
+  }
+
+ private:
+  static constexpr int kBits = 10;
+  static constexpr std::uint32_t kEmpty = 0xFFFFFFFFu;  // a NaN, never a log-odds
+  std::array<std::uint32_t, std::size_t(1) << kBits> key_;
+  std::array<double, std::size_t(1) << kBits> value_{};
+};
 
 /// Information terms of a view or a sum of views (bits).
 struct GainTerms {
@@ -88,22 +112,54 @@ struct ViewGainConfig {
   ThermalModel thermal;            // noise model (from the map) + reading choices
 };
 
-/// Per-thread scratch of ViewGain::score.
+/// Per-thread scratch of ViewGain::score; keeping it across views and plans saves the
+/// allocations (results do not depend on its history).
 struct ViewScratch {
   std::vector<double> p, mu, sigma, var, range;
   std::vector<std::uint8_t> flags;
   std::vector<std::int64_t> cells;                         // thermal beam's cell indices
   std::vector<std::int64_t> seen_occupancy, seen_thermal;  // cells to mark after the view
   CsqmiScratch csqmi;
+  ProbabilityMemo probability;
 };
 
-/// Cells already credited to the candidate being scored (count-once policy): a stamp per
-/// cell and channel; a cell is marked when its stamp equals the current one. Per thread.
+/// A set of flat cell indices cleared in O(1): open addressing with a generation per slot,
+/// sized by what is inserted (a candidate's views), not by the map.
+class CellSet {
+ public:
+  void clear();
+  bool contains(std::int64_t i) const {
+    if (key_.empty()) return false;
+    for (std::size_t s = slot(i);; s = (s + 1) & mask_) {
+      if (gen_[s] != current_) return false;
+      if (key_[s] == i) return true;
+    }
+  }
+  void insert(std::int64_t i);
+  std::size_t size() const { return size_; }
+
+ private:
+  std::size_t slot(std::int64_t i) const {
+    return static_cast<std::size_t>((static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull) >>
+                                    shift_);
+  }
+  void grow();
+  std::vector<std::int64_t> key_;
+  std::vector<std::uint32_t> gen_;
+  std::uint32_t current_ = 1;
+  std::size_t size_ = 0, mask_ = 0;
+  int shift_ = 64;
+};
+
+/// Cells already credited to the candidate being scored (count-once policy), per channel.
+/// Per thread.
 struct ViewMarks {
-  std::vector<std::uint32_t> occupancy, thermal;
-  std::uint32_t current = 0;
-  /// Start a new candidate (clears all marks in O(1), O(cells) once every 2^32 candidates).
-  void reset(std::int64_t num_cells);
+  CellSet occupancy, thermal;
+  /// Start a new candidate (clears all marks in O(1)).
+  void reset() {
+    occupancy.clear();
+    thermal.clear();
+  }
 };
 
 class ViewGain {

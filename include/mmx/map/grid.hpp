@@ -1,7 +1,8 @@
 #pragma once
-// Dense grid geometry and the one voxel traversal every user shares (map update, gains,
-// collision checks): exact Amanatides–Woo, calling fn(index, t_enter, t_exit) per cell in
-// order along the segment and stopping as soon as fn returns false.
+// Grid geometry (the map's index space: dense addressing, sparse storage in CellBlocks) and
+// the one voxel traversal every user shares (map update, gains, collision checks): exact
+// Amanatides–Woo, calling fn(index, t_enter, t_exit) per cell in order along the segment and
+// stopping as soon as fn returns false; traverseCells hands fn the cell coordinates too.
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -12,8 +13,9 @@
 
 namespace mmx {
 
-/// Axis-aligned dense grid: cell (x, y, z) covers origin + [x, x+1) * resolution, etc.
-/// Cells are addressed by one flat index, x fastest.
+/// Axis-aligned grid: cell (x, y, z) covers origin + [x, x+1) * resolution, etc.
+/// Cells are addressed by one flat index, x fastest (an index space: the map stores only the
+/// blocks it has written, see cell_blocks.hpp).
 struct GridGeometry {
   Vec3 origin = Vec3::Zero();  // min corner of cell (0, 0, 0), world frame (m)
   double resolution = 0.1;     // cell edge (m)
@@ -58,18 +60,24 @@ struct GridGeometry {
   Vec3 maxCorner() const { return origin + dims.cast<double>() * resolution; }
 };
 
+/// One cell of a traversal: its flat index and its coordinates.
+struct GridCell {
+  std::int64_t index;
+  int x, y, z;
+};
+
 /// Visit the cells that the segment a→b crosses, in order, with the distances (m from a)
 /// at which the segment enters and leaves each cell. The segment is clipped to the grid
-/// first; cells outside are never visited. fn(std::int64_t index, double t0, double t1)
+/// first; cells outside are never visited. fn(const GridCell& cell, double t0, double t1)
 /// returns false to stop. The number of steps per axis is fixed by the end cell, so float
 /// drift can never step past it (the guard OctoMap's computeRayKeys also needs).
 template <class Fn>
-void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn) {
+void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn) {
   const Vec3 d = b - a;
   const double length = d.norm();
   if (!(length > 0.0)) {
     const Vec3i c = g.cellOf(a);
-    if (g.inside(c)) fn(g.index(c), 0.0, 0.0);
+    if (g.inside(c)) fn(GridCell{g.index(c), c.x(), c.y(), c.z()}, 0.0, 0.0);
     return;
   }
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -112,6 +120,7 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
   const std::int64_t axis_stride[3] = {1, g.dims.x(),
                                        static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
   std::int64_t stride[3];
+  int unit[3];
   int remaining[3];
   double t_max[3];
   double t_delta[3];
@@ -122,6 +131,7 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
     // keeps a count of zero (never a step backwards) should it not.
     remaining[i] = step == 0 ? 0 : std::max(0, step * (c_end[i] - c[i]));
     stride[i] = step * axis_stride[i];
+    unit[i] = step;
     t_delta[i] = step == 0 ? kInf : g.resolution * std::abs(m_per_unit[i]);
     if (remaining[i] == 0) {
       t_max[i] = kInf;
@@ -133,35 +143,45 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
   }
 
   // The loop keeps its per-axis state in scalars (registers), not arrays.
-  std::int64_t index = g.index(c);
+  GridCell cell{g.index(c), c.x(), c.y(), c.z()};
   double t = t_enter;
   const double t_last = t_exit;
   double tx = t_max[0], ty = t_max[1], tz = t_max[2];
   int rx = remaining[0], ry = remaining[1], rz = remaining[2];
   // Exactly `steps` steps: the total is fixed by the end cell, not by the float crossings.
   for (; steps > 0; --steps) {
-    // Smallest crossing; ties go to the lowest axis.
+    // Smallest crossing; ties go to the lowest axis. Unused coordinates fold away inlined.
     double t_cross;
-    std::int64_t next;
+    GridCell next = cell;
     if (tx <= ty && tx <= tz) {
       t_cross = tx;
-      next = index + stride[0];
+      next.index += stride[0];
+      next.x += unit[0];
       tx = --rx == 0 ? kInf : tx + t_delta[0];
     } else if (ty <= tz) {
       t_cross = ty;
-      next = index + stride[1];
+      next.index += stride[1];
+      next.y += unit[1];
       ty = --ry == 0 ? kInf : ty + t_delta[1];
     } else {
       t_cross = tz;
-      next = index + stride[2];
+      next.index += stride[2];
+      next.z += unit[2];
       tz = --rz == 0 ? kInf : tz + t_delta[2];
     }
     const double t_next = std::min(std::max(t_cross, t), t_last);
-    if (!fn(index, t, t_next)) return;
-    index = next;
+    if (!fn(static_cast<const GridCell&>(cell), t, t_next)) return;
+    cell = next;
     t = t_next;
   }
-  fn(index, t, t_last);
+  fn(static_cast<const GridCell&>(cell), t, t_last);
+}
+
+/// traverseCells with fn(std::int64_t index, double t0, double t1).
+template <class Fn>
+void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn) {
+  traverseCells(g, a, b,
+                [&fn](const GridCell& c, double t0, double t1) { return fn(c.index, t0, t1); });
 }
 
 }  // namespace mmx

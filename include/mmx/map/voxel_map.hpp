@@ -1,10 +1,12 @@
 #pragma once
-// The multimodal voxel map of Sect. II-B/II-C: a dense grid whose cells hold
-// {p(o), sigma_m^2, s_hat}, updated from one ToF frame and (optionally) one thermal frame at a
-// time, with the spatial and thermal entropies (the experiment's output) kept incrementally.
+// The multimodal voxel map of Sect. II-B/II-C: a grid whose cells hold {p(o), sigma_m^2,
+// s_hat}, updated from one ToF frame and (optionally) one thermal frame at a time, with the
+// spatial and thermal entropies (the experiment's output) kept incrementally.
 //
-// Layout: parallel flat channels indexed by GridGeometry::index (x fastest) so that the
-// planners' hot loops read one channel at a time:
+// Layout: the grid is an index space (GridGeometry::index, x fastest); the cells are stored
+// sparsely in blocks of 8^3 allocated on first write (cell_blocks.hpp), so memory follows the
+// observed volume, not the grid's. A cell never written reads as the prior (unknown, l0, prior
+// thermal variance, no temperature). Per block, parallel channels:
 //   log-odds (float), flags (uint8: known, has temperature), thermal mean (float, degC),
 //   thermal variance (float, degC^2, the prior where no estimate), frame stamp (uint32).
 #include <atomic>
@@ -19,6 +21,7 @@
 
 #include "mmx/common/fields.hpp"
 #include "mmx/common/types.hpp"
+#include "mmx/map/cell_blocks.hpp"
 #include "mmx/map/grid.hpp"
 #include "mmx/sensors/camera.hpp"
 
@@ -71,7 +74,10 @@ struct MapConfig {
   double occupied_probability = 0.6;  // occupied(i): known and p(o) > this
   double free_probability = 0.45;     // free(i): known and p(o) < this
   NoReturn no_return = NoReturn::kClear;
-  double memory_budget_mb = 1024.0;  // construction refuses larger grids (MapBudgetError)
+  // Bound of the map's storage: the block table and the blocks allocated (MapBudgetError at
+  // construction when the table alone exceeds it, after the integrate() or markFree() call
+  // that allocated past it otherwise).
+  double memory_budget_mb = 1024.0;
   // OpenMP threads of integrate(): 1 = serial (about 1 ms a frame pair on the office, so
   // the default; parallel regions 5 times a simulated second only pay on an idle machine),
   // 0 = the OpenMP default (OMP_NUM_THREADS), n = at most n. Results do not depend on it.
@@ -103,7 +109,10 @@ struct MapConfig {
             Range::open(0, 1));
     v.choice("no_return", no_return, {{"clear", NoReturn::kClear}, {"ignore", NoReturn::kIgnore}},
              "ToF beams without a return: clear free space up to max range, or ignore them");
-    v.field("memory_budget_mb", memory_budget_mb, "largest grid allowed (MiB)", Range::positive());
+    v.field("memory_budget_mb", memory_budget_mb,
+            "largest map storage allowed (MiB): block table plus the blocks allocated as cells "
+            "are observed; the run stops with an error when exceeded",
+            Range::positive());
     v.field("threads", threads,
             "OpenMP threads of the map update: 1 = serial, 0 = OpenMP default (results are the "
             "same for any value)",
@@ -134,7 +143,9 @@ struct MapConfig {
   }
 };
 
-/// Thrown by the VoxelMap constructor when the grid would exceed memory_budget_mb.
+/// Thrown when the map's storage would exceed memory_budget_mb: by the constructor (the block
+/// table), by integrate() and markFree() (the blocks allocated so far; the map is complete
+/// and consistent, only over budget).
 class MapBudgetError : public std::runtime_error {
  public:
   MapBudgetError(const std::string& what, std::int64_t bytes_needed, std::int64_t budget_bytes)
@@ -173,7 +184,7 @@ inline double gaussianEntropyBits(double var) {
   return 0.5 * std::log2(2.0 * kPi * 2.718281828459045 * var);
 }
 
-/// The dense occupancy + thermal map.
+/// The sparse occupancy + thermal map.
 ///
 /// Thread-safety: const members may be called concurrently from any number of threads;
 /// integrate() must not run concurrently with any other member (it parallelises itself with
@@ -184,32 +195,62 @@ class VoxelMap {
  public:
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
   static constexpr std::uint8_t kTemperature = 2;  // flag: has a temperature estimate
-  /// Bytes of storage per cell (all channels).
+  /// Bytes of storage per allocated cell (all channels).
   static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 4;
+  static_assert(CellBlocks::kBlockBytes == CellBlock::kCells * kBytesPerCell + 12, "block layout");
 
   /// Grid over [bounds_min - margin, bounds_max + margin], the margin rounded up to whole
   /// cells and grown by half a cell on each side so that the faces of the bounds lie at cell
-  /// centres: origin = bounds_min - (ceil(margin / resolution) + 1/2) * resolution. Throws
-  /// MapBudgetError when it would exceed config.memory_budget_mb, std::invalid_argument on an
-  /// invalid config or bounds.
+  /// centres: origin = bounds_min - (ceil(margin / resolution) + 1/2) * resolution. No cell
+  /// is allocated yet. Throws MapBudgetError when the block table would exceed
+  /// config.memory_budget_mb, std::invalid_argument on an invalid config or bounds.
   VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& bounds_max);
 
   const GridGeometry& geometry() const { return geometry_; }
   const MapConfig& config() const { return config_; }
   std::int64_t numCells() const { return geometry_.numCells(); }
 
-  // Per-cell state. i is a flat index of geometry().
-  bool known(std::int64_t i) const { return flags_[idx(i)] & kKnown; }
-  float logOdds(std::int64_t i) const { return log_odds_[idx(i)]; }
+  // Per-cell state. i is a flat index of geometry(); O(1), no integer division.
+  bool known(std::int64_t i) const {
+    int o;
+    return blocks_.cell(i, o)->flags[o] & kKnown;
+  }
+  float logOdds(std::int64_t i) const {
+    int o;
+    return blocks_.cell(i, o)->log_odds[o];
+  }
   /// p(o), eq. (2); the prior (0.5 for l0 = 0) for an unknown cell.
   double probability(std::int64_t i) const { return probabilityFromLogOdds(logOdds(i)); }
-  bool occupied(std::int64_t i) const { return known(i) && logOdds(i) > occupied_log_odds_; }
-  bool free(std::int64_t i) const { return known(i) && logOdds(i) < free_log_odds_; }
-  bool hasTemperature(std::int64_t i) const { return flags_[idx(i)] & kTemperature; }
+  bool occupied(std::int64_t i) const {
+    int o;
+    const CellBlock* b = blocks_.cell(i, o);
+    return (b->flags[o] & kKnown) && b->log_odds[o] > occupied_log_odds_;
+  }
+  bool free(std::int64_t i) const {
+    int o;
+    const CellBlock* b = blocks_.cell(i, o);
+    return (b->flags[o] & kKnown) && b->log_odds[o] < free_log_odds_;
+  }
+  bool hasTemperature(std::int64_t i) const {
+    int o;
+    return blocks_.cell(i, o)->flags[o] & kTemperature;
+  }
   /// Filtered temperature s_hat (degC); NaN if the cell has no temperature estimate.
-  float thermalMean(std::int64_t i) const { return thermal_mean_[idx(i)]; }
+  float thermalMean(std::int64_t i) const {
+    int o;
+    return blocks_.cell(i, o)->thermal_mean[o];
+  }
   /// sigma_m^2 (degC^2); thermal_prior_variance if the cell has no estimate.
-  float thermalVariance(std::int64_t i) const { return thermal_var_[idx(i)]; }
+  float thermalVariance(std::int64_t i) const {
+    int o;
+    return blocks_.cell(i, o)->thermal_var[o];
+  }
+
+  /// The storage, for loops over many cells (one block lookup per 8^3 cells; a block not
+  /// allocated reads as the prior) and for writers that visit the observed cells only.
+  const CellBlocks& blocks() const { return blocks_; }
+  /// Bytes of the map's storage now (block table and allocated blocks).
+  std::int64_t memoryBytes() const { return blocks_.bytes(); }
 
   /// Integrate one ToF frame and, if given, the thermal frame taken at the same time:
   /// occupancy by eqs. (1)-(3), then temperature by eqs. (4)-(6) with the two association
@@ -231,24 +272,20 @@ class VoxelMap {
   /// sigma_r^2; a cell with case-1 pixels ignores its case-2 pixels of the same frame.
   IntegrateStats integrate(const CameraFrame& tof, const CameraFrame* thermal);
 
-  /// Sum over all cells of H_b(p(o)) in bits (unknown cell: 1 bit for l0 = 0). O(1).
+  /// Sum over all cells of the grid of H_b(p(o)) in bits (unknown cell: 1 bit for l0 = 0),
+  /// allocated or not. O(1).
   double spatialEntropy() const { return fromQuanta(spatial_entropy_q_); }
   /// Sum over all cells of 1/2 log2(2 pi e sigma_m^2) in bits, unobserved cells at the prior.
   double thermalEntropy() const { return fromQuanta(thermal_entropy_q_); }
-  /// The same sums recomputed over the whole grid, O(cells); equal to the incremental values
-  /// exactly (both add the same per-cell terms, rounded to 2^-30 bit, as integers).
+  /// The same sums recomputed, O(allocated cells) (the cells never written counted at the
+  /// prior); equal to the incremental values exactly (both add the same per-cell terms,
+  /// rounded to 2^-30 bit, as integers).
   double spatialEntropyFull() const;
   double thermalEntropyFull() const;
 
   /// Log-odds thresholds equivalent to occupied_probability and free_probability.
   float occupiedLogOdds() const { return occupied_log_odds_; }
   float freeLogOdds() const { return free_log_odds_; }
-
-  // Raw channels for hot loops (numCells() entries each, indexed by geometry().index).
-  const float* logOddsData() const { return log_odds_.data(); }
-  const std::uint8_t* flagsData() const { return flags_.data(); }
-  const float* thermalMeanData() const { return thermal_mean_.data(); }
-  const float* thermalVarianceData() const { return thermal_var_.data(); }
 
   /// sigma_r^2 of a thermal observation of a cell with occupancy p at range r_m (m) from the
   /// thermal camera, by config.thermal_noise, floored at thermal_min_variance.
@@ -284,10 +321,12 @@ class VoxelMap {
     float p_occupied;  // case 2: p(o) at t-1 (case 1 reads the updated p after the update)
   };
 
-  static std::size_t idx(std::int64_t i) {
-    assert(i >= 0);
-    return static_cast<std::size_t>(i);
-  }
+  // A cell claimed by a beam of the miss pass: where it is stored (its flat index is
+  // computed only when its class changes).
+  struct Claim {
+    CellBlock* block;
+    int offset;
+  };
   static constexpr double kQuantum = 1073741824.0;  // entropy quanta per bit (2^30)
   static std::int64_t toQuanta(double bits) { return std::llround(bits * kQuantum); }
   static double fromQuanta(std::int64_t q) { return static_cast<double>(q) / kQuantum; }
@@ -303,19 +342,17 @@ class VoxelMap {
   void nextStamp();
   static void cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays);
   void updateThermal(const ThermalObservation* obs, std::size_t n);
+  // Throws MapBudgetError if the storage exceeds config.memory_budget_mb.
+  void checkBudget() const;
 
   MapConfig config_;
   GridGeometry geometry_;
   float hit_ = 0, miss_ = 0, lmin_ = 0, lmax_ = 0, l0_ = 0;
   float occupied_log_odds_ = 0, free_log_odds_ = 0;
 
-  std::vector<float> log_odds_;
-  std::vector<std::uint8_t> flags_;
-  std::vector<float> thermal_mean_;
-  std::vector<float> thermal_var_;
-  // Frame stamps: hit_tag_ marks a cell that holds a return of the current frame, miss_tag_
-  // one already cleared by it. Atomic so that parallel beams claim each cell exactly once.
-  std::unique_ptr<std::atomic<std::uint32_t>[]> stamp_;
+  CellBlocks blocks_;
+  // Frame stamps (CellBlock::stamp): hit_tag_ marks a cell that holds a return of the current
+  // frame, miss_tag_ one already cleared by it.
   std::uint32_t hit_tag_ = 0, miss_tag_ = 1;
 
   std::unique_ptr<std::atomic<std::uint64_t>[]> entropy_memo_;  // kMemoSize entries
@@ -327,13 +364,15 @@ class VoxelMap {
   // Per-frame scratch, kept to avoid allocating per frame.
   PinholeModel tof_model_, thermal_model_;
   std::vector<Vec3> tof_rays_cam_, thermal_rays_cam_;
-  std::vector<Vec3> tof_points_world_;              // return point per ToF pixel
-  std::vector<Vec3> tof_clear_end_;                 // end of the free-space segment per ToF pixel
-  std::vector<std::uint8_t> tof_clears_;            // 1 if that pixel's beam clears free space
-  std::vector<std::vector<std::int64_t>> claimed_;  // per thread: cells claimed as misses
+  std::vector<Vec3> tof_points_world_;       // return point per ToF pixel
+  std::vector<Vec3> tof_clear_end_;          // end of the free-space segment per ToF pixel
+  std::vector<std::uint8_t> tof_clears_;     // 1 if that pixel's beam clears free space
+  std::vector<std::vector<Claim>> claimed_;  // per thread: cells claimed as misses
   std::vector<std::vector<std::int64_t>> changed_per_thread_;  // per thread: class changes
   std::vector<std::int64_t> changed_;                          // changedCells()
   std::vector<std::int64_t> tof_hit_cell_;                     // its cell, -1 for none
+  std::vector<CellBlock*> tof_hit_block_;                      // where that cell is stored
+  std::vector<int> tof_hit_offset_;
   std::vector<std::uint8_t> hit_changed_;  // 1 if that pixel's hit changed a class
   std::vector<int> thermal_best_tof_;      // nearest associated ToF pixel per thermal pixel
   std::vector<float> thermal_best_range_;

@@ -117,7 +117,9 @@ struct PlanResult {
 };
 
 /// Thread-safety: immutable after construction; select() and plan() are const and may run
-/// concurrently (they allocate their own scratch).
+/// concurrently (their scratch is per OS thread, kept across plans). Their cost follows the
+/// views' beams, not the map's volume: p(o) is looked up per cell visited, nothing runs
+/// over the whole map.
 class Planner {
  public:
   /// `thermal_noise` is the map's thermal noise model (so the prediction matches the update);
