@@ -48,7 +48,7 @@ struct VoxelMap::MissKernel {
   GridGeometry geometry;
   CellBlocks* blocks;
   std::atomic<std::uint64_t>* memo;
-  std::uint32_t miss_tag;  // hit tag = miss_tag - 1
+  CellBlock::Stamp miss_tag;  // hit tag = miss_tag - 1
   float step, lmin, lmax;
   float free_lo, occ_lo;  // class thresholds (free below, occupied above)
 
@@ -63,7 +63,7 @@ struct VoxelMap::MissKernel {
            std::int64_t& entropy_delta, std::int64_t& count) const {
     claimed.clear();
     CellBlocks* const bl = blocks;
-    const std::uint32_t tag = miss_tag;
+    const CellBlock::Stamp tag = miss_tag;
     // The block ids' strides in locals: the stamp stores below are atomic, after which the
     // compiler would reload anything read through bl.
     const std::int64_t bdx = bl->blockDims().x();
@@ -82,8 +82,8 @@ struct VoxelMap::MissKernel {
             CellBlock* blk = table[b].load(std::memory_order_acquire);
             if (blk == prior) blk = bl->touch(b);
             const int off = CellBlock::offset(c.x, c.y, c.z);
-            std::atomic<std::uint32_t>& st = blk->stamp[off];
-            std::uint32_t seen = st.load(std::memory_order_relaxed);
+            std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
+            CellBlock::Stamp seen = st.load(std::memory_order_relaxed);
             if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
             if (kAtomic) {
               if (!st.compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
@@ -236,15 +236,15 @@ void VoxelMap::nextStamp() {
   // Two tags per frame, hit even and miss = hit + 1. Stamp 0 marks a cell never observed, 1 one
   // observed before the last wrap-around of the tags, when every other stamp is folded to 1 so no
   // old tag can match.
-  if (miss_tag_ >= 0xFFFFFFF0u) {
+  if (miss_tag_ >= 0xFFF0u) {
     blocks_.forEachAllocatedMutable([](std::int64_t, CellBlock& b) {
       for (auto& st : b.stamp)
         if (st.load(std::memory_order_relaxed) != 0) st.store(1, std::memory_order_relaxed);
     });
     miss_tag_ = 1;
   }
-  hit_tag_ = miss_tag_ + 1;
-  miss_tag_ = miss_tag_ + 2;
+  hit_tag_ = static_cast<CellBlock::Stamp>(miss_tag_ + 1);
+  miss_tag_ = static_cast<CellBlock::Stamp>(miss_tag_ + 2);
 }
 
 void VoxelMap::cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays) {
@@ -257,8 +257,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   IntegrateStats stats;
   ++frames_;
   nextStamp();
-  const std::uint32_t hit_tag = hit_tag_;
-  const std::uint32_t miss_tag = miss_tag_;
+  const CellBlock::Stamp hit_tag = hit_tag_;
+  const CellBlock::Stamp miss_tag = miss_tag_;
 
   cacheRays(tof.model, tof_model_, tof_rays_cam_);
   const int n_tof = tof.model.numPixels();
@@ -396,8 +396,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     if (tof_hit_cell_[kk] < 0) continue;
     CellBlock* const blk = tof_hit_block_[kk];
     const int o = tof_hit_offset_[kk];
-    std::atomic<std::uint32_t>& st = blk->stamp[o];
-    std::uint32_t seen = st.load(std::memory_order_relaxed);
+    std::atomic<CellBlock::Stamp>& st = blk->stamp[o];
+    CellBlock::Stamp seen = st.load(std::memory_order_relaxed);
     if (seen == hit_tag) continue;
     if (!st.compare_exchange_strong(seen, hit_tag, std::memory_order_relaxed)) continue;
     const bool was_known = blk->flags[o] & kKnown;

@@ -154,8 +154,9 @@ class MedianReporter : public benchmark::ConsoleReporter {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   Corridor& c = corridor();
+  constexpr double kDenseBytesPerCell = 17;  // the first version's channels
   const double dense_mb =
-      static_cast<double>(c.big->numCells()) * VoxelMap::kBytesPerCell / (1024.0 * 1024.0);
+      static_cast<double>(c.big->numCells()) * kDenseBytesPerCell / (1024.0 * 1024.0);
   std::printf("large_map_cells: %lld\n", static_cast<long long>(c.big->numCells()));
   std::printf("large_map_frames: %d\n", c.frames);
   std::printf("large_map_dense_grid_mb: %.1f\n", dense_mb);

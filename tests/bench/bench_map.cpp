@@ -90,7 +90,7 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
       map.integrate(rec.tof[k], with_thermal ? &rec.thermal[k] : nullptr);
     entropy = map.spatialEntropy();
     map_bytes = static_cast<double>(map.memoryBytes());
-    dense_bytes = static_cast<double>(map.numCells() * VoxelMap::kBytesPerCell);
+    dense_bytes = static_cast<double>(map.numCells()) * 17.0;  // the first version's channels
     // The const overload: the mutable one of benchmark 1.7 may put a double in a
     // general-purpose register ("+m,r") and hand back garbage.
     benchmark::DoNotOptimize(static_cast<const double&>(entropy));

@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
@@ -226,6 +228,30 @@ TEST(SparseStorage, StopsWithTheKeyWhenTheObservedVolumeOutgrowsTheBudget) {
     EXPECT_NE(std::string(e.what()).find("memory_budget_mb"), std::string::npos) << e.what();
     EXPECT_GT(e.bytesNeeded(), e.budgetBytes());
   }
+}
+
+// The 16-bit frame stamps fold every 32760 frames: a map that has integrated 32767 frames
+// without returns between two flights equals one that has not.
+TEST(SparseStorage, StampsFoldWithoutLosingUpdates) {
+  const World w = warmRoom();
+  const Flight f = randomFlight(w, 4, 11);
+  MapConfig c;
+  c.no_return = NoReturn::kIgnore;
+  VoxelMap a(c, w.room.lo, w.room.hi), b(c, w.room.lo, w.room.hi);
+  CameraFrame empty = f.tof[0];
+  std::fill(empty.values.begin(), empty.values.end(), std::numeric_limits<float>::quiet_NaN());
+  a.integrate(f.tof[0], &f.thermal[0]);
+  b.integrate(f.tof[0], &f.thermal[0]);
+  for (int k = 0; k < 32767; ++k) b.integrate(empty, nullptr);
+  for (std::size_t k = 0; k < f.tof.size(); ++k) {
+    a.integrate(f.tof[k], &f.thermal[k]);
+    b.integrate(f.tof[k], &f.thermal[k]);
+  }
+  using namespace testing_maps;
+  EXPECT_EQ(denseLogOdds(a), denseLogOdds(b));
+  EXPECT_EQ(denseFlags(a), denseFlags(b));
+  EXPECT_EQ(denseThermalVariance(a), denseThermalVariance(b));
+  EXPECT_EQ(a.spatialEntropy(), b.spatialEntropy());
 }
 
 }  // namespace

@@ -59,8 +59,8 @@ class MapRecorder {
   // the block is first recorded (a block allocated later started at the prior), so the
   // snapshot's size follows the observed volume too.
   struct Snapshot {
-    float log_odds[512], temperature[512];
-    std::uint8_t flags[512];
+    float log_odds[CellBlock::kCells], temperature[CellBlock::kCells];
+    std::uint8_t flags[CellBlock::kCells];
   };
   struct Change {
     std::uint32_t index;

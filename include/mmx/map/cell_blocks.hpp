@@ -24,7 +24,7 @@ namespace mmx {
 
 /// One block of cells, channels as parallel arrays indexed by CellBlock::offset.
 struct CellBlock {
-  static constexpr int kShift = 3;  // 8^3 cells (bench_map: 16^3 integrates no faster, 8x coarser)
+  static constexpr int kShift = 3;  // 8^3 cells (bench_map: see the commit message)
   static constexpr int kEdge = 1 << kShift;
   static constexpr int kMask = kEdge - 1;
   static constexpr int kCells = kEdge * kEdge * kEdge;
@@ -33,7 +33,9 @@ struct CellBlock {
   float thermal_mean[kCells];  // s_hat (degC), NaN without an estimate
   float thermal_var[kCells];   // sigma_m^2 (degC^2), the prior without an estimate
   // Frame stamps of the map update; atomic so that parallel beams claim a cell exactly once.
-  std::atomic<std::uint32_t> stamp[kCells];
+  // 16 bits: two tags a frame, folded every 32760 frames (VoxelMap::nextStamp).
+  using Stamp = std::uint16_t;
+  std::atomic<Stamp> stamp[kCells];
   std::uint8_t flags[kCells];  // VoxelMap::kKnown | VoxelMap::kTemperature
   int origin[3];               // coordinates of cell offset 0 (set at allocation)
 

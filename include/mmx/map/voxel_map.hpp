@@ -8,7 +8,7 @@
 // observed volume, not the grid's. A cell never written reads as the prior (unknown, l0, prior
 // thermal variance, no temperature). Per block, parallel channels:
 //   log-odds (float), flags (uint8: known, has temperature), thermal mean (float, degC),
-//   thermal variance (float, degC^2, the prior where no estimate), frame stamp (uint32).
+//   thermal variance (float, degC^2, the prior where no estimate), frame stamp (uint16).
 #include <atomic>
 #include <cassert>
 #include <cmath>
@@ -196,7 +196,7 @@ class VoxelMap {
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
   static constexpr std::uint8_t kTemperature = 2;  // flag: has a temperature estimate
   /// Bytes of storage per allocated cell (all channels).
-  static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 4;
+  static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 2;
   static_assert(CellBlocks::kBlockBytes == CellBlock::kCells * kBytesPerCell + 12, "block layout");
 
   /// Grid over [bounds_min - margin, bounds_max + margin], the margin rounded up to whole
@@ -353,7 +353,7 @@ class VoxelMap {
   CellBlocks blocks_;
   // Frame stamps (CellBlock::stamp): hit_tag_ marks a cell that holds a return of the current
   // frame, miss_tag_ one already cleared by it.
-  std::uint32_t hit_tag_ = 0, miss_tag_ = 1;
+  CellBlock::Stamp hit_tag_ = 0, miss_tag_ = 1;
 
   std::unique_ptr<std::atomic<std::uint64_t>[]> entropy_memo_;  // kMemoSize entries
 
