@@ -4,7 +4,10 @@
 // expansion, feasibility, gains, selection; cmi_mi, default config) is timed on that map, on
 // a map of the same frames sized to the corridor alone, and on the explored office of
 // bench_planner. Prints the peak RSS, the map's storage against the dense grid's, and the
-// planning ratios big / small and big / office (medians of the repetitions).
+// planning ratios big / small and big / office (medians of the repetitions). Both corridor
+// maps hold the same cells (block-aligned grids) and choose the same candidate; the big map's
+// beams still go on behind walls not yet saturated, through unknown space up to max range,
+// where the small map's grid ends 0.5 m behind the wall: its steps cost more for that.
 //
 //   build/tests/bench_large
 #include <benchmark/benchmark.h>
