@@ -56,9 +56,10 @@ TEST(Frontiers, IncrementalEqualsAFullScanAfterEveryUpdate) {
   std::size_t cells[2] = {0, 0};
   for (std::size_t k = 0; k < all.size(); ++k) {
     cells[all[k].kind] += static_cast<std::size_t>(all[k].cells);
-    if (k > 0)
+    if (k > 0) {
       EXPECT_LT(std::make_pair(int(all[k - 1].kind), all[k - 1].bin),
                 std::make_pair(int(all[k].kind), all[k].bin));
+    }
     EXPECT_TRUE(g.inside(g.cellOf(all[k].centroid)));
   }
   EXPECT_EQ(cells[0], incremental.frontiers().size());
