@@ -180,6 +180,9 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
   l0_ = static_cast<float>(c.log_odds_prior);
   occupied_log_odds_ = logit(c.occupied_probability);
   free_log_odds_ = logit(c.free_probability);
+  firm_free_log_odds_ =
+      std::min(free_log_odds_,
+               static_cast<float>(2.0 * (c.log_odds_miss - c.log_odds_prior) + c.log_odds_prior));
 
   blocks_ = CellBlocks(geometry_, l0_, static_cast<float>(c.thermal_prior_variance));
 
@@ -401,7 +404,7 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     if (seen == hit_tag) continue;
     if (!st.compare_exchange_strong(seen, hit_tag, std::memory_order_relaxed)) continue;
     const bool was_known = blk->flags[o] & kKnown;
-    blk->flags[o] |= kKnown;
+    blk->flags[o] |= kKnown | kHit;
     float& l = blk->log_odds[o];
     const float l_before = l;
     const std::int64_t before = spatialQuantaMemo(l);

@@ -22,6 +22,7 @@ struct OfficeMap {
   const GridGeometry& geometry() const { return g; }
   bool known(std::int64_t i) const { return state[static_cast<size_t>(i)] != 0; }
   bool free(std::int64_t i) const { return state[static_cast<size_t>(i)] == 1; }
+  bool clearForFlight(std::int64_t i) const { return free(i); }
   bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
 };
 

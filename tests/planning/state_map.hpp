@@ -15,6 +15,7 @@ struct StateMap {
       : g(origin, res, dims), state(static_cast<size_t>(g.numCells()), fill) {}
   const GridGeometry& geometry() const { return g; }
   bool free(std::int64_t i) const { return state[static_cast<size_t>(i)] == 1; }
+  bool clearForFlight(std::int64_t i) const { return free(i); }
   bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
   /// Every cell whose centre lies in the box [lo, hi] gets state v.
   void paint(const Vec3& lo, const Vec3& hi, std::uint8_t v) {

@@ -195,6 +195,7 @@ class VoxelMap {
  public:
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
   static constexpr std::uint8_t kTemperature = 2;  // flag: has a temperature estimate
+  static constexpr std::uint8_t kHit = 4;          // flag: has held a return at least once
   /// Bytes of storage per allocated cell (all channels).
   static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 2;
   static_assert(CellBlocks::kBlockBytes == CellBlock::kCells * kBytesPerCell + 12, "block layout");
@@ -230,6 +231,18 @@ class VoxelMap {
     int o;
     const CellBlock* b = blocks_.cell(i, o);
     return (b->flags[o] & kKnown) && b->log_odds[o] < free_log_odds_;
+  }
+  /// What a flight may pass through: known free, and firmly free (log-odds below twice the
+  /// miss step, p < 0.31 by default) if the cell ever held a return. A thin surface seen
+  /// edge-on (a table top in the upper half of its cell) collects hits and misses and can
+  /// hover just below the free threshold; a cell with one stray hit that many beams crossed
+  /// since is firmly free again.
+  bool clearForFlight(std::int64_t i) const {
+    int o;
+    const CellBlock* b = blocks_.cell(i, o);
+    const std::uint8_t f = b->flags[o];
+    const float l = b->log_odds[o];
+    return (f & kKnown) && l < ((f & kHit) ? firm_free_log_odds_ : free_log_odds_);
   }
   bool hasTemperature(std::int64_t i) const {
     int o;
@@ -349,6 +362,7 @@ class VoxelMap {
   GridGeometry geometry_;
   float hit_ = 0, miss_ = 0, lmin_ = 0, lmax_ = 0, l0_ = 0;
   float occupied_log_odds_ = 0, free_log_odds_ = 0;
+  float firm_free_log_odds_ = 0;  // clearForFlight of a cell that held a return
 
   CellBlocks blocks_;
   // Frame stamps (CellBlock::stamp): hit_tag_ marks a cell that holds a return of the current

@@ -1,7 +1,9 @@
 #pragma once
 // Plan-time feasibility of the candidates (Sect. IV-A, III-C), conservative by design.
 //
-// Map view: a cell is clear only when it is known free (observed, p(o) < free_probability).
+// Map view: a cell is clear only when it is known free (observed, p(o) < free_probability)
+// and has never held a return (VoxelMap::clearForFlight: a thin surface seen edge-on can turn
+// its cell free; found by a crash onto a table's edge in the building).
 // Occupied, unknown and uncertain cells block, and so does the outside of the map. The
 // vehicle is its collision ellipsoid (semi-axes r, r, h) inflated by safety_margin plus
 // tracking_bound on every axis. A position p collides with cell b (the closed box [lo, hi]) iff
@@ -115,7 +117,7 @@ class FeasibilityChecker {
   const Vec3& restAxes() const { return rest_axes_; }
 
   /// Checks every candidate of `set` against `map`, any type with
-  ///   const GridGeometry& geometry() const; bool free(std::int64_t) const;
+  ///   const GridGeometry& geometry() const; bool clearForFlight(std::int64_t) const;
   ///   bool occupied(std::int64_t) const;
   /// (VoxelMap).
   template <class Map>
@@ -141,7 +143,8 @@ class FeasibilityChecker {
                             const std::vector<Vec3>& samples,
                             const std::vector<Vec3>& more_samples) const;
 
-  /// Copies the map's states into `local`: clear only when known free.
+  /// Copies the map's states into `local`: clear only when clear for flight (known free,
+  /// never hit).
   template <class Map>
   static void fill(const Map& map, LocalBlockedGrid& local) {
     const GridGeometry& mg = map.geometry();
@@ -153,7 +156,9 @@ class FeasibilityChecker {
           std::uint8_t state = kCellBlocked;
           if (mg.inside(c)) {
             const std::int64_t i = mg.index(c);
-            state = map.occupied(i) ? kCellOccupied : map.free(i) ? kCellClear : kCellBlocked;
+            state = map.occupied(i)         ? kCellOccupied
+                    : map.clearForFlight(i) ? kCellClear
+                                            : kCellBlocked;
           }
           local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = state;
         }
