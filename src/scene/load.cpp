@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -22,7 +23,7 @@ namespace mmx {
 namespace fs = std::filesystem;
 
 // ply_check.cpp
-void checkPlyStructure(const std::string& file);
+void checkPlyStructure(const std::string& file, bool expect_ply);
 std::set<std::string> checkObjStructure(const std::string& file,
                                         std::vector<std::string>* warnings);
 
@@ -60,6 +61,8 @@ Eigen::Affine3d SceneTransformConfig::matrix() const {
 
 namespace {
 
+constexpr std::uintmax_t kMaxTextureBytes = std::uintmax_t{256} << 20;
+
 /// A decoded RGB(A) image for texture lookups.
 struct Image {
   int width = 0, height = 0, channels = 0;
@@ -78,6 +81,11 @@ struct Image {
 
 Image decodeImage(const unsigned char* data, int size) {
   Image img;
+  // Bounded before decoding: a small file can announce a huge image.
+  int w = 0, h = 0, c = 0;
+  if (size <= 0 || !stbi_info_from_memory(data, size, &w, &h, &c) || w <= 0 || h <= 0 ||
+      static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) > (std::uint64_t{1} << 26))
+    return Image{};
   unsigned char* px = stbi_load_from_memory(data, size, &img.width, &img.height, &img.channels, 0);
   if (!px) return Image{};
   img.pixels.assign(px, px + static_cast<std::size_t>(img.width) * img.height * img.channels);
@@ -102,6 +110,14 @@ Image loadTexture(const aiScene* scene, const aiString& path, const fs::path& me
     return img;
   }
   const fs::path file = mesh_dir / path.C_Str();
+  // Only a regular file of bounded size (a file's texture name may be /dev/zero or a folder).
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec) || fs::file_size(file, ec) > kMaxTextureBytes || ec) {
+    if (warnings)
+      warnings->push_back("texture " + file.string() +
+                          " is not a readable image file (at most 256 MiB); using material colour");
+    return Image{};
+  }
   std::ifstream in(file, std::ios::binary);
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
                                    std::istreambuf_iterator<char>());
@@ -128,10 +144,11 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
     if (!probe.good()) throw SceneError(name + ": cannot be opened for reading");
   }
 
-  checkPlyStructure(name);
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char ch) { return std::tolower(ch); });
+  // assimp picks its reader by the extension (.ply), or by "ply"/"PLY" at the start.
+  checkPlyStructure(name, ext == ".ply");
   const bool is_obj = ext == ".obj";
   const std::set<std::string> obj_materials =
       is_obj ? checkObjStructure(name, warnings) : std::set<std::string>();
