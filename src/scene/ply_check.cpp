@@ -280,6 +280,8 @@ void checkPlyStructure(const std::string& file, bool expect_ply) {
   if (!ended) throw SceneError(file + ": truncated PLY: the header has no end_header");
   if (crlf && !ascii)
     throw SceneError(file + ": corrupt PLY: a binary PLY header with CR LF line ends");
+  if (elements.size() == 1)
+    throw SceneError(file + ": corrupt PLY: no element 'face' (a point cloud is not a scene mesh)");
   if (elements.size() != 2)
     throw SceneError(file +
                      ": corrupt PLY: a scene mesh needs an element 'vertex' and then 'face'");

@@ -204,8 +204,13 @@ TEST(MeshChecks, ObjWithoutItsMaterialLibraryIsAmbientWithAWarning) {
 TEST(MeshChecks, HeaderCountsBeyondTheBodyAreRefused) {
   const fs::path dir = tempDir("counts");
   std::string huge = binaryPly();
-  huge.replace(huge.find("vertex 4"), 8, "vertex 4000000000000");
+  huge.replace(huge.find("vertex 4"), 8, "vertex 400000000");
   EXPECT_NE(loadError(write(dir / "huge.ply", huge)).find("truncated"), std::string::npos);
+  // Beyond what assimp can count (it would wrap the number to 32 bits).
+  std::string beyond = binaryPly();
+  beyond.replace(beyond.find("vertex 4"), 8, "vertex 4000000000000");
+  EXPECT_NE(loadError(write(dir / "beyond.ply", beyond)).find("more than 2147483647"),
+            std::string::npos);
   std::string empty_element = asciiPly();
   empty_element.replace(empty_element.find("end_header"), 10,
                         "element nothing 99999999999\nend_header");
@@ -227,6 +232,151 @@ TEST(MeshChecks, OnlyOneVertexAndOneFaceElementAreRead) {
                 "element face 0\nproperty list uchar int vertex_indices\nend_header");
   EXPECT_NE(loadError(write(dir / "twice.ply", twice)).find("given twice"), std::string::npos);
   EXPECT_EQ(loadError(write(dir / "plain.ply", asciiPly())), "");
+}
+
+// Expects the load of `bytes` (written to dir/name) to fail with a message naming the file,
+// saying "corrupt" (or "unsupported"/"truncated") and holding `what`.
+void expectRefused(const fs::path& dir, const std::string& name, const std::string& bytes,
+                   const std::string& what) {
+  const std::string f = write(dir / name, bytes);
+  const std::string e = loadError(f);
+  EXPECT_NE(e.find(f), std::string::npos) << name << ": " << e;
+  EXPECT_TRUE(e.find("corrupt") != std::string::npos ||
+              e.find("unsupported") != std::string::npos ||
+              e.find("truncated") != std::string::npos)
+      << name << ": " << e;
+  EXPECT_NE(e.find(what), std::string::npos) << name << ": " << e;
+}
+
+// The ASCII PLY with its first face line replaced by `face`.
+std::string asciiWithFace(const std::string& face) {
+  std::string s = asciiPly();
+  const std::size_t at = s.find("3 0 1 2\n");
+  return s.replace(at, 8, face + "\n");
+}
+
+// Class: ASCII tokens the check and assimp read differently. assimp reads "0x3" as 0 (then
+// a face of 0 vertices trips an ai_assert in its triangulation: found by fuzzing,
+// tests/fuzz/corpus/mesh/regression-ply-ascii-hex-list-count), "3.0" as 3 followed by a
+// stray ".0", "+3" as 0 for unsigned types, "1e1" as 1.
+TEST(MeshChecks, AsciiTokensMustBeWellFormedNumbersOfTheirType) {
+  const fs::path dir = tempDir("tokens");
+  expectRefused(dir, "hex.ply", asciiWithFace("0x3 0 1 2"), "'0x3', expected an integer (uint8)");
+  expectRefused(dir, "realcount.ply", asciiWithFace("3.0 0 1 2"), "expected an integer");
+  expectRefused(dir, "plus.ply", asciiWithFace("+3 0 1 2"), "expected an integer");
+  expectRefused(dir, "exp.ply", asciiWithFace("1e1 0 1 2"), "expected an integer");
+  expectRefused(dir, "realindex.ply", asciiWithFace("3 0 1 2.0"), "expected an integer (int32)");
+  expectRefused(dir, "negindex.ply", asciiWithFace("3 0 1 -1"), "uses vertex -1 of 4");
+  std::string wide = asciiPly();
+  wide.replace(wide.find(" 30\n"), 4, " 256\n");  // red is a uchar
+  expectRefused(dir, "wide.ply", wide, "within the range of uint8");
+  std::string hexreal = asciiPly();
+  hexreal.replace(hexreal.find("\n4 0 0"), 6, "\n0x4 0 0");
+  expectRefused(dir, "hexreal.ply", hexreal, "expected a decimal number");
+  // 1e39 is finite as a double but not as the float property it is.
+  std::string big = asciiPly();
+  big.replace(big.find("\n4 0 0"), 6, "\n1e39 0 0");
+  expectRefused(dir, "floatrange.ply", big, "within the range of float");
+  EXPECT_EQ(loadError(write(dir / "fine.ply", asciiWithFace("3   0\t1 2  "))), "");
+}
+
+// Class: ASCII rows that are not one per line (assimp parses a PLY row per line and skips a
+// short one, reading values it never filled), and text after the last row.
+TEST(MeshChecks, AsciiRowsAreOnePerLineWithNothingAfterTheLast) {
+  const fs::path dir = tempDir("rows");
+  std::string joined = asciiPly();
+  joined.replace(joined.find(" 30\n4 0 0 30"), 12, " 30 4 0 0 30");
+  expectRefused(dir, "joined.ply", joined, "after the last property (one row per line)");
+  expectRefused(dir, "split.ply", asciiWithFace("3 0 1\n2"), "the line ends before property");
+  expectRefused(dir, "trailing.ply", asciiPly() + "3 0 1 2\n", "text after the last row");
+  expectRefused(dir, "blank.ply", asciiWithFace("\n3 0 1 2"), "the line ends before property");
+  expectRefused(dir, "nul.ply", asciiWithFace(std::string("3 0 1 2\0", 8)), "not text");
+  EXPECT_EQ(loadError(write(dir / "crlf.ply",
+                            [] {
+                              std::string s = asciiPly(), out;
+                              for (char c : s)
+                                out += c == '\n' ? std::string("\r\n") : std::string(1, c);
+                              return out;
+                            }())),
+            "");
+  EXPECT_EQ(loadError(write(dir / "spaces.ply", asciiPly() + "\n  \n")), "");
+}
+
+// Class: binary bytes after the last face (garbage assimp would not notice, or a body of a
+// different layout than the header says).
+TEST(MeshChecks, BinaryBodyEndsWithTheLastRow) {
+  const fs::path dir = tempDir("binary_end");
+  expectRefused(dir, "extra.ply", binaryPly() + "x", "1 bytes after the last row");
+  std::string crlf = binaryPly();
+  crlf.replace(crlf.find("end_header\n"), 11, "end_header\r\n");
+  expectRefused(dir, "crlf.ply", crlf, "CR LF");
+}
+
+// Class: face and vertex lists assimp mishandles: a face list other than the indices
+// (assimp indexes the face's vertices by a texcoord list's length: out of bounds; found by
+// reading its loader, tests/fuzz/corpus/mesh/regression-ply-face-texcoord-list), lists in
+// the vertex element, index lists of reals, faces beyond kMaxFaceVertices (assimp's
+// triangulation is quadratic in the face size).
+TEST(MeshChecks, OnlyTheFaceIndexListIsAList) {
+  const fs::path dir = tempDir("lists");
+  std::string tex = asciiPly();
+  tex.replace(tex.find("end_header"), 10, "property list uchar float texcoord\nend_header");
+  expectRefused(dir, "texcoord.ply", tex, "list property 'texcoord' in element 'face'");
+  std::string vlist = asciiPly();
+  vlist.replace(vlist.find("property uchar red"), 18, "property list uchar uchar red");
+  expectRefused(dir, "vlist.ply", vlist, "list property 'red' in element 'vertex'");
+  std::string real = asciiPly();
+  real.replace(real.find("list uchar int"), 14, "list uchar float");
+  expectRefused(dir, "realidx.ply", real, "expected an integer type");
+  std::string realcount = asciiPly();
+  realcount.replace(realcount.find("list uchar int"), 14, "list float int");
+  expectRefused(dir, "realcount.ply", realcount, "expected 'property list <integer type>");
+  std::ostringstream huge;
+  huge << "300";
+  for (int i = 0; i < 300; ++i) huge << " " << i % 4;
+  std::string big = asciiPly();
+  big.replace(big.find("list uchar int"), 14, "list ushort int");
+  big.replace(big.find("3 0 1 2\n"), 8, huge.str() + "\n");
+  expectRefused(dir, "bigface.ply", big, "a face of 300 vertices, expected 3 to 256");
+  std::string two = asciiWithFace("2 0 1");
+  expectRefused(dir, "twoface.ply", two, "a face of 2 vertices");
+}
+
+// Class: a header assimp reads differently from the check: PLY in capitals (assimp takes it
+// for a PLY, the check did not), a .ply that is not a PLY, a missing format version, no x.
+TEST(MeshChecks, EveryFileAssimpReadsAsPlyIsChecked) {
+  const fs::path dir = tempDir("header");
+  std::string upper = asciiPly();
+  upper.replace(0, 3, "PLY");
+  expectRefused(dir, "upper.ply", upper, "expected 'ply'");
+  expectRefused(dir, "upper.dat", upper, "expected 'ply'");
+  expectRefused(dir, "notply.ply", obj(), "expected 'ply'");
+  std::string version = asciiPly();
+  version.replace(version.find(" 1.0"), 4, "");
+  expectRefused(dir, "version.ply", version, "expected 'format ascii|binary_little_endian");
+  std::string nox = asciiPly();
+  nox.replace(nox.find("property float x\n"), 17, "property float w\n");
+  expectRefused(dir, "nox.ply", nox, "no property 'x'");
+  std::string faceFirst =
+      "ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\n"
+      "element vertex 0\nproperty float x\nend_header\n";
+  expectRefused(dir, "facefirst.ply", faceFirst, "out of order");
+}
+
+// Class: OBJ vertex lines assimp counts differently: it skips a 'v' of 5 or 7 values
+// silently (every later index then points elsewhere), divides by w (0: inf).
+TEST(MeshChecks, ObjVerticesAreCountedAsAssimpCountsThem) {
+  const fs::path dir = tempDir("obj_counts");
+  expectRefused(dir, "five.obj", "v 0 0 0 1 1\n" + obj(), "'v' with 5 values, expected 3, 4 or 6");
+  expectRefused(dir, "seven.obj", "v 0 0 0 1 1 1 1\n" + obj(), "'v' with 7 values");
+  expectRefused(dir, "w0.obj", "v 1 0 0 0\n" + obj(), "x/w is not finite");
+  expectRefused(dir, "vt1.obj", "vt 0.5\n" + obj(), "'vt' with 1 values, expected 2 or 3");
+  expectRefused(dir, "hex.obj", "v 0x1 0 0\n" + obj(), "'0x1' is not finite");
+  expectRefused(dir, "big.obj", "v 1e39 0 0\n" + obj(), "'1e39' is not finite");
+  std::string f = obj() + "f";
+  for (int i = 0; i < 300; ++i) f += " " + std::to_string(1 + i % 4);
+  expectRefused(dir, "bigface.obj", f + "\n", "of 300 vertices (at most 256)");
+  EXPECT_EQ(loadError(write(dir / "w.obj", "v 2 0 0 2\n" + obj())), "");
 }
 
 }  // namespace

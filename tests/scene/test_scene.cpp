@@ -200,7 +200,8 @@ TEST(SceneFiles, LoaderErrorsNameTheFile) {
   {
     std::ofstream f(dir / "corrupt.ply", std::ios::binary);
     f << "ply\nformat binary_little_endian 1.0\nelement vertex 100\nproperty float x\n"
-         "element face 5\nproperty list uchar int vertex_indices\nend_header\n\x01\x02";
+         "property float y\nproperty float z\nelement face 5\nproperty list uchar int "
+         "vertex_indices\nend_header\n\x01\x02";
   }
   expectError((dir / "corrupt.ply").string(), "truncated");
   {
@@ -232,7 +233,7 @@ TEST(SceneFiles, LoaderErrorsNameTheFile) {
     f << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
          "property float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
   }
-  expectError((dir / "points.ply").string(), "cannot be read");  // assimp: no meshes
+  expectError((dir / "points.ply").string(), "no element 'face'");
   {
     std::ofstream f(dir / "lines.obj");
     f << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n";
