@@ -4,8 +4,10 @@
 # there as regression inputs).
 #   scripts/fuzz.sh [SECONDS]          seconds per target (default 60)
 #   FUZZ_BUILD_DIR=dir scripts/fuzz.sh  build folder (default build-fuzz)
-# Fails on any crash, leak, timeout or out-of-memory; the input that caused it is written to
-# FUZZ_BUILD_DIR/artifacts/<target>/ (fix the bug, then copy it into the corpus folder).
+# Fails on any crash, leak, timeout or out-of-memory, in the project's code or in a library's
+# (assimp's included: the mesh checks in src/scene/ply_check.cpp let only well-formed files
+# reach it); the input that caused it is written to FUZZ_BUILD_DIR/artifacts/<target>/ (fix
+# the bug, then copy it into the corpus folder).
 # Inputs found meanwhile go to FUZZ_BUILD_DIR/corpus/<target>/, not into the repository.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,10 +35,6 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp}
 # A fixed seed by default, so that CI fuzzes the same inputs each time (FUZZ_SEED=0: random).
 SEED=${FUZZ_SEED:-1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-# Replays a corpus folder (every input once, no fuzzing), printing the target's output.
-replay() {
-  "$BUILD/tests/fuzz/$1" -runs=0 -timeout=20 -rss_limit_mb=2560 "$2" 2>&1 || true
-}
 status=0
 for target in fuzz_config fuzz_mesh; do
   name=${target#fuzz_}
@@ -52,15 +50,6 @@ for target in fuzz_config fuzz_mesh; do
     "${extra[@]}" "$work" "tests/fuzz/corpus/$name" >"$log" 2>&1; then
     grep -E "^stat::number_of_executed_units|^stat::new_units_added" "$log" | tr '\n' ' '
     echo
-  elif [ "${FUZZ_THIRD_PARTY_WARN:-0}" = 1 ] &&
-    ! grep -qE "^(==[0-9]+==ERROR|SUMMARY)" <(replay "$target" "tests/fuzz/corpus/$name") &&
-    sed -n '/ERROR: /,/^$/p' "$log" | grep -E "^ *#[0-9]+ " | grep -v -E "libFuzzer|fuzzer::|sanitizer|asan|operator new|libc\.so|libstdc" |
-    head -1 | grep -q libassimp; then
-    # A new input that crashes inside assimp (the innermost frame of ours or a library's is
-    # assimp's): reported, kept as an artifact, not a CI failure; the corpus, with every
-    # earlier finding as a regression input, was replayed cleanly above.
-    echo "NEW FINDING in assimp (not failing): input in $art/, log $log"
-    grep -E "ERROR|SUMMARY" "$log" | head -5
   else
     status=1
     echo "FAILED: fuzz $name; input in $art/, log $log"

@@ -59,5 +59,5 @@ done
 [ $status -eq 0 ] && rm -rf "$work"
 echo "sanitized runs: $(($(date +%s) - t0)) s"
 
-FUZZ_BUILD_DIR="$BUILD" FUZZ_THIRD_PARTY_WARN=1 scripts/fuzz.sh "$FUZZ_SECONDS" || status=1
+FUZZ_BUILD_DIR="$BUILD" scripts/fuzz.sh "$FUZZ_SECONDS" || status=1
 exit $status
