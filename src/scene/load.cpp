@@ -1,5 +1,6 @@
 // Mesh files to TriangleMesh with assimp: vertex colours, material (per-face) colours and
 // diffuse textures sampled at the vertices all give a colour; the red channel is degC.
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/material.h>
 #include <assimp/mesh.h>
 #include <assimp/postprocess.h>
@@ -127,6 +128,20 @@ Image loadTexture(const aiScene* scene, const aiString& path, const fs::path& me
   return img;
 }
 
+// assimp's file access, for regular files only: an OBJ's material library may name a named
+// pipe (assimp would block opening it) or a device.
+class RegularFilesOnly : public Assimp::DefaultIOSystem {
+ public:
+  bool Exists(const char* path) const override {
+    std::error_code ec;
+    return fs::is_regular_file(path, ec);
+  }
+  Assimp::IOStream* Open(const char* path, const char* mode = "rb") override {
+    if (!Exists(path)) return nullptr;
+    return Assimp::DefaultIOSystem::Open(path, mode);
+  }
+};
+
 }  // namespace
 
 TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
@@ -153,6 +168,7 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
   const std::set<std::string> obj_materials =
       is_obj ? checkObjStructure(name, warnings) : std::set<std::string>();
   Assimp::Importer importer;
+  importer.SetIOHandler(new RegularFilesOnly);  // owned by the importer
   // Keep vertex colours as they are (no normals or UV generation); flatten the node
   // hierarchy so that every mesh is in file coordinates.
   const aiScene* scene =

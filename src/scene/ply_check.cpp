@@ -84,7 +84,7 @@ bool allDigits(const std::string& t, std::size_t from = 0) {
 }
 
 /// A decimal number as assimp's fast_atof reads it the same: [-+]digits[.digits][e[-+]digits]
-/// (or .digits), at most 18 integer digits, no hex, inf or nan.
+/// (or .digits), at most 18 integer and 40 fraction digits, no hex, inf or nan.
 bool decimalToken(const std::string& t) {
   std::size_t i = 0;
   if (i < t.size() && (t[i] == '-' || t[i] == '+')) ++i;
@@ -94,7 +94,8 @@ bool decimalToken(const std::string& t) {
     ++i;
     while (i < t.size() && t[i] >= '0' && t[i] <= '9') ++i, ++frac_digits;
   }
-  if (int_digits + frac_digits == 0 || int_digits > 18) return false;
+  // assimp reads 15 fraction digits and skips the rest; its OBJ reader cuts words at 4 KiB.
+  if (int_digits + frac_digits == 0 || int_digits > 18 || frac_digits > 40) return false;
   if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
     ++i;
     if (i < t.size() && (t[i] == '-' || t[i] == '+')) ++i;
@@ -331,6 +332,9 @@ void checkPlyStructure(const std::string& file, bool expect_ply) {
         }
         ++line_number;
         if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.size() > (1u << 16))
+          throw SceneError(where() + "corrupt PLY: element '" + e.name + "' row " +
+                           std::to_string(row) + ": a line longer than 64 KiB");
         for (unsigned char ch : line)
           if ((ch < 0x20 && ch != '\t') || ch >= 0x7F)
             throw SceneError(where() + "corrupt PLY: element '" + e.name + "' row " +
@@ -627,16 +631,27 @@ std::set<std::string> checkObjStructure(const std::string& file,
     } else if (word == "usemtl") {
       used.insert(restOf(ls));
     } else if (word == "mtllib") {
-      const std::string lib = restOf(ls);
-      const fs::path path = dir / lib;
+      // The file assimp opens: the rest of the line as it is (trailing blanks included)
+      // after the OBJ's folder and a '/'; if that is no file, <the OBJ's name>.mtl instead.
+      std::string lib;
+      std::getline(ls >> std::ws, lib);
+      if (!lib.empty() && lib.back() == '\r') lib.pop_back();
+      const std::size_t slash = file.find_last_of("\\/");
+      const std::string folder = slash == std::string::npos ? "" : file.substr(0, slash);
+      const std::string path = folder.empty() ? lib : folder + "/" + lib;
       std::error_code ec;
-      if (lib.empty() || !fs::is_regular_file(path, ec)) {
-        if (warnings)
-          warnings->push_back(file + ": material library '" + lib +
-                              "' cannot be read; its materials have no colour");
+      if (!lib.empty() && fs::is_regular_file(path, ec)) {
+        readMtl(path, file, defined);
         continue;
       }
-      readMtl(path, file, defined);
+      const std::string fallback =
+          file.substr(0, file.size() - std::min<std::size_t>(3, file.size())) + "mtl";
+      const bool has_fallback = !lib.empty() && fs::is_regular_file(fallback, ec);
+      if (warnings)
+        warnings->push_back(file + ": material library '" + lib + "' cannot be read" +
+                            (has_fallback ? "; reading " + fallback + " instead (as assimp does)"
+                                          : "; its materials have no colour"));
+      if (has_fallback) readMtl(fallback, file, defined);
     } else {
       throw bad("unknown statement '" + word + "'");
     }

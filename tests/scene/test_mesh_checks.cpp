@@ -2,6 +2,7 @@
 // truncated PLY bodies at every cut, non-finite vertices in every coordinate and format, an
 // OBJ whose material library is missing.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <cstring>
@@ -377,6 +378,32 @@ TEST(MeshChecks, ObjVerticesAreCountedAsAssimpCountsThem) {
   for (int i = 0; i < 300; ++i) f += " " + std::to_string(1 + i % 4);
   expectRefused(dir, "bigface.obj", f + "\n", "of 300 vertices (at most 256)");
   EXPECT_EQ(loadError(write(dir / "w.obj", "v 2 0 0 2\n" + obj())), "");
+}
+
+// Class: material libraries assimp opens other than the check read: a named pipe (assimp
+// blocked opening it: a hang), and assimp's fallback <name>.mtl when the named one is
+// missing (read unchecked before).
+TEST(MeshChecks, MaterialLibrariesAreTheFilesAssimpReads) {
+  const fs::path dir = tempDir("mtl_files");
+  ASSERT_EQ(::mkfifo((dir / "pipe.mtl").c_str(), 0600), 0);
+  std::vector<std::string> warnings;
+  EXPECT_EQ(loadError(write(dir / "piped.obj", "mtllib pipe.mtl\n" + obj()), &warnings), "");
+  bool named = false;
+  for (const auto& w : warnings) named |= w.find("pipe.mtl") != std::string::npos;
+  EXPECT_TRUE(named);
+  write(dir / "room.mtl", "newmtl warm\nKd nan 0 0\n");
+  expectRefused(dir, "room.obj", "mtllib gone.mtl\nusemtl warm\n" + obj(),
+                "room.mtl:2: corrupt MTL");
+  write(dir / "room.mtl", "newmtl warm\nKd 0.2 0 0\n");
+  warnings.clear();
+  SceneConfig c;
+  c.mesh = (dir / "room.obj").string();
+  const Scene s = loadScene(c, ".", &warnings);
+  named = false;
+  for (const auto& w : warnings) named |= w.find("room.mtl instead") != std::string::npos;
+  EXPECT_TRUE(named);
+  // The fallback's colour is used, as assimp reads it: red byte 51 -> 51 degC.
+  EXPECT_FLOAT_EQ(s.intersect(Vec3(1, 1, 2), Vec3(0, 0, -1), 0, 5).temperature, 51.0f);
 }
 
 }  // namespace
