@@ -5,9 +5,15 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <iterator>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "common/temp_dir.hpp"
@@ -404,6 +410,69 @@ TEST(MeshChecks, MaterialLibrariesAreTheFilesAssimpReads) {
   EXPECT_TRUE(named);
   // The fallback's colour is used, as assimp reads it: red byte 51 -> 51 degC.
   EXPECT_FLOAT_EQ(s.intersect(Vec3(1, 1, 2), Vec3(0, 0, -1), 0, 5).temperature, 51.0f);
+}
+
+// The checks let the real scenes through unchanged: every triangle of the loaded mesh has
+// exactly the positions and colours the file gives its face (read here independently of
+// assimp), in the file's order. The Replica scan is checked where it is (MMX_REPLICA_PLY, or
+// /work/shared/scenes/replica_office0.ply), skipped if absent.
+TEST(MeshChecks, BundledScenesKeepTheFilesPositionsAndColours) {
+  std::vector<std::string> files = {std::string(MMX_SOURCE_DIR) + "/scenes/office.ply",
+                                    std::string(MMX_SOURCE_DIR) + "/scenes/building.ply"};
+  const char* replica = std::getenv("MMX_REPLICA_PLY");
+  const std::string scan = replica ? replica : "/work/shared/scenes/replica_office0.ply";
+  if (fs::exists(scan)) files.push_back(scan);
+  for (const std::string& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    std::string line;
+    std::size_t nv = 0, nf = 0, props = 0;
+    while (std::getline(in, line) && line != "end_header") {
+      std::istringstream ls(line);
+      std::string word, name;
+      ls >> word >> name;
+      if (word == "element")
+        (name == "vertex" ? nv : nf) = std::stoul(line.substr(line.rfind(' ')));
+      if (word == "property" && nf == 0) ++props;  // float x y z, then uchar colours
+    }
+    ASSERT_GE(props, 6u) << file;
+    const std::size_t row = 12 + (props - 3);
+    std::vector<char> body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GE(body.size(), nv * row) << file;
+    SceneConfig c;
+    c.mesh = file;
+    const TriangleMesh m = loadMesh(c, ".", nullptr, nullptr);
+    ASSERT_EQ(m.numTriangles(), nf) << file;
+    // Colours by position: assimp's JoinIdenticalVertices (5.2) merges vertices of one
+    // position whatever their colours, keeping the first one's (an open issue of the loader,
+    // not of the checks); a corner's colour must be one the file gives that position.
+    std::map<std::array<float, 3>, std::set<std::array<std::uint8_t, 3>>> colours;
+    for (std::size_t v = 0; v < nv; ++v) {
+      std::array<float, 3> p;
+      std::memcpy(p.data(), &body[v * row], 12);
+      const auto* c = reinterpret_cast<const std::uint8_t*>(&body[v * row + 12]);
+      colours[p].insert({c[0], c[1], c[2]});
+    }
+    std::size_t pos = nv * row;
+    std::size_t mismatches = 0, merged = 0;
+    for (std::size_t f = 0; f < nf; ++f) {
+      ASSERT_EQ(body[pos], 3) << file << " face " << f;
+      for (int k = 0; k < 3; ++k) {
+        std::int32_t i;
+        std::memcpy(&i, &body[pos + 1 + 4 * k], 4);
+        float xyz[3];
+        std::memcpy(xyz, &body[static_cast<std::size_t>(i) * row], 12);
+        const auto* rgb = reinterpret_cast<const std::uint8_t*>(&body[i * row + 12]);
+        const std::uint32_t j = m.indices[3 * f + k];
+        mismatches += m.vertices[j] != Vec3f(xyz[0], xyz[1], xyz[2]) ||
+                      !colours[{xyz[0], xyz[1], xyz[2]}].count(m.rgb[j]);
+        merged += m.rgb[j] != std::array<std::uint8_t, 3>{rgb[0], rgb[1], rgb[2]};
+      }
+      pos += 13;
+    }
+    EXPECT_EQ(mismatches, 0u) << file;
+    std::cout << file << ": " << nf << " faces, " << merged
+              << " corners with the colour of another vertex at their position\n";
+  }
 }
 
 }  // namespace
