@@ -6,6 +6,7 @@
 // well-formed file of the subset a scene mesh needs reaches assimp; an OBJ is checked line
 // by line.
 #include <algorithm>
+#include <cctype>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -162,8 +163,9 @@ void checkPlyStructure(const std::string& file, bool expect_ply) {
   std::ifstream in(file, std::ios::binary);
   char magic[3] = {0, 0, 0};
   in.read(magic, 3);
-  const bool looks_ply = in.gcount() == 3 && std::tolower(magic[0]) == 'p' &&
-                         std::tolower(magic[1]) == 'l' && std::tolower(magic[2]) == 'y';
+  const auto lower = [](char ch) { return std::tolower(static_cast<unsigned char>(ch)); };
+  const bool looks_ply = in.gcount() == 3 && lower(magic[0]) == 'p' && lower(magic[1]) == 'l' &&
+                         lower(magic[2]) == 'y';
   if (!looks_ply && !expect_ply) return;
   in.seekg(0);
   std::uint64_t line_number = 0;
