@@ -486,11 +486,15 @@ bool finiteNumber(const std::string& t) {
   return decimalToken(t) && std::abs(std::strtod(t.c_str(), nullptr)) <= realLimit(4);
 }
 
-// Printable text: no NUL or other control bytes but tab and CR (assimp's OBJ and MTL
-// parsers read binary garbage out of bounds).
+// Printable text: no NUL or other control bytes but tab, and CR only at the end (assimp's
+// OBJ and MTL parsers read binary garbage out of bounds, and end a line at a CR: a statement
+// after one inside a line, e.g. a comment's, would reach assimp unchecked).
 bool textLine(const std::string& line) {
-  for (unsigned char ch : line)
-    if ((ch < 0x20 && ch != '\t' && ch != '\r') || ch == 0x7F) return false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const auto ch = static_cast<unsigned char>(line[i]);
+    if (ch == '\r' && i + 1 == line.size()) continue;
+    if ((ch < 0x20 && ch != '\t') || ch == 0x7F) return false;
+  }
   return true;
 }
 

@@ -383,6 +383,11 @@ TEST(MeshChecks, ObjVerticesAreCountedAsAssimpCountsThem) {
   std::string f = obj() + "f";
   for (int i = 0; i < 300; ++i) f += " " + std::to_string(1 + i % 4);
   expectRefused(dir, "bigface.obj", f + "\n", "of 300 vertices (at most 256)");
+  // assimp ends a line at a CR: what follows one inside a line is a statement to it.
+  expectRefused(dir, "cr.obj", "# note\rmtllib m.mtl\n" + obj(), "not a text line");
+  write(dir / "cr.mtl", "newmtl a\rKd 0 0 nan\n");
+  expectRefused(dir, "crmtl.obj", "mtllib cr.mtl\n" + obj(), "cr.mtl:1: corrupt MTL");
+  EXPECT_EQ(loadError(write(dir / "crlf.obj", "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 3\r\n")), "");
   EXPECT_EQ(loadError(write(dir / "w.obj", "v 2 0 0 2\n" + obj())), "");
 }
 
