@@ -511,11 +511,42 @@ std::string restOf(std::istringstream& ls) {
   return r;
 }
 
-// Reads an MTL file: its material names; throws on lines assimp would misread.
+// The MTL statements assimp reads: colours (1 or 3 values), scalars (1 value), texture maps
+// (options, then a file; assimp matches their names case-insensitively).
+const std::set<std::string> kMtlColours = {"Ka", "Kd", "Ks", "Ke", "Tf", "Ps"};
+const std::set<std::string> kMtlScalars = {"Ns", "Ni", "d",   "Tr",    "illum",  "Pr",
+                                           "Pm", "Pc", "Pcr", "aniso", "anisor", "sharpness"};
+const std::set<std::string> kMtlMaps = {"map_kd",       "map_ka",   "map_ks", "map_d",  "map_ke",
+                                        "map_emissive", "map_bump", "bump",   "map_kn", "norm",
+                                        "refl",         "map_disp", "disp",   "map_ns", "map_pr",
+                                        "map_pm",       "map_ps",   "decal"};
+
+std::string lowercase(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The values a texture option takes (assimp skips that many tokens, across line ends if the
+// line has fewer); -1: not an option assimp knows.
+int textureOptionValues(const std::string& option) {
+  const std::string o = lowercase(option);
+  if (o == "-clamp" || o == "-type" || o == "-bm" || o == "-blendu" || o == "-blendv" ||
+      o == "-boost" || o == "-texres" || o == "-imfchan")
+    return 1;
+  if (o == "-mm") return 2;
+  if (o == "-o" || o == "-s" || o == "-t") return 3;
+  return -1;
+}
+
+// Reads an MTL file: its material names; throws on lines assimp would misread. assimp picks
+// a statement by its first letters (an unknown word may read as another statement) and
+// writes a statement's value into the current material, which is null before the first
+// newmtl (a crash: found by fuzzing, tests/fuzz/corpus/mesh/regression-mtl-map-before-newmtl).
 void readMtl(const fs::path& path, const std::string& obj, std::set<std::string>& defined) {
   std::ifstream mtl(path, std::ios::binary);
   const std::string name = path.string();
   std::string line;
+  bool has_material = false;
   for (std::uint64_t number = 1; std::getline(mtl, line); ++number) {
     const auto bad = [&](const std::string& why) {
       return SceneError(name + ":" + std::to_string(number) + ": corrupt MTL (of " + obj +
@@ -530,22 +561,33 @@ void readMtl(const fs::path& path, const std::string& obj, std::set<std::string>
       const std::string n = restOf(ls);
       if (n.empty()) throw bad("newmtl without a name");
       defined.insert(n);
-    } else if (word == "Ka" || word == "Kd" || word == "Ks" || word == "Ke" || word == "Tf" ||
-               word == "Ns" || word == "Ni" || word == "d" || word == "Tr" || word == "illum" ||
-               word == "Pr" || word == "Pm" || word == "Ps" || word == "Pc" || word == "Pcr" ||
-               word == "aniso" || word == "anisor" || word == "sharpness") {
-      const std::vector<std::string> args = tokens(ls);
-      if (args.empty()) throw bad("'" + word + "' without a value");
-      for (const std::string& t : args)
-        if (t != "spectral" && t != "xyz" && !finiteNumber(t))
-          throw bad("'" + word + "' value '" + t + "' is not a finite number");
-    } else if (word.rfind("map_", 0) == 0 || word == "bump" || word == "disp" || word == "decal" ||
-               word == "refl" || word == "norm") {
-      if (restOf(ls).empty()) throw bad("'" + word + "' without a file");
-    } else if (word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_") !=
-               std::string::npos) {
-      throw bad("'" + word + "' is not a statement");
-    }  // other statements of exporters: ignored by assimp too
+      has_material = true;
+      continue;
+    }
+    const bool colour = kMtlColours.count(word) > 0, scalar = kMtlScalars.count(word) > 0;
+    const bool map = kMtlMaps.count(lowercase(word)) > 0;
+    if (!colour && !scalar && !map) throw bad("unknown statement '" + word.substr(0, 40) + "'");
+    if (!has_material) throw bad("'" + word + "' before the first newmtl");
+    const std::vector<std::string> args = tokens(ls);
+    if (map) {
+      std::size_t i = 0;
+      while (i < args.size() && args[i][0] == '-') {
+        const int n = textureOptionValues(args[i]);
+        if (n < 0) throw bad("unknown texture option '" + args[i].substr(0, 40) + "'");
+        if (i + 1 + static_cast<std::size_t>(n) >= args.size())
+          throw bad("texture option '" + args[i] + "' without its " + std::to_string(n) +
+                    " value(s) and a file");
+        i += 1 + static_cast<std::size_t>(n);
+      }
+      if (i >= args.size()) throw bad("'" + word + "' without a file");
+      continue;
+    }
+    if (args.empty()) throw bad("'" + word + "' without a value");
+    if (scalar ? args.size() != 1 : args.size() != 1 && args.size() != 3)
+      throw bad("'" + word + "' with " + std::to_string(args.size()) + " values, expected " +
+                (scalar ? "1" : "1 or 3"));
+    for (const std::string& t : args)
+      if (!finiteNumber(t)) throw bad("'" + word + "' value '" + t + "' is not a finite number");
   }
 }
 

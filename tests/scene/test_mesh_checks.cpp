@@ -480,5 +480,41 @@ TEST(MeshChecks, BundledScenesKeepTheFilesPositionsAndColours) {
   }
 }
 
+// Class: MTL statements assimp writes into a material that does not exist yet (before the
+// first newmtl: a SEGV inside assimp, found by fuzzing,
+// tests/fuzz/corpus/mesh/regression-mtl-map-before-newmtl), and words assimp takes for
+// another statement by their first letters; texture options without their values (assimp
+// skips that many tokens, past the line's end).
+TEST(MeshChecks, MtlStatementsAreThoseAssimpReadsInsideAMaterial) {
+  const fs::path dir = tempDir("mtl_statements");
+  const auto withMtl = [&](const std::string& name, const std::string& mtl) {
+    write(dir / (name + ".mtl"), mtl);
+    return "mtllib " + name + ".mtl\nusemtl a\n" + obj();
+  };
+  expectRefused(dir, "before.obj", withMtl("before", "map_emissive 0\nnewmtl a\n"),
+                "before.mtl:1: corrupt MTL");
+  expectRefused(dir, "before2.obj", withMtl("before2", "Kd 1 0 0\nnewmtl a\n"),
+                "'Kd' before the first newmtl");
+  expectRefused(dir, "aniso.obj", withMtl("aniso", "aniso 1\n"), "before the first newmtl");
+  expectRefused(dir, "unknown.obj", withMtl("unknown", "newmtl a\nKdx 1 0 0\n"),
+                "unknown statement 'Kdx'");
+  expectRefused(dir, "misspelt.obj", withMtl("misspelt", "nawmtl a\nKd 1 0 0\n"),
+                "unknown statement 'nawmtl'");
+  expectRefused(dir, "mapv.obj", withMtl("mapv", "newmtl a\nmap_v 0 3 2\n"),
+                "unknown statement 'map_v'");
+  expectRefused(dir, "option.obj", withMtl("option", "newmtl a\nmap_Kd -o 1 1\n"),
+                "texture option '-o' without its 3 value(s)");
+  expectRefused(dir, "option2.obj", withMtl("option2", "newmtl a\nmap_Kd -x t.png\n"),
+                "unknown texture option '-x'");
+  expectRefused(dir, "two.obj", withMtl("two", "newmtl a\nKd 1 0\n"),
+                "'Kd' with 2 values, expected 1 or 3");
+  std::vector<std::string> warnings;
+  EXPECT_EQ(loadError(write(dir / "fine.obj", withMtl("fine",
+                                                      "# c\nnewmtl a\nKd 0.2 0 0\nNs 10\n"
+                                                      "map_kd -s 1 1 1 -clamp on t.png\n")),
+                      &warnings),
+            "");
+}
+
 }  // namespace
 }  // namespace mmx
