@@ -70,11 +70,13 @@ Isometry3 bodyPose(const QuadState& s) {
 /// Safety events of a run, for summary.json.
 struct SafetyStats {
   double min_clearance = std::numeric_limits<double>::infinity();  // m, true ellipsoid to mesh
-  double pinned_seconds = 0.0;  // time after plans with no feasible translation
-  double pinned_stretch = 0.0;  // the current run of such time
-  double longest_pinned = 0.0;  // the longest run of such time
-  int fallbacks = 0;            // plans that found nothing and kept the committed motion
-  int emergencies = 0;          // emergency stops: nothing feasible, committed motion blocked
+  double pinned_seconds = 0.0;        // time after plans with no feasible translation
+  double pinned_stretch = 0.0;        // the current run of such time
+  double longest_pinned = 0.0;        // the longest run of such time
+  double max_tracking_error = 0.0;    // m, largest distance of the vehicle from its reference
+  double max_tracking_error_t = 0.0;  // s, when
+  int fallbacks = 0;                  // plans that found nothing and kept the committed motion
+  int emergencies = 0;                // emergency stops: nothing feasible, committed motion blocked
 };
 
 struct StartPose {
@@ -471,6 +473,13 @@ bool Run::fly(std::int64_t k, double t) {
   StageTimer timer(times_.physics);
   const FlatState ref = reference_.sample(t - t_ref0_);
   const Vec3 p_before = quad_.state().p;
+  // The feasibility check assumes the vehicle within feasibility.tracking_bound of its
+  // reference: measured here, not assumed.
+  const double tracking_error = (p_before - ref.p).norm();
+  if (tracking_error > safety_.max_tracking_error) {
+    safety_.max_tracking_error = tracking_error;
+    safety_.max_tracking_error_t = t;
+  }
   quad_.step(controller_.compute(quad_.state(), ref), dt_);
   const QuadState& s = quad_.state();
   mode_seconds_[static_cast<int>(flying_)] += dt_;
@@ -580,6 +589,8 @@ void Run::writeSummary() {
   j["min_clearance"] = std::min(safety_.min_clearance, kClearanceCap);  // capped at 0.5 m
   j["recoveries"] = pilot_.recoveries;
   j["fallbacks"] = safety_.fallbacks;
+  j["max_tracking_error"] = safety_.max_tracking_error;
+  j["max_tracking_error_t"] = safety_.max_tracking_error_t;
   j["emergency_stops"] = safety_.emergencies;
   j["pinned_seconds"] = safety_.pinned_seconds;
   j["longest_pinned_seconds"] = safety_.longest_pinned;

@@ -257,5 +257,28 @@ TEST(MarkFree, ContainedMarksExactlyTheCellsWhollyInsideTheEllipsoid) {
   EXPECT_EQ(map.spatialEntropy(), map.spatialEntropyFull());
 }
 
+// clearForFlight: a cell that held a return must be firmly free (log-odds below twice the
+// miss step) to be flown through; one never hit only free. By hand with single beams along x.
+TEST(Occupancy, ClearForFlightNeedsFirmlyFreeCellsWhereAReturnWasSeen) {
+  const MapConfig c = smallConfig();
+  VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
+  const GridGeometry& g = m.geometry();
+  const Vec3 o(0.05, 0.5, 0.5);
+  const std::int64_t target = g.index(g.cellOf(Vec3(1.0, 0.5, 0.5)));
+  const std::int64_t passed = g.index(g.cellOf(Vec3(0.5, 0.5, 0.5)));
+  m.integrate(singleBeam(o, 0.95f), nullptr);  // a return at x = 1.0: the target cell hit
+  EXPECT_TRUE(m.occupied(target));
+  EXPECT_TRUE(m.free(passed) && m.clearForFlight(passed));  // one miss, never hit: clear
+  // Misses through the target cell: free after 3 (0.85 - 3 * 0.4 = -0.35 < -0.2) but only
+  // clear for flight below 2 * -0.4 = -0.8, i.e. after 5 (-1.15).
+  for (int k = 1; k <= 5; ++k) {
+    m.integrate(singleBeam(o, 1.9f), nullptr);
+    const double l = 0.85 - 0.4 * k;
+    EXPECT_EQ(m.free(target), l < std::log(0.45 / 0.55)) << k;
+    EXPECT_EQ(m.clearForFlight(target), l < -0.8) << k;
+  }
+  EXPECT_TRUE(m.clearForFlight(target));
+}
+
 }  // namespace
 }  // namespace mmx
