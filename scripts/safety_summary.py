@@ -28,7 +28,8 @@ def main(argv):
     args = ap.parse_args(argv)
     header = ["sweep", "strategy", "runs", "complete", "crashed", "pinned runs", "recoveries",
               "emergency stops", "fallbacks", "pinned s (median / max)", "longest pinned s (max)",
-              "min_clearance m (min / median)"]
+              "min_clearance m (min / median)", "max tracking error m",
+              "global moves (median)", "surface coverage (median)"]
     rows, ok = [], True
     for sweep in args.sweeps:
         if not os.path.isdir(sweep):
@@ -54,7 +55,10 @@ def main(argv):
                          str(sum(s.get("fallbacks", 0) for _, s in runs)),
                          f"{statistics.median(pin_s):.1f} / {max(pin_s):.1f}",
                          f"{max(s.get('longest_pinned_seconds', float('nan')) for _, s in runs):.1f}",
-                         f"{min(clear):.3f} / {statistics.median(clear):.3f}"])
+                         f"{min(clear):.3f} / {statistics.median(clear):.3f}",
+                         f"{max(s.get('max_tracking_error', float('nan')) for _, s in runs):.3f}",
+                         f"{statistics.median(s.get('global_moves', 0) for _, s in runs):.0f}",
+                         f"{statistics.median(s['final']['surface_coverage'] for _, s in runs):.3f}"])
             for d in crashed:
                 print(f"crashed: {d}", file=sys.stderr)
             for d in pinned:

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# The safe-flight check: all three strategies x seeds x 600 s on the bundled office and on
-# the Replica office_0 scan (configs/replica_office0.yaml; its mesh comes from the workplace's
-# shared/scenes, or --set scene.mesh=...), with seeded take-off poses, then the safety table
+# The safe-flight check: all three strategies x seeds x 600 s on the bundled office, on the
+# Replica office_0 scan (configs/replica_office0.yaml; its mesh comes from the workplace's
+# shared/scenes, or --set scene.mesh=...) and on the bundled building (configs/building.yaml),
+# with seeded take-off poses, then the safety table
 # (scripts/safety_summary.py): crashes, pinned runs, recoveries, emergency stops and
 # min_clearance. Exit 0 when no run crashed or was pinned and every min_clearance is > 0.
 #   scripts/safety_sweep.sh [--out DIR] [--seeds 1-10] [--duration 600] [-j N]
@@ -25,4 +26,7 @@ scripts/sweep.sh --out "$out/office" --config 'configs/{strategy}.yaml' --seeds 
   --duration "$duration" -j "$jobs" "${jitter[@]}" || true
 scripts/sweep.sh --out "$out/replica_office0" --config configs/replica_office0.yaml \
   --seeds "$seeds" --duration "$duration" -j "$jobs" "${jitter[@]}" || true
-exec scripts/safety_summary.py "$out/office" "$out/replica_office0" --markdown "$out/safety.md"
+scripts/sweep.sh --out "$out/building" --config configs/building.yaml \
+  --seeds "$seeds" --duration "$duration" -j "$jobs" "${jitter[@]}" || true
+exec scripts/safety_summary.py "$out/office" "$out/replica_office0" "$out/building" \
+  --markdown "$out/safety.md"

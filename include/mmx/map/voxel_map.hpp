@@ -244,6 +244,11 @@ class VoxelMap {
     const float l = b->log_odds[o];
     return (f & kKnown) && l < ((f & kHit) ? firm_free_log_odds_ : free_log_odds_);
   }
+  /// The cell has held a return at least once (flag kHit).
+  bool everHit(std::int64_t i) const {
+    int o;
+    return blocks_.cell(i, o)->flags[o] & kHit;
+  }
   bool hasTemperature(std::int64_t i) const {
     int o;
     return blocks_.cell(i, o)->flags[o] & kTemperature;
