@@ -40,7 +40,7 @@ namespace mmx {
 /// Config section `global`.
 struct GlobalConfig {
   bool enabled = true;
-  double dry_fraction = 0.2;       // local is dry below this share of the reference rate
+  double dry_fraction = 0.2;        // local is dry below this share of the reference rate
   int dry_plans = 2;                // consecutive dry plans before a global move
   double handback_fraction = 0.25;  // a local plan this good ends a global move early
   double min_gain = 100.0;          // bits: a target's views must promise this much
@@ -49,7 +49,7 @@ struct GlobalConfig {
   double target_variance = 0.5;     // degC^2: occupied cells above this are thermal targets
   double view_distance_min = 0.6;   // m
   double view_distance_max = 2.0;   // m
-  double min_travel = 1.5;  // m: closer viewpoints are the local planner's business
+  double min_travel = 1.5;          // m: closer viewpoints are the local planner's business
   int viewpoints_per_target = 3;
   int max_targets = 256;        // the clusters nearest to the vehicle (straight line) considered
   double search_radius = 40.0;  // m: half-size of the searched box around the vehicle
