@@ -47,7 +47,11 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
 
   // 1. Come to rest first (the lattice's gentle stop) unless at rest already.
   Trajectory traj;
-  const bool at_rest = start.v.norm() < 1e-9 && start.a.norm() < 1e-9;
+  // At rest means no motion of any order, yaw included: a rest-to-rest piece from a state
+  // still turning would jump the yaw rate, which the controller pays for in position (5 cm
+  // in the building, beyond the tracking bound the checks assume).
+  const bool at_rest = start.v.norm() < 1e-9 && start.a.norm() < 1e-9 && start.j.norm() < 1e-9 &&
+                       std::abs(start.yaw_rate) < 1e-9 && std::abs(start.yaw_acc) < 1e-9;
   Vec3 p_rest = start.p;
   double yaw = start.yaw;
   if (!at_rest) {
@@ -109,7 +113,10 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   FeasibilityChecker::fill(map, local);
   const ClearanceMasks masks = FeasibilityChecker::masks(local, axes);
   const GridGeometry& g = local.geometry;
-  const double z_lo = std::min(fc.z_min, p_rest.z()), z_hi = std::max(fc.z_max, p_rest.z());
+  // Global moves keep to view_z_min and above (down to the start's altitude if it is lower):
+  // low flight among furniture is the local planner's, which looks where it goes.
+  const double z_lo = std::min(std::max(fc.z_min, config_.view_z_min), p_rest.z());
+  const double z_hi = std::max(fc.z_max, p_rest.z());
   std::int64_t n_exact = 0;
   auto clearAt = [&](const Vec3& p) {
     return p.z() >= z_lo && p.z() <= z_hi &&

@@ -50,6 +50,7 @@ struct GlobalConfig {
   double view_distance_min = 0.6;   // m
   double view_distance_max = 2.0;   // m
   double min_travel = 1.5;          // m: closer viewpoints are the local planner's business
+  double view_z_min = 1.0;          // m: global paths and viewpoints keep to this and above
   int viewpoints_per_target = 3;
   int max_targets = 256;        // the clusters nearest to the vehicle (straight line) considered
   double search_radius = 40.0;  // m: half-size of the searched box around the vehicle
@@ -84,6 +85,9 @@ struct GlobalConfig {
     v.field("min_travel", min_travel,
             "viewpoints closer than this (path length, m) are left to the local planner",
             Range::nonNegative());
+    v.field("view_z_min", view_z_min,
+            "global paths and viewpoints keep to this altitude and above (m; from a lower start "
+            "they climb): low flight among furniture is left to the local planner");
     v.field("viewpoints_per_target", viewpoints_per_target, "viewpoints scored per target",
             Range::closed(1, 64));
     v.field("max_targets", max_targets, "targets considered per global plan (the nearest)",
