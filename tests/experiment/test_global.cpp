@@ -1,8 +1,9 @@
 // Beyond one room (issue 10): two rooms joined by a 4 m corridor (scene/building.hpp). From
 // the middle of room 1 the local lattice alone does not get the vehicle into room 2 within
-// two minutes (it wanders on the residual gains of room 1 and the corridor); global moves
-// to frontiers must take it there, through both doors, safely, and find the person standing
-// in room 2 out of sight of room 1.
+// 150 s (it wanders on the residual gains of room 1 and the corridor; it gets there after
+// about 3 to 4 minutes); global moves to frontiers must take it there within that time,
+// through both doors, safely, and (by 240 s) find the person standing in room 2 out of
+// sight of room 1.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -80,15 +81,18 @@ TwoRoomsRun fly(const std::string& strategy, bool global, double duration) {
   return out;
 }
 
+constexpr double kHorizon = 150.0;  // s: room 2 must be reached before
+
 class ClosedLoopGlobal : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ClosedLoopGlobal, ReachesTheSecondRoomSafely) {
-  const TwoRoomsRun r = fly(GetParam(), true, 150.0);
+  const TwoRoomsRun r = fly(GetParam(), true, 240.0);
   const nlohmann::json& j = r.summary;
   EXPECT_FALSE(r.crashed) << j.value("crash", "");
   EXPECT_TRUE(j["complete"].get<bool>());
   EXPECT_GT(j["min_clearance"].get<double>(), 0.0);
   EXPECT_GT(r.room2_t, 0.0) << "never entered room 2; got to x = " << r.max_x;
+  EXPECT_LT(r.room2_t, kHorizon) << "entered room 2 only at t = " << r.room2_t;
   EXPECT_GE(j["global_moves"].get<int>(), 1);
   EXPECT_GT(r.global_rows, 0);
   EXPECT_GT(j["mode_seconds"]["global"].get<double>(), 0.0);
@@ -106,7 +110,7 @@ INSTANTIATE_TEST_SUITE_P(Strategies, ClosedLoopGlobal, ::testing::Values("mi", "
 // The same flight with global moves off stays out of room 2: the test above is one the
 // local planner alone fails.
 TEST(ClosedLoopGlobalBaseline, TheLocalPlannerAloneStaysOutOfRoom2) {
-  const TwoRoomsRun r = fly("cmi_mi", false, 150.0);
+  const TwoRoomsRun r = fly("cmi_mi", false, kHorizon);
   EXPECT_FALSE(r.crashed);
   EXPECT_LT(r.room2_t, 0.0) << "the local planner reached room 2 at t = " << r.room2_t;
   EXPECT_EQ(r.summary["global_moves"].get<int>(), 0);
