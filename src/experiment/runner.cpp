@@ -204,7 +204,7 @@ class Run {
   RunResult finish(double t, bool interrupted);
 
  private:
-  void startGlobalRow(double t, const PlanOutcome& plan);
+  void writeGlobalRow(double t, const PlanOutcome& plan);
   void writeSummary();
 
   const ExperimentConfig& config_;
@@ -450,10 +450,10 @@ void Run::plan(double t) {
                       << fmt(plan.gain.m_z_given_o) << ',' << fmt(plan.gain.m_o_given_z) << ','
                       << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4) << ','
                       << fmt(plan.rate) << ',' << fmt(wall_ms, 3) << '\n';
-  if (plan.global_tried) startGlobalRow(t, plan);
+  if (plan.global_tried) writeGlobalRow(t, plan);
 }
 
-void Run::startGlobalRow(double t, const PlanOutcome& plan) {
+void Run::writeGlobalRow(double t, const PlanOutcome& plan) {
   // Every search for a global move, found or not (kind "none": no target worth it).
   const GlobalPlan& g = plan.global;
   const char* kind = !g.found                                   ? "none"

@@ -74,7 +74,6 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       });
   if (targets.size() > static_cast<size_t>(config_.max_targets))
     targets.resize(static_cast<size_t>(config_.max_targets));
-  out.targets = static_cast<int>(targets.size());
   if (targets.empty()) return out;
 
   // 2. The box: start and the targets with their viewpoints, in the altitude band; targets

@@ -16,14 +16,17 @@
 //     [view_distance_min, view_distance_max] of its centroid with a line of sight to it
 //     through cells not known occupied, the `viewpoints_per_target` nearest by travel.
 //  5. Each viewpoint is scored by the strategy's own information terms (Planner::select) over
-//     three views yawed towards the centroid (-0.5, 0, +0.5 rad), divided by the travel time
-//     (path length / max_speed + turning + a hover): mi, mi_mi and cmi_mi choose differently
-//     here as they do locally. Targets below `min_gain` bits are not worth a move.
-//  6. The chosen path is shortened by line of sight (every segment checked by dense samples
-//     against the masks) and flown as rest-to-rest pieces, turning in place to face each
-//     segment (the depth camera looks where the vehicle goes) and, at the end, the target.
-//     The whole trajectory is checked by the strict rule before it is returned; the runner
-//     re-checks it against every new map.
+//     three views yawed towards the centroid (-0.5, 0, +0.5 rad), divided by an estimated
+//     travel time (1.5 x path length / max_speed + a quarter turn + a hover): mi, mi_mi and
+//     cmi_mi choose differently here as they do locally. Targets below `min_gain` bits are not
+//     worth a move.
+//  6. The six best by that estimate get their paths shortened by line of sight (every segment
+//     checked by dense samples against the masks) and flown as rest-to-rest pieces, turning
+//     towards each segment while flying (in place first for turns over 1.2 rad) and towards
+//     the target on the last one; each trajectory is checked by the strict rule, and the best
+//     by gain per second of the actual trajectory is returned. The runner re-checks it
+//     against every new map.
+//  Paths and viewpoints keep to `view_z_min` and above (from a lower start they climb).
 //
 // Thread-safety: plan() is const (OpenMP inside the scoring only).
 #include <cstdint>
