@@ -324,6 +324,13 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
   YamlReader reader(root, "", ctx);
   config.visit(reader);
   reader.finish();
+  // The strategy-tied thermal association (MODEL.md sect. 7): the naive one for MI+MI, as
+  // the paper describes its baseline, the dependent one otherwise. Resolved here so that the
+  // config written beside the results says which one ran.
+  if (config.map.thermal_association == ThermalAssociation::kStrategy)
+    config.map.thermal_association = config.planner.strategy == Strategy::kMiMi
+                                         ? ThermalAssociation::kFirstOccupied
+                                         : ThermalAssociation::kDependent;
 
   // Relative paths: against the config's folder if they came from the file, against the
   // working directory if from --set, against the bundled data folder for the defaults.

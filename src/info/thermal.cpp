@@ -57,8 +57,9 @@ double thermalMiBeam(const ThermalBeam& b, const ThermalModel& m) {
   for (int k = 0; k < b.n; ++k) {
     if (!(b.flags[k] & kCellKnownOccupied)) continue;
     const double noise = thermalNoiseVariance(m, b.p[k], b.range[k]);
-    return m.mi_form == ThermalMiForm::kShannon ? gaussianMiBits(b.var[k], noise)
-                                                : gaussianCsqmiBits(b.var[k], noise);
+    return b.weightOf(k) * (m.mi_form == ThermalMiForm::kShannon
+                                ? gaussianMiBits(b.var[k], noise)
+                                : gaussianCsqmiBits(b.var[k], noise));
   }
   return 0.0;
 }
@@ -82,7 +83,7 @@ CmiTerms cmiBeam(const ThermalBeam& b, const ThermalModel& m) {
         v = printedCase1(p, b.var[k], m.delta_occupied, m.min_noise_variance);
         if (m.clamp_negative) v = std::max(0.0, v);
       }
-      t.m_o_given_z += event * v;
+      t.m_o_given_z += event * v * b.weightOf(k);
     } else if ((f & kCellKnownOccupied) && !first_known_seen) {
       // Case 2: no ToF return in this pixel; the map gives the reading to the first cell known
       // occupied, which is real information about m_k only when k is the cell seen (k* = k).
@@ -93,7 +94,7 @@ CmiTerms cmiBeam(const ThermalBeam& b, const ThermalModel& m) {
         v = printedCase2(p, b.var[k], m.min_noise_variance);
         if (m.clamp_negative) v = std::max(0.0, v);
       }
-      t.m_z_given_o += event * v;
+      t.m_z_given_o += event * v * b.weightOf(k);
     }
     if (f & kCellKnownOccupied) first_known_seen = true;
     free_before *= 1.0 - p;

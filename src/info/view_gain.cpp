@@ -75,6 +75,11 @@ ViewGain::ViewGain(const ViewGainConfig& config, const CameraConfig& tof,
   const int stride = std::max(1, config.beam_stride);
   tof_rays_ = stridedRays(tof_model_, stride);
   thermal_rays_ = stridedRays(thermal_model_, stride);
+  // A pinhole pixel at angle theta off the axis spans cos^3(theta) / (fx fy) steradians;
+  // its angular size is the root of that.
+  for (const Vec3& r : thermal_rays_)
+    thermal_pixel_angle_.push_back(
+        std::sqrt(r.z() * r.z() * r.z() / (thermal_model_.fx * thermal_model_.fy)));
   tof_scale_ = static_cast<double>(tof_model_.numPixels()) / tof_rays_.size();
   thermal_scale_ = static_cast<double>(thermal_model_.numPixels()) / thermal_rays_.size();
 }
@@ -143,14 +148,22 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   return csqmiBeam(beam, config_.truncation_sigmas, s.csqmi);
 }
 
-void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d,
+void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d, double pixel_angle,
                            const Isometry3& T_cam_world_tof, ViewScratch& s, ViewMarks* marks,
                            GainTerms& out) const {
   s.p.clear();
   s.var.clear();
   s.range.clear();
+  s.weight.clear();
   s.flags.clear();
   s.cells.clear();
+  // Per cell: of the pixels this beam stands for, the share that sees a cell of its own at
+  // range r. The map fuses all pixels on one cell into one update per frame. An image row of
+  // W pixels of footprint l = r * angle on a surface meets about W l / res + 1 cells, so each
+  // pixel min(1, l / res + 1 / W) of one; the same down a column.
+  const bool per_cell = config_.thermal_pixels == ThermalPixels::kPerCell;
+  const double len_per_r = pixel_angle * map.geometry.inv_resolution;
+  const double edge_u = 1.0 / thermal_model_.width, edge_v = 1.0 / thermal_model_.height;
   const bool cmi = config_.strategy == Strategy::kCmiMi;
   const double r0 = thermal_.min_range;
   const double stop = config_.stop_probability;
@@ -188,6 +201,9 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d,
         s.p.push_back(p);
         s.var.push_back(var);
         s.range.push_back(range);
+        s.weight.push_back(per_cell ? std::min(1.0, range * len_per_r + edge_u) *
+                                          std::min(1.0, range * len_per_r + edge_v)
+                                    : 1.0);
         s.flags.push_back(f);
         s.cells.push_back(i);
         // mi_mi only ever uses the first known-occupied cell.
@@ -199,6 +215,7 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d,
   beam.var = s.var.data();
   beam.range = s.range.data();
   beam.flags = s.flags.data();
+  beam.weight = s.weight.data();
   beam.n = static_cast<int>(s.p.size());
   if (cmi) {
     const CmiTerms t = cmiBeam(beam, config_.thermal);
@@ -237,8 +254,9 @@ GainTerms ViewGain::score(const MapView& map, const Isometry3& T_world_body, Vie
     const Vec3 o_th = T_world_thermal.translation();
     const Mat3 R_th = T_world_thermal.linear();
     GainTerms th;
-    for (const Vec3& ray : thermal_rays_)
-      thermalBeam(map, o_th, R_th * ray, T_cam_world_tof, s, marks, th);
+    for (std::size_t b = 0; b < thermal_rays_.size(); ++b)
+      thermalBeam(map, o_th, R_th * thermal_rays_[b], thermal_pixel_angle_[b], T_cam_world_tof, s,
+                  marks, th);
     g.thermal_mi = th.thermal_mi * thermal_scale_;
     g.m_z_given_o = th.m_z_given_o * thermal_scale_;
     g.m_o_given_z = th.m_o_given_z * thermal_scale_;

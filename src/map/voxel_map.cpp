@@ -313,8 +313,9 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   }
 
   // Thermal association (Sect. III-B) before the occupancy update, because case 2 must see
-  // the map of frames up to t-1.
+  // the map of frames up to t-1. The naive association runs after it (below).
   thermal_obs_.clear();
+  const bool first_occupied = config_.thermal_association == ThermalAssociation::kFirstOccupied;
   if (thermal != nullptr) {
     cacheRays(thermal->model, thermal_model_, thermal_rays_cam_);
     const int n_th = thermal->model.numPixels();
@@ -322,6 +323,9 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       throw std::invalid_argument("map: thermal frame has " +
                                   std::to_string(thermal->values.size()) + " values for " +
                                   std::to_string(n_th) + " pixels");
+  }
+  if (thermal != nullptr && !first_occupied) {
+    const int n_th = thermal->model.numPixels();
     thermal_best_tof_.assign(static_cast<std::size_t>(n_th), -1);
     thermal_best_range_.assign(static_cast<std::size_t>(n_th),
                                std::numeric_limits<float>::infinity());
@@ -344,8 +348,6 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       }
     }
 
-    const Mat3 R_world_th = thermal->T_world_cam.linear();
-    const Vec3 o_th = thermal->T_world_cam.translation();
     for (int j = 0; j < n_th; ++j) {
       const float s = thermal->values[static_cast<std::size_t>(j)];
       if (!CameraFrame::isReturn(s)) continue;
@@ -357,34 +359,7 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
         continue;
       }
       // Case 2: the first cell known occupied (frames up to t-1) within thermal range.
-      const Vec3 ray = R_world_th * thermal_rays_cam_[static_cast<std::size_t>(j)];
-      const Vec3 end = o_th + thermal->max_range * ray;
-      std::int64_t found = -1;
-      float found_log_odds = 0.0f;
-      Vec3i found_cell = Vec3i::Zero();
-      const double th_min_range = thermal->min_range;
-      std::int64_t cached = -1;
-      const CellBlock* blk = nullptr;
-      traverseCells(geometry_, o_th, end, [&](const GridCell& c, double, double t1) {
-        if (t1 < th_min_range) return true;
-        const std::int64_t b = blocks_.blockOf(c.x, c.y, c.z);
-        if (b != cached) {
-          cached = b;
-          blk = blocks_.block(b);
-        }
-        const int o = CellBlock::offset(c.x, c.y, c.z);
-        if (!(blk->flags[o] & kKnown) || !(blk->log_odds[o] > occupied_log_odds_)) return true;
-        found = c.index;
-        found_log_odds = blk->log_odds[o];
-        found_cell = Vec3i(c.x, c.y, c.z);
-        return false;
-      });
-      if (found >= 0) {
-        const double r = (geometry_.center(found_cell) - o_th).norm();
-        thermal_obs_.push_back({found, j, 2, s, static_cast<float>(r),
-                                static_cast<float>(probabilityFromLogOdds(found_log_odds))});
-        ++stats.thermal_case2;
-      }
+      if (associateFirstOccupied(*thermal, j)) ++stats.thermal_case2;
     }
   }
 
@@ -458,6 +433,16 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   stats.miss_cells = misses;
   spatial_entropy_q_ += spatial_delta;
 
+  // The naive association (MI+MI, Sect. IV-A): every pixel updates the first cell occupied
+  // after this frame's depth update along its beam, whether or not depth saw it now.
+  if (thermal != nullptr && first_occupied) {
+    const int n_th = thermal->model.numPixels();
+    for (int j = 0; j < n_th; ++j)
+      if (CameraFrame::isReturn(thermal->values[static_cast<std::size_t>(j)]) &&
+          associateFirstOccupied(*thermal, j))
+        ++stats.thermal_case2;
+  }
+
   // Temperature: group the observations by cell (deterministic order: cell, case, pixel)
   // and apply one Kalman update per cell.
   if (!thermal_obs_.empty()) {
@@ -482,6 +467,40 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   changed_.erase(std::unique(changed_.begin(), changed_.end()), changed_.end());
   checkBudget();
   return stats;
+}
+
+bool VoxelMap::associateFirstOccupied(const CameraFrame& thermal, int j) {
+  // Trace pixel j's beam to the thermal camera's max range; the first cell known and above the
+  // occupied threshold takes the reading with its p(o) of now.
+  const Vec3 o_th = thermal.T_world_cam.translation();
+  const Vec3 ray = thermal.T_world_cam.linear() * thermal_rays_cam_[static_cast<std::size_t>(j)];
+  const Vec3 end = o_th + thermal.max_range * ray;
+  std::int64_t found = -1;
+  float found_log_odds = 0.0f;
+  Vec3i found_cell = Vec3i::Zero();
+  const double min_range = thermal.min_range;
+  std::int64_t cached = -1;
+  const CellBlock* blk = nullptr;
+  traverseCells(geometry_, o_th, end, [&](const GridCell& c, double, double t1) {
+    if (t1 < min_range) return true;
+    const std::int64_t b = blocks_.blockOf(c.x, c.y, c.z);
+    if (b != cached) {
+      cached = b;
+      blk = blocks_.block(b);
+    }
+    const int o = CellBlock::offset(c.x, c.y, c.z);
+    if (!(blk->flags[o] & kKnown) || !(blk->log_odds[o] > occupied_log_odds_)) return true;
+    found = c.index;
+    found_log_odds = blk->log_odds[o];
+    found_cell = Vec3i(c.x, c.y, c.z);
+    return false;
+  });
+  if (found < 0) return false;
+  const double r = (geometry_.center(found_cell) - o_th).norm();
+  thermal_obs_.push_back({found, j, 2, thermal.values[static_cast<std::size_t>(j)],
+                          static_cast<float>(r),
+                          static_cast<float>(probabilityFromLogOdds(found_log_odds))});
+  return true;
 }
 
 void VoxelMap::updateThermal(const ThermalObservation* obs, std::size_t n) {

@@ -34,6 +34,7 @@ ViewGainConfig viewGainConfig(const PlannerConfig& c, const ThermalModel& therma
   v.thermal.reading = c.cmi_reading;
   v.thermal.clamp_negative = c.clamp_negative;
   v.thermal.mi_form = c.thermal_mi;
+  v.thermal_pixels = c.thermal_pixels;
   return v;
 }
 

@@ -45,6 +45,23 @@ TEST(Config, DefaultsAreThePapers) {
   EXPECT_DOUBLE_EQ(c.scene.temperature.offset, 0.0);
 }
 
+// map.thermal_association: strategy (the default) follows the paper's baseline, MI+MI
+// naive, the others dependent; a value set in the config is kept.
+TEST(Config, ThermalAssociationTiedToTheStrategyUnlessSet) {
+  const auto assoc = [](std::vector<std::string> sets) {
+    std::vector<Override> o;
+    for (const auto& s : sets) o.push_back(parseOverride(s));
+    return loadConfig("", o).map.thermal_association;
+  };
+  EXPECT_EQ(assoc({"planner.strategy=mi_mi"}), ThermalAssociation::kFirstOccupied);
+  EXPECT_EQ(assoc({"planner.strategy=cmi_mi"}), ThermalAssociation::kDependent);
+  EXPECT_EQ(assoc({"planner.strategy=mi"}), ThermalAssociation::kDependent);
+  EXPECT_EQ(assoc({"planner.strategy=mi_mi", "map.thermal_association=dependent"}),
+            ThermalAssociation::kDependent);
+  EXPECT_EQ(assoc({"planner.strategy=cmi_mi", "map.thermal_association=first_occupied"}),
+            ThermalAssociation::kFirstOccupied);
+}
+
 TEST(Config, FileThenSetOverridesLaterWins) {
   const std::string f = writeConfig("merge.yaml",
                                     "scene:\n  mesh: room.obj\nrun:\n  seed: 5\n  duration: 30\n"

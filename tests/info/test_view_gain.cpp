@@ -115,6 +115,7 @@ TEST(PencilBeam, ThermalTermsUseTheSameCellsAndToFCoverage) {
     cfg.beam_stride = 1;
     cfg.stop_probability = 0.85;  // the wall stops the beam
     cfg.thermal = model;
+    cfg.thermal_pixels = ThermalPixels::kPerPixel;  // the beam's terms as they are
     const ViewGain gain(cfg, tof, th);
     const GainTerms g = gain.score(map.view(), poseFromXyzYaw(body, 0.0), scratch);
     if (strategy == Strategy::kMiMi) {

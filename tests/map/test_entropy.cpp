@@ -170,7 +170,7 @@ TEST(MapConfig, VisitListsEveryKeyAndDefaultsPassTheChecks) {
   MapConfig c;
   KeyCollector v;
   c.visit(v);
-  EXPECT_EQ(v.keys.size(), 18u);
+  EXPECT_EQ(v.keys.size(), 19u);
   EXPECT_TRUE(v.failed_checks.empty());
   for (const char* k : {"resolution", "margin", "log_odds_hit", "log_odds_miss", "no_return",
                         "memory_budget_mb", "thermal_prior_variance", "thermal_noise"})

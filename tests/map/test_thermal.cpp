@@ -225,6 +225,50 @@ TEST(Thermal, Case2UsesCellsKnownOccupiedBefore) {
   EXPECT_NEAR(m.thermalVariance(centre), var0 * (1 - p) / (var0 + 1 - p), 1e-6);
 }
 
+// The naive association of the MI+MI baseline (map.thermal_association: first_occupied)
+// against the paper's dependent one, where they differ: a cell seen occupied before that this
+// frame's depth beam passes (one miss leaves it occupied) in front of this frame's return.
+TEST(Thermal, FirstOccupiedTakesTheFirstOccupiedCellNotTheSameFrameReturn) {
+  for (const ThermalAssociation a :
+       {ThermalAssociation::kDependent, ThermalAssociation::kFirstOccupied}) {
+    MapConfig c;
+    c.margin = 0.0;
+    c.thermal_association = a;
+    VoxelMap m(c, Vec3::Zero(), Vec3(1.5, 0.1, 0.1));
+    const std::int64_t near = m.geometry().index(m.geometry().cellOf(Vec3(0.5, 0.0, 0.0)));
+    const std::int64_t far = m.geometry().index(m.geometry().cellOf(Vec3(1.0, 0.0, 0.0)));
+    m.integrate(beamPair(0.5f, 0.0f).tof, nullptr);  // near: one hit, l = 0.85
+    const BeamPair b = beamPair(1.0f, 30.0f);
+    const IntegrateStats s = m.integrate(b.tof, &b.thermal);
+    ASSERT_GT(m.logOdds(near), m.occupiedLogOdds());  // 0.85 - 0.4 = 0.45: still occupied
+    if (a == ThermalAssociation::kDependent) {
+      // Case 1: the pixel sees this frame's return.
+      EXPECT_EQ(s.thermal_case1, 1);
+      EXPECT_TRUE(m.hasTemperature(far));
+      EXPECT_FALSE(m.hasTemperature(near));
+    } else {
+      // Naive: the first cell occupied after this frame's depth update, with its p(o) then.
+      EXPECT_EQ(s.thermal_case1, 0);
+      EXPECT_EQ(s.thermal_case2, 1);
+      EXPECT_TRUE(m.hasTemperature(near));
+      EXPECT_FALSE(m.hasTemperature(far));
+      const double p = m.probability(near), var0 = c.thermal_prior_variance;
+      EXPECT_NEAR(m.thermalVariance(near), var0 * (1 - p) / (var0 + 1 - p), 1e-6);
+    }
+  }
+}
+
+// The strategy-tied default is resolved by the experiment; the map alone reads it as the
+// dependent association.
+TEST(Thermal, StrategyDefaultReadsAsDependentInTheMap) {
+  MapConfig c;
+  c.margin = 0.0;
+  ASSERT_EQ(c.thermal_association, ThermalAssociation::kStrategy);
+  VoxelMap m(c, Vec3::Zero(), Vec3(1.0, 0.1, 0.1));
+  const BeamPair b = beamPair(0.6f, 25.0f);
+  EXPECT_EQ(m.integrate(b.tof, &b.thermal).thermal_case1, 1);
+}
+
 TEST(Thermal, ThermalBeamsNeverCreateOccupancy) {
   const World w = hotWallRoom();
   const Camera th(CameraConfig::thermalDefaults());

@@ -57,10 +57,14 @@ CandidateViews candidates() {
   return c;
 }
 
+// Every thermal pixel credited in full (planner.thermal_pixels: per_pixel), so that the room's
+// thermal terms are large enough to decide; the per-cell credit is checked against the map's
+// update in test_prediction_update.cpp.
 Planner makePlanner(Strategy s, OverlapPolicy overlap = OverlapPolicy::kSum) {
   PlannerConfig pc;
   pc.strategy = s;
   pc.overlap = overlap;
+  pc.thermal_pixels = ThermalPixels::kPerPixel;
   ThermalModel noise;  // the map's defaults: sigma_r^2 = 1 - p(o)
   return Planner(pc, CameraConfig::tofDefaults(), CameraConfig::thermalDefaults(), noise);
 }

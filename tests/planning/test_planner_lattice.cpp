@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "../info/explored_office.hpp"
@@ -129,8 +130,17 @@ TEST(PlannerOffice, ThermalStrategiesGainThermalTermsMiDoesNot) {
   const PlanResult mimi = makePlanner(Strategy::kMiMi).plan(*o.map, set, ok);
   const PlanResult cmi = makePlanner(Strategy::kCmiMi).plan(*o.map, set, ok);
   EXPECT_EQ(mi.selection.gain.thermal_mi + mi.selection.gain.m_o_given_z, 0.0);
-  EXPECT_GT(mimi.selection.gain.thermal_mi, 0.0);
-  EXPECT_GT(cmi.selection.gain.m_o_given_z + cmi.selection.gain.m_z_given_o, 0.0);
+  // Thermal terms on candidates that see walls (the chosen one may look into the unknown:
+  // counted once per cell, a view's thermal bits are small against its ToF bits).
+  double mimi_th = 0.0, cmi_th = 0.0;
+  for (const CandidateScore& c : mimi.selection.candidates)
+    mimi_th = std::max(mimi_th, c.gain.thermal_mi);
+  for (const CandidateScore& c : cmi.selection.candidates)
+    cmi_th = std::max(cmi_th, c.gain.m_o_given_z + c.gain.m_z_given_o);
+  EXPECT_GT(mimi_th, 0.0);
+  EXPECT_GT(cmi_th, 0.0);
+  for (const CandidateScore& c : mi.selection.candidates)
+    EXPECT_EQ(c.gain.thermal_mi + c.gain.m_o_given_z + c.gain.m_z_given_o, 0.0);
 }
 
 }  // namespace

@@ -59,13 +59,16 @@ enum ThermalCellFlags : std::uint8_t {
 
 /// One thermal beam's inputs, n cells in order: occupancy p[k], thermal variance var[k]
 /// (degC^2; 0 = nothing left to learn, contributes 0), distance range[k] (m) from the thermal
-/// camera, flags[k].
+/// camera, flags[k], and optionally weight[k], the factor on cell k's contribution (the share
+/// of the pixels the beam stands for that would see a cell of their own there; null = 1).
 struct ThermalBeam {
   const double* p = nullptr;
   const double* var = nullptr;
   const double* range = nullptr;
   const std::uint8_t* flags = nullptr;
   int n = 0;
+  const double* weight = nullptr;
+  double weightOf(int k) const { return weight ? weight[k] : 1.0; }
 };
 
 /// The two cmi_mi terms of one beam, bits.

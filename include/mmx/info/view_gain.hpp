@@ -28,6 +28,14 @@ enum class Strategy {
   kCmiMi,  // + I(M; Z | O) + I(M; O | Z), eqs. 7-13
 };
 
+/// How the thermal pixels of one view that land on the same cell are credited (MODEL.md
+/// sect. 3): the map fuses them into one update per cell and frame, with their mean reading.
+enum class ThermalPixels {
+  kPerCell,   // once per cell: a sampled beam's cells weighted by the share of its pixels
+              // that would see a cell of their own (pixel footprint against a cell face)
+  kPerPixel,  // every pixel in full, as if each were an update of its own
+};
+
 /// Read-only view of the map's storage (the layout of VoxelMap: blocks of cells with log-odds,
 /// flags with a "known" bit, thermal variance with the prior where never observed; a block
 /// never written reads as the prior). No ownership.
@@ -110,12 +118,13 @@ struct ViewGainConfig {
   double truncation_sigmas = 4.0;  // CSQMI window (csqmiBeam); 0 = full double sums
   double stop_probability = 0.97;  // a beam stops after the first cell with p(o) >= this
   ThermalModel thermal;            // noise model (from the map) + reading choices
+  ThermalPixels thermal_pixels = ThermalPixels::kPerCell;
 };
 
 /// Per-thread scratch of ViewGain::score; keeping it across views and plans saves the
 /// allocations (results do not depend on its history).
 struct ViewScratch {
-  std::vector<double> p, mu, sigma, var, range;
+  std::vector<double> p, mu, sigma, var, range, weight;
   std::vector<std::uint8_t> flags;
   std::vector<std::int64_t> cells;                         // thermal beam's cell indices
   std::vector<std::int64_t> seen_occupancy, seen_thermal;  // cells to mark after the view
@@ -180,7 +189,7 @@ class ViewGain {
  private:
   double tofBeam(const MapView& map, const Vec3& o_world, const Vec3& d_world, ViewScratch& s,
                  ViewMarks* marks) const;
-  void thermalBeam(const MapView& map, const Vec3& o_world, const Vec3& d_world,
+  void thermalBeam(const MapView& map, const Vec3& o_world, const Vec3& d_world, double pixel_angle,
                    const Isometry3& T_cam_world_tof, ViewScratch& s, ViewMarks* marks,
                    GainTerms& out) const;
 
@@ -189,6 +198,7 @@ class ViewGain {
   PinholeModel tof_model_, thermal_model_;
   Isometry3 T_body_tof_, T_body_thermal_;
   std::vector<Vec3> tof_rays_, thermal_rays_;     // strided, camera frame, unit
+  std::vector<double> thermal_pixel_angle_;       // angular size of one pixel at each ray
   double tof_scale_ = 1.0, thermal_scale_ = 1.0;  // pixels per sampled beam
 };
 

@@ -40,6 +40,17 @@ enum class ThermalNoise {
   kSensor,               // sigma_r^2 = (sigma0 + sigma_per_m * r)^2
 };
 
+/// Which cell a thermal pixel updates (Sect. III-B; the baseline of Sect. IV-A).
+enum class ThermalAssociation {
+  kStrategy,       // chosen by the planner's strategy (the experiment resolves it; the map
+                   // alone reads it as kDependent): first_occupied for mi_mi, else dependent
+  kDependent,      // the paper's two cases: the same frame's ToF point projected into the
+                   // pixel (case 1), else the first cell known occupied up to t-1 (case 2)
+  kFirstOccupied,  // the naive baseline: the first cell occupied after this frame's depth
+                   // update along the pixel's beam within thermal range, depth used only
+                   // to say whether a cell is occupied
+};
+
 /// sigma_r^2 of a thermal observation of a cell with occupancy p at range r_m (m) from the
 /// thermal camera, floored at min_variance: the one formula the map's update and the
 /// planner's prediction share.
@@ -85,6 +96,7 @@ struct MapConfig {
   // Thermal layer, eqs. (4)-(6).
   double thermal_prior_variance = 1.0;  // sigma_m^2 of a cell never observed (degC^2)
   double thermal_process_noise = 0.0;   // sigma_q^2 (degC^2), 0 = stationary, as in the paper
+  ThermalAssociation thermal_association = ThermalAssociation::kStrategy;
   ThermalNoise thermal_noise = ThermalNoise::kOccupancy;
   double thermal_noise_sigma0 = 0.2;       // sensor term of sigma_r at zero range (degC)
   double thermal_noise_sigma_per_m = 0.2;  // its growth per metre from the thermal camera
@@ -121,6 +133,13 @@ struct MapConfig {
             "temperature variance of an unobserved cell (degC^2)", Range::positive());
     v.field("thermal_process_noise", thermal_process_noise,
             "Kalman process noise sigma_q^2 (degC^2), eq. (4)", Range::nonNegative());
+    v.choice("thermal_association", thermal_association,
+             {{"strategy", ThermalAssociation::kStrategy},
+              {"dependent", ThermalAssociation::kDependent},
+              {"first_occupied", ThermalAssociation::kFirstOccupied}},
+             "which cell a thermal pixel updates: the paper's two dependent cases, the first "
+             "occupied cell along the pixel's beam (the naive MI+MI baseline), or by strategy "
+             "(first_occupied for mi_mi, dependent otherwise)");
     v.choice("thermal_noise", thermal_noise,
              {{"occupancy", ThermalNoise::kOccupancy},
               {"occupancy_plus_sensor", ThermalNoise::kOccupancyPlusSensor},
@@ -164,7 +183,8 @@ struct IntegrateStats {
   std::int64_t hit_cells = 0;      // cells updated as hits (one per cell per frame)
   std::int64_t miss_cells = 0;     // cells updated as misses
   std::int64_t thermal_case1 = 0;  // thermal pixels associated with a ToF point (case 1)
-  std::int64_t thermal_case2 = 0;  // thermal pixels that met a cell known occupied (case 2)
+  std::int64_t thermal_case2 = 0;  // thermal pixels that met a cell known occupied (case 2, or
+                                   // the naive association's first occupied cell)
   std::int64_t thermal_cells = 0;  // cells whose temperature was updated
 };
 
@@ -336,7 +356,8 @@ class VoxelMap {
     int kind;          // 1 or 2: association case of Sect. III-B
     float value;       // measured temperature (degC)
     float range_m;     // distance from the thermal camera
-    float p_occupied;  // case 2: p(o) at t-1 (case 1 reads the updated p after the update)
+    float p_occupied;  // case 2: p(o) when associated: at t-1, or after this frame's depth
+                       // update (naive association); case 1 reads p after the update
   };
 
   // A cell claimed by a beam of the miss pass: where it is stored (its flat index is
@@ -357,6 +378,9 @@ class VoxelMap {
   std::int64_t thermalQuanta(float var) const { return toQuanta(gaussianEntropyBits(var)); }
 
   struct MissKernel;  // the per-beam free-space update, in the .cpp
+  // Case 2 / the naive association of thermal pixel j: queue an observation of the first cell
+  // known occupied on its beam within thermal range (as the map is now); false if none.
+  bool associateFirstOccupied(const CameraFrame& thermal, int j);
   void nextStamp();
   static void cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays);
   void updateThermal(const ThermalObservation* obs, std::size_t n);

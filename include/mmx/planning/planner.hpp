@@ -40,6 +40,7 @@ struct PlannerConfig {
   CmiReading cmi_reading = CmiReading::kExact;
   bool clamp_negative = true;
   ThermalMiForm thermal_mi = ThermalMiForm::kShannon;
+  ThermalPixels thermal_pixels = ThermalPixels::kPerCell;
   bool saturated_free_certain = true;  // cells at the map's lower clamp predicted free (p = 0)
 
   template <class V>
@@ -73,6 +74,10 @@ struct PlannerConfig {
         "thermal_mi", thermal_mi,
         {{"shannon", ThermalMiForm::kShannon}, {"cauchy_schwarz", ThermalMiForm::kCauchySchwarz}},
         "mi_mi thermal term of a Gaussian cell: Shannon or Cauchy-Schwarz (MODEL.md)");
+    v.choice("thermal_pixels", thermal_pixels,
+             {{"per_cell", ThermalPixels::kPerCell}, {"per_pixel", ThermalPixels::kPerPixel}},
+             "thermal pixels of one view on the same cell: credited once per cell, as the map "
+             "fuses them into one update (MODEL.md sect. 3), or each in full");
   }
 };
 
