@@ -17,6 +17,14 @@ SWEEP_DIR/compare):
   comparison.json       all of it, machine-readable (also printed by --json)
   curves_with_bands.csv variant, t, strategy, metric, mean, lo, hi: the mean curve over runs
                         with its 95 % percentile bootstrap band (runs resampled)
+  prediction.csv        one row per grid variant x strategy x map (spatial, thermal): how the
+                        planner's predicted gain of the part of each plan flown compares with
+                        the gain the map realised then (plans.csv): variant, strategy, map,
+                        runs, plans, predicted_sum, realised_sum, ratio (realised_sum /
+                        predicted_sum), ratio_ci_low, ratio_ci_high (95 % percentile bootstrap,
+                        runs resampled), median_ratio (of realised / predicted over the plans
+                        that predicted a gain), pearson_r, spearman_rho (predicted vs realised
+                        over the plans)
   fig3a_spatial_bands, fig3b_thermal_bands (PNG + PDF): the mean curves with their bands
 
 and prints comparison.md (or with --json the JSON) on stdout, which is how scripts/report.py
@@ -27,6 +35,12 @@ entropy.csv; coverage in %), first_found_t (the time the first source of summary
 found) and first_person_t (the same for sources of kind "person", when there are any). A
 value at time t is that of the last frame at or before t; a run that ends before t gives
 none. A run that has found nothing by t has first_found_t = t: right-censored at t.
+
+Prediction vs realisation: the plans of a strategy's runs pooled, those with a predicted
+gain of the flown part (local plans and recovery turns; not global moves, escapes, fallbacks
+or emergency stops) and a realised one. Under mi the thermal terms are not computed
+(predicted 0): its thermal ratio and correlations are undefined (empty). Runs without
+plans.csv or its prediction columns are left out of this section only.
 
 Exit codes (as mmx_runs): 0 written, 1 cannot write, 2 usage / nothing to compare,
 3 a malformed or unreadable file (named).
@@ -68,6 +82,13 @@ ALPHA = 0.05
 
 CSV_COLUMNS = ("variant", "metric", "t", "a", "b", "n_a", "n_b", "median_a", "median_b", "diff",
                "ci_low", "ci_high", "p_mannwhitney", "cliffs_delta", "p_method")
+
+# plans.csv: (map, predicted column, realised column).
+PREDICTION_MAPS = (("spatial", "predicted_spatial_flown", "realised_spatial"),
+                   ("thermal", "predicted_thermal_flown", "realised_thermal"))
+PREDICTION_COLUMNS = ("variant", "strategy", "map", "runs", "plans", "predicted_sum",
+                      "realised_sum", "ratio", "ratio_ci_low", "ratio_ci_high", "median_ratio",
+                      "pearson_r", "spearman_rho")
 
 
 # ---------------------------------------------------------------------------------------
@@ -125,6 +146,48 @@ def boot_mean_band(values, n_boot, rng):
     return mean, lo, hi
 
 
+def correlations(x, y):
+    """(Pearson r, Spearman rho) of paired samples; NaN when fewer than 3 pairs or either
+    side is constant (no correlation is defined)."""
+    from scipy.stats import pearsonr, spearmanr
+
+    if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return np.nan, np.nan
+    return float(pearsonr(x, y)[0]), float(spearmanr(x, y)[0])
+
+
+def boot_ratio_ci(predicted, realised, n_boot, rng):
+    """95 % percentile bootstrap CI of sum(realised) / sum(predicted) with whole runs resampled
+    (the plans of a run are not independent); per-run sums in, NaN without a positive
+    predicted sum in some resample."""
+    w = boot_counts(rng, predicted.size, n_boot).astype(float)
+    den = w @ predicted
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratios = np.where(den > 0, (w @ realised) / den, np.nan)
+    if not np.all(np.isfinite(ratios)):
+        return np.nan, np.nan
+    lo, hi = np.percentile(ratios, [2.5, 97.5])
+    return float(lo), float(hi)
+
+
+def prediction_row(variant, strategy, name, per_run, n_boot, rng):
+    """One row of prediction.csv from [(predicted, realised)] arrays per run (usable plans)."""
+    predicted = np.concatenate([p for p, _r in per_run])
+    realised = np.concatenate([r for _p, r in per_run])
+    p_sum, r_sum = float(predicted.sum()), float(realised.sum())
+    gained = predicted > 0
+    r, rho = correlations(predicted, realised)
+    lo, hi = boot_ratio_ci(np.array([p.sum() for p, _r in per_run]),
+                           np.array([r_.sum() for _p, r_ in per_run]), n_boot, rng)
+    return {"variant": variant, "strategy": strategy, "map": name, "runs": len(per_run),
+            "plans": int(predicted.size), "predicted_sum": p_sum, "realised_sum": r_sum,
+            "ratio": r_sum / p_sum if p_sum > 0 else np.nan, "ratio_ci_low": lo,
+            "ratio_ci_high": hi,
+            "median_ratio": (float(np.median(realised[gained] / predicted[gained]))
+                             if gained.any() else np.nan),
+            "pearson_r": r, "spearman_rho": rho}
+
+
 # ---------------------------------------------------------------------------------------
 # Values of a run
 
@@ -151,6 +214,38 @@ def value_at(run, metric, t, scale=1.0):
         return np.nan if found is None else min(found, t)
     i = int(np.searchsorted(times, t + 1e-6, side="right")) - 1
     return np.nan if i < 0 else float(run.entropy[metric][i]) * scale
+
+
+def flown_plans(run):
+    """{map: (predicted, realised)} over the run's plans that have both; None when the run
+    has no plans.csv with the prediction columns."""
+    plans = mmx_runs.read_plans(run.path)
+    if plans is None:
+        return None
+    out = {}
+    for name, predicted, realised in PREDICTION_MAPS:
+        ok = np.isfinite(plans[predicted]) & np.isfinite(plans[realised])
+        out[name] = (plans[predicted][ok], plans[realised][ok])
+    return out
+
+
+def compare_prediction(variant, by_strategy, n_boot, seed):
+    """(rows of prediction.csv, runs left out for want of prediction columns)."""
+    rows, missing = [], 0
+    for s in (s for s in STRATEGIES if s in by_strategy):
+        per_run = []
+        for r in by_strategy[s]:
+            plans = flown_plans(r)
+            if plans is None:
+                missing += 1
+            else:
+                per_run.append(plans)
+        if not per_run:
+            continue
+        for name, _p, _r in PREDICTION_MAPS:
+            rows.append(prediction_row(variant, s, name, [p[name] for p in per_run], n_boot,
+                                       rng_for(seed, variant, "prediction", s, name)))
+    return rows, missing
 
 
 def metrics_of(runs):
@@ -187,8 +282,10 @@ def compare_variant(variant, by_strategy, times, n_boot, seed):
                 if vals[a].size and vals[b].size:
                     pairs.append(pair_row(variant, metric, t, a, b, vals[a], vals[b],
                                           n_boot, rng_for(seed, variant, metric, t, a, b)))
+    prediction, missing = compare_prediction(variant, by_strategy, n_boot, seed)
     return {"medians": medians, "pairs": pairs,
-            "claims": judge_claims(pairs, max(times))}
+            "claims": judge_claims(pairs, max(times)), "prediction": prediction,
+            "runs_without_prediction": missing}
 
 
 def pair_row(variant, metric, t, a, b, xa, xb, n_boot, rng):
@@ -269,6 +366,15 @@ def comparison_csv(results):
     return "\n".join(lines) + "\n"
 
 
+def prediction_csv(results):
+    lines = [",".join(PREDICTION_COLUMNS)]
+    for res in results:
+        for r in res["prediction"]:
+            lines.append(",".join(num(r[c]) if isinstance(r[c], float) else str(r[c])
+                                  for c in PREDICTION_COLUMNS))
+    return "\n".join(lines) + "\n"
+
+
 def curves_csv(curves):
     lines = ["variant,t,strategy,metric,mean,lo,hi"]
     for variant, by_metric in curves:
@@ -337,6 +443,24 @@ def claims_md(res):
     return out
 
 
+def prediction_md(res):
+    if not res["prediction"]:
+        return ["(no run has plans.csv with the prediction columns)"]
+    out = ["| strategy | map | plans (runs) | Σ predicted (bits) | Σ realised (bits) | "
+           "Σ realised / Σ predicted [95 % CI] | median per-plan ratio | Pearson r | "
+           "Spearman ρ |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in res["prediction"]:
+        out.append(f"| {LABELS[r['strategy']]} | {r['map']} | {r['plans']} ({r['runs']}) | "
+                   f"{fmt(r['predicted_sum'], 0)} | {fmt(r['realised_sum'], 0)} | "
+                   f"{fmt(r['ratio'], 3)} [{fmt(r['ratio_ci_low'], 3)}, "
+                   f"{fmt(r['ratio_ci_high'], 3)}] | {fmt(r['median_ratio'], 3)} | "
+                   f"{fmt(r['pearson_r'], 3)} | {fmt(r['spearman_rho'], 3)} |")
+    if res["runs_without_prediction"]:
+        out += ["", f"{res['runs_without_prediction']} run(s) without the prediction columns "
+                "of plans.csv left out of this table."]
+    return out
+
+
 def notes_md(n_boot, seed):
     return [
         f"- Differences are of medians over runs (a − b); CI: 95 % percentile bootstrap, "
@@ -350,6 +474,12 @@ def notes_md(n_boot, seed):
         "runs at t, which is conservative; a median shown as \"≥\" is a lower bound. Lower is "
         "better: a negative difference means a finds sooner.",
         f"- Paper claims: {CLAIM_RULE}.",
+        "- Prediction vs realisation: per plan, the planner's predicted gain of the views in "
+        "the part flown before the next plan (spatial: the ToF term; thermal: the strategy's "
+        "thermal terms) against the decrease of the map's entropy over that interval "
+        "(plans.csv). Plans of all runs of a strategy pooled; the ratio's CI resamples whole "
+        "runs; the median ratio is over plans with a positive prediction. No p-values: "
+        "successive plans of a run are not independent.",
         "- Only complete runs (summary.json \"complete\": true, not crashed) enter; the others "
         "are listed above.",
     ]
@@ -364,7 +494,8 @@ def variant_md(res):
     lines += ["", "### Medians per strategy", ""] + medians_md(res)
     lines += ["", "### Pairwise differences", ""] + (pairs_md(res) if res["pairs"] else
                                                       ["(fewer than two strategies)"])
-    lines += ["", "### Paper claims", ""] + claims_md(res) + [""]
+    lines += ["", "### Paper claims", ""] + claims_md(res)
+    lines += ["", "### Prediction vs realisation", ""] + prediction_md(res) + [""]
     return lines
 
 
@@ -474,7 +605,8 @@ def run(sweep, out, times, n_boot, seed, log):
         res = {"variant": variant, "excluded": excluded,
                "runs": {s: len(by_strategy[s]) for s in STRATEGIES if s in by_strategy}}
         if not by_strategy:
-            res.update(medians=[], pairs=[], claims=[])
+            res.update(medians=[], pairs=[], claims=[], prediction=[],
+                       runs_without_prediction=0)
             results.append(res)
             continue
         res.update(compare_variant(variant, by_strategy, times, n_boot, seed))
@@ -487,7 +619,8 @@ def run(sweep, out, times, n_boot, seed, log):
     md = comparison_md(sweep, results, n_boot, seed, notes)
     js = comparison_json(sweep, results, times, n_boot, seed, notes)
     for name, text in (("comparison.csv", comparison_csv(results)), ("comparison.md", md),
-                       ("comparison.json", js), ("curves_with_bands.csv", curves_csv(curves))):
+                       ("comparison.json", js), ("curves_with_bands.csv", curves_csv(curves)),
+                       ("prediction.csv", prediction_csv(results))):
         write_atomic(os.path.join(out, name), text)
         written.append(os.path.join(out, name))
     print(f"compare: wrote {len(written)} files to {out}", file=log)

@@ -44,6 +44,9 @@ ENTROPY_COLUMNS = ("t", "frame", "spatial_entropy", "thermal_entropy", "spatial_
                    "thermal_gain", "surface_coverage", "thermal_coverage", "thermal_rmse",
                    "sources_found")
 TRAJECTORY_COLUMNS = ("t", "x", "y", "z", "yaw")
+# plans.csv: the predicted gain of the part of each plan flown and the gain realised then.
+PLAN_PREDICTION_COLUMNS = ("flown", "predicted_spatial_flown", "predicted_thermal_flown",
+                           "realised_spatial", "realised_thermal")
 
 RUN_LIST = "runs.tsv"      # one run a line: name TAB runner argument TAB ...
 SWEEP_ENV = "sweep.env"    # bash-sourceable: MMX_SCRIPTS, MMX_RUNNER, MMX_CWD, MMX_THREADS
@@ -66,12 +69,13 @@ def fail(message, code):
 # ---------------------------------------------------------------------------------------
 # Reading run outputs
 
-def read_csv(path, required=()):
+def read_csv(path, required=(), text=()):
     """Reads a numeric CSV with a header line into {column: float64 array}.
 
-    Columns named in `required` must exist; every cell of every column must be a number
-    (an empty cell, 'nan' or 'NaN' reads as NaN). Extra columns are kept. Raises InputError
-    (exit 3) naming the file, line and column of the first problem.
+    Columns named in `required` must exist; every cell of every other column than those
+    named in `text` must be a number (an empty cell, 'nan' or 'NaN' reads as NaN); `text`
+    columns are kept as arrays of strings. Extra columns are kept. Raises InputError (exit 3)
+    naming the file, line and column of the first problem.
     """
     import numpy as np
 
@@ -98,6 +102,9 @@ def read_csv(path, required=()):
         row = []
         for name, cell in zip(header, cells):
             cell = cell.strip()
+            if name in text:
+                row.append(cell)
+                continue
             if cell == "":
                 row.append(math.nan)
                 continue
@@ -106,8 +113,9 @@ def read_csv(path, required=()):
             except ValueError:
                 raise InputError(f"{path}:{lineno}: column '{name}': not a number: {cell!r}")
         values.append(row)
-    table = np.array(values, dtype=np.float64).reshape(len(values), len(header))
-    return {name: table[:, i] for i, name in enumerate(header)}
+    columns = list(zip(*values)) if values else [()] * len(header)
+    return {name: np.array(col, dtype=str if name in text else np.float64)
+            for name, col in zip(header, columns)}
 
 
 def check_time_column(path, table, column="t"):
@@ -129,6 +137,20 @@ def check_time_column(path, table, column="t"):
 def read_entropy(run_dir):
     path = os.path.join(run_dir, "entropy.csv")
     table = read_csv(path, ENTROPY_COLUMNS)
+    check_time_column(path, table)
+    return table
+
+
+def read_plans(run_dir):
+    """plans.csv of a run: `mode` as strings, every other column as numbers. None when the
+    run has no plans.csv or one without the prediction columns (a run written before they
+    existed)."""
+    path = os.path.join(run_dir, "plans.csv")
+    if not os.path.isfile(path):
+        return None
+    table = read_csv(path, ("t", "mode"), text=("mode",))
+    if any(c not in table for c in PLAN_PREDICTION_COLUMNS):
+        return None
     check_time_column(path, table)
     return table
 
