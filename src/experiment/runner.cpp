@@ -60,6 +60,9 @@ std::string fmt(double x, int decimals = 6) {
   return buf;
 }
 
+// A metric that is NaN until defined, as JSON: null until then.
+nlohmann::json orNull(double x) { return std::isnan(x) ? nlohmann::json() : nlohmann::json(x); }
+
 Isometry3 bodyPose(const QuadState& s) {
   Isometry3 T = Isometry3::Identity();
   T.linear() = s.R_world_body();
@@ -329,7 +332,8 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
   global_csv_.stream() << "t,kind,target_x,target_y,target_z,target_cells,viewpoint_x,viewpoint_y,"
                           "viewpoint_z,gain,travel_time,path_length,duration,targets,reachable\n";
   entropy_csv_.stream() << "t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
-                           "surface_coverage,thermal_coverage,thermal_rmse,sources_found\n";
+                           "surface_coverage,thermal_coverage,thermal_rmse,sources_found,"
+                           "thermal_within_2sigma,thermal_nees\n";
   trajectory_csv_.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
   plans_csv_.stream() << "t,mode,candidates,feasible,moves,chosen,hover,start_depth,gain_spatial,"
                          "gain_thermal_mi,gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,"
@@ -377,7 +381,8 @@ void Run::record(double t) {
   entropy_csv_.stream() << fmt(t, 3) << ',' << frame_ << ',' << fmt(hs, 4) << ',' << fmt(ht, 4)
                         << ',' << fmt(h0_spatial_ - hs, 4) << ',' << fmt(h0_thermal_ - ht, 4) << ','
                         << fmt(m.surface_coverage) << ',' << fmt(m.thermal_coverage) << ','
-                        << fmt(m.thermal_rmse) << ',' << found << '\n';
+                        << fmt(m.thermal_rmse) << ',' << found << ','
+                        << fmt(m.thermal_within_2sigma) << ',' << fmt(m.thermal_nees) << '\n';
   ++frame_;
 }
 
@@ -599,7 +604,7 @@ void Run::writeSummary() {
   j["global_handbacks"] = pilot_.global_handbacks;
   j["targets_given_up"] = pilot_.given_up.size();
   j["path_length"] = path_length_;
-  j["all_found_t"] = std::isnan(all_found_t_) ? nlohmann::json() : nlohmann::json(all_found_t_);
+  j["all_found_t"] = orNull(all_found_t_);
   nlohmann::json modes;
   for (int m = 0; m < 5; ++m) modes[flightModeName(static_cast<FlightMode>(m))] = mode_seconds_[m];
   j["mode_seconds"] = modes;
@@ -616,8 +621,9 @@ void Run::writeSummary() {
                 {"thermal_gain", h0_thermal_ - map_.thermalEntropy()},
                 {"surface_coverage", m.surface_coverage},
                 {"thermal_coverage", m.thermal_coverage},
-                {"thermal_rmse",
-                 std::isnan(m.thermal_rmse) ? nlohmann::json() : nlohmann::json(m.thermal_rmse)}};
+                {"thermal_rmse", orNull(m.thermal_rmse)},
+                {"thermal_within_2sigma", orNull(m.thermal_within_2sigma)},
+                {"thermal_nees", orNull(m.thermal_nees)}};
   nlohmann::json sources = nlohmann::json::array();
   for (std::size_t i = 0; i < scene_.sources().size(); ++i) {
     const SourceInfo& s = scene_.sources()[i];
@@ -628,7 +634,7 @@ void Run::writeSummary() {
          {"position", {s.position.x(), s.position.y(), s.position.z()}},
          {"cells",
           i < tracker_.truth().source_cells.size() ? tracker_.truth().source_cells[i].size() : 0},
-         {"first_found_t", std::isnan(first) ? nlohmann::json() : nlohmann::json(first)}});
+         {"first_found_t", orNull(first)}});
   }
   j["sources"] = sources;
   j["scene"] = {

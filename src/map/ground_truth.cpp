@@ -173,8 +173,8 @@ const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
     return map.hasTemperature(i) && map.thermalVariance(i) < threshold;
   };
 
-  std::int64_t occupied = 0, known_temperature = 0, estimated = 0;
-  double squared_error = 0.0;
+  std::int64_t occupied = 0, known_temperature = 0, estimated = 0, within_2sigma = 0;
+  double squared_error = 0.0, normalised_squared_error = 0.0;
   for (std::size_t k = 0; k < truth_.cells.size(); ++k) {
     const std::int64_t i = truth_.cells[k];
     if (i < 0 || i >= n_cells)
@@ -183,7 +183,10 @@ const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
     known_temperature += temperatureKnown(i);
     if (map.hasTemperature(i)) {
       const double e = static_cast<double>(map.thermalMean(i)) - truth_.temperature[k];
+      const double var = map.thermalVariance(i);  // > 0: sigma_r^2 is floored
       squared_error += e * e;
+      normalised_squared_error += e * e / var;
+      within_2sigma += std::abs(e) <= 2.0 * std::sqrt(var);
       ++estimated;
     }
   }
@@ -191,8 +194,12 @@ const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
   metrics_.surface_coverage = static_cast<double>(occupied) / n;
   metrics_.thermal_coverage = static_cast<double>(known_temperature) / n;
   metrics_.estimated_cells = estimated;
-  metrics_.thermal_rmse = estimated > 0 ? std::sqrt(squared_error / static_cast<double>(estimated))
-                                        : std::numeric_limits<double>::quiet_NaN();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double n_estimated = static_cast<double>(estimated);
+  metrics_.thermal_rmse = estimated > 0 ? std::sqrt(squared_error / n_estimated) : nan;
+  metrics_.thermal_within_2sigma =
+      estimated > 0 ? static_cast<double>(within_2sigma) / n_estimated : nan;
+  metrics_.thermal_nees = estimated > 0 ? normalised_squared_error / n_estimated : nan;
 
   for (std::size_t s = 0; s < truth_.source_cells.size(); ++s) {
     const std::vector<std::int64_t>& cells = truth_.source_cells[s];

@@ -239,5 +239,108 @@ TEST(Metrics, KnownAnswersOnTheHotWall) {
   EXPECT_GT(interior, 100);
 }
 
+// Calibration of the thermal filter, from its definition: over the surface cells with an
+// estimate, the share with |s_hat - true| <= 2 sigma and the mean of error^2 / sigma^2.
+struct Calibration {
+  double within_2sigma = std::numeric_limits<double>::quiet_NaN();
+  double nees = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t estimated = 0;
+};
+
+Calibration bruteForceCalibration(const VoxelMap& map, const GroundTruth& gt) {
+  Calibration c;
+  std::int64_t within = 0;
+  double nees = 0.0;
+  for (std::size_t q = 0; q < gt.cells.size(); ++q) {
+    const std::int64_t i = gt.cells[q];
+    if (!map.hasTemperature(i)) continue;
+    const double error = static_cast<double>(map.thermalMean(i)) - gt.temperature[q];
+    const double sigma = std::sqrt(static_cast<double>(map.thermalVariance(i)));
+    within += std::abs(error) <= 2.0 * sigma;
+    nees += (error / sigma) * (error / sigma);
+    ++c.estimated;
+  }
+  if (c.estimated > 0) {
+    c.within_2sigma = static_cast<double>(within) / static_cast<double>(c.estimated);
+    c.nees = nees / static_cast<double>(c.estimated);
+  }
+  return c;
+}
+
+TEST(Metrics, ThermalCalibrationAgainstBruteForce) {
+  // The hot wall seen with noisy thermal readings (0.5 degC) from two poses: the errors
+  // spread on both sides of 2 sigma.
+  MapConfig c;
+  VoxelMap map(c, Vec3::Zero(), Vec3(4, 4, 3));
+  const Soup s = hotWallSoup();
+  const GroundTruth gt =
+      voxelizeSurface(map.geometry(), s.vertices, s.indices, s.temperature, s.source);
+  GroundTruthTracker tracker(gt, MetricsConfig());
+  EXPECT_TRUE(std::isnan(tracker.update(map, 0.0).thermal_within_2sigma));
+  EXPECT_TRUE(std::isnan(tracker.metrics().thermal_nees));
+
+  testing_world::World w;
+  w.room = {Vec3(0, 0, 0), Vec3(4, 4, 3)};
+  w.temperature = [](const Vec3& p) {
+    const bool patch =
+        p.x() > 3.999 && p.y() >= 1.5 && p.y() <= 2.5 && p.z() >= 1.0 && p.z() <= 2.0;
+    return patch ? 37.0f : (p.x() > 3.999 ? 25.0f : 20.0f);
+  };
+  const Camera tof(CameraConfig::tofDefaults()), th(CameraConfig::thermalDefaults());
+  Rng rng(streamSeed(11, 2, 3));
+  const Isometry3 poses[] = {lookAlong(Vec3(2.0, 2.0, 1.5), Vec3::UnitX()),
+                             lookAlong(Vec3(2.5, 1.5, 1.2), Vec3(1.0, 0.4, 0.0))};
+  for (int k = 1; k <= 8; ++k) {
+    const Isometry3& T = poses[k % 2];
+    const CameraFrame f_th = render(w, th, T, true, &rng, 0.5);
+    map.integrate(render(w, tof, T, false), &f_th);
+    const MapMetrics& m = tracker.update(map, 0.2 * k);
+    const Calibration want = bruteForceCalibration(map, gt);
+    ASSERT_GT(want.estimated, 0);
+    EXPECT_EQ(m.estimated_cells, want.estimated);
+    EXPECT_DOUBLE_EQ(m.thermal_within_2sigma, want.within_2sigma);
+    EXPECT_NEAR(m.thermal_nees, want.nees, 1e-9 * want.nees);
+  }
+  EXPECT_GT(tracker.metrics().thermal_within_2sigma, 0.0);
+  EXPECT_LT(tracker.metrics().thermal_within_2sigma, 1.0);
+}
+
+TEST(Metrics, ThermalCalibrationKnownAnswers) {
+  // A room at one temperature, read with a constant bias b and no noise: every estimate is
+  // off by exactly b. One look leaves sigma^2 < 1 (prior 1, sigma_r^2 <= 1), so b = 5 is
+  // outside 2 sigma everywhere; no bias is within it everywhere with a NEES of 0; and the
+  // NEES is b^2 times the mean inverse variance.
+  Soup s;
+  const Vec3 X = Vec3::UnitX(), Y = Vec3::UnitY(), Z = Vec3::UnitZ();
+  s.quad(Vec3(0, 0, 0), 4 * X, 4 * Y, 20);
+  s.quad(Vec3(0, 0, 3), 4 * X, 4 * Y, 20);
+  s.quad(Vec3(0, 0, 0), 4 * X, 3 * Z, 20);
+  s.quad(Vec3(0, 4, 0), 4 * X, 3 * Z, 20);
+  s.quad(Vec3(0, 0, 0), 4 * Y, 3 * Z, 20);
+  s.quad(Vec3(4, 0, 0), 4 * Y, 3 * Z, 20);
+  MapConfig c;
+  const Camera tof(CameraConfig::tofDefaults()), th(CameraConfig::thermalDefaults());
+  const Isometry3 T = lookAlong(Vec3(2.0, 2.0, 1.5), Vec3::UnitX());
+  for (const float bias : {0.0f, 5.0f}) {
+    VoxelMap map(c, Vec3::Zero(), Vec3(4, 4, 3));
+    const GroundTruth gt =
+        voxelizeSurface(map.geometry(), s.vertices, s.indices, s.temperature, {});
+    GroundTruthTracker tracker(gt, MetricsConfig());
+    testing_world::World w;
+    w.room = {Vec3(0, 0, 0), Vec3(4, 4, 3)};
+    w.temperature = [bias](const Vec3&) { return 20.0f + bias; };
+    const CameraFrame f_th = render(w, th, T, true);
+    map.integrate(render(w, tof, T, false), &f_th);
+    const MapMetrics& m = tracker.update(map, 0.2);
+    ASSERT_GT(m.estimated_cells, 100);
+    double inverse_variance = 0.0;
+    for (const std::int64_t i : gt.cells)
+      if (map.hasTemperature(i)) inverse_variance += 1.0 / map.thermalVariance(i);
+    inverse_variance /= static_cast<double>(m.estimated_cells);
+    EXPECT_EQ(m.thermal_within_2sigma, bias == 0.0f ? 1.0 : 0.0);
+    EXPECT_NEAR(m.thermal_nees, bias * bias * inverse_variance, 1e-5 * (1.0 + m.thermal_nees));
+  }
+}
+
 }  // namespace
 }  // namespace mmx

@@ -68,6 +68,12 @@ struct MapMetrics {
   double thermal_coverage = 0.0;  // share with a temperature of variance below the threshold
   double thermal_rmse = std::numeric_limits<double>::quiet_NaN();  // of s_hat on surface cells
                                                                    // with an estimate (degC)
+  // Calibration of the thermal filter over the same cells: the share whose error
+  // |s_hat - true| is at most 2 sigma (sigma^2 the cell's variance), and the mean of
+  // error^2 / sigma^2 (normalised squared error, 1 for a calibrated Gaussian filter); NaN
+  // before any estimate.
+  double thermal_within_2sigma = std::numeric_limits<double>::quiet_NaN();
+  double thermal_nees = std::numeric_limits<double>::quiet_NaN();
   std::int64_t estimated_cells = 0;     // surface cells with a temperature estimate
   std::vector<double> source_fraction;  // per source: share of its cells with known temperature
   std::vector<double> source_first_observed;  // per source: time first observed with
