@@ -93,6 +93,7 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   out.chosen = -1;
   out.hover = false;
   out.gain = GainTerms();
+  out.views.clear();
   out.gain_total = g.gain;
   out.duration = g.trajectory.duration();
   out.rate = g.travel_time > 0.0 ? g.gain / g.travel_time : 0.0;
@@ -165,6 +166,7 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   const CandidateScore& score = r.selection.candidates[static_cast<std::size_t>(out.chosen)];
   out.hover = out.chosen == set.hover_candidate;
   out.gain = score.gain;
+  out.views = score.views;
   out.gain_total = score.gain.total(strategy());
   out.duration = set.candidates[static_cast<std::size_t>(out.chosen)].duration;
   out.rate = score.rate;

@@ -208,6 +208,7 @@ class Run {
 
  private:
   void writeGlobalRow(double t, const PlanOutcome& plan);
+  void closePlanRow(double t);
   void writeSummary();
 
   const ExperimentConfig& config_;
@@ -239,6 +240,16 @@ class Run {
 
   // Outputs, streamed to temporary names and renamed at the end.
   AtomicFile entropy_csv_, trajectory_csv_, plans_csv_, global_csv_;
+  // The last plan's row, written when the next plan replaces it (or the run ends): its
+  // realised gain is known only then.
+  struct PendingPlan {
+    std::string row;  // the columns known at planning time, without the line end
+    double t = 0.0;
+    double spatial_entropy = 0.0, thermal_entropy = 0.0;  // of the map planned on (bits)
+    bool flown = false;  // `views` belong to the motion flown (a lattice candidate taken)
+    std::vector<ViewCredit> views;
+  };
+  std::optional<PendingPlan> pending_plan_;
   std::optional<MapRecorder> map_recorder_;  // from the map after take-off
 
   // The frame of this step.
@@ -337,7 +348,8 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
   trajectory_csv_.stream() << "t,x,y,z,yaw,vx,vy,vz,yaw_rate,roll,pitch\n";
   plans_csv_.stream() << "t,mode,candidates,feasible,moves,chosen,hover,start_depth,gain_spatial,"
                          "gain_thermal_mi,gain_m_z_given_o,gain_m_o_given_z,gain_total,duration,"
-                         "rate,wall_ms\n";
+                         "rate,wall_ms,flown,predicted_spatial_flown,predicted_thermal_flown,"
+                         "realised_spatial,realised_thermal\n";
   h0_spatial_ = map_.spatialEntropy();
   h0_thermal_ = map_.thermalEntropy();
 }
@@ -394,6 +406,7 @@ void Run::plan(double t) {
   plan_start.yaw = start_.yaw;
   if (!reference_.empty()) plan_start = reference_.sample(t - t_ref0_);
   StageTimer timer(times_.planning);
+  closePlanRow(t);
   const auto w0 = Clock::now();
   PlanOutcome plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
   const double replan_period = config_.planner.replan_period;
@@ -407,9 +420,11 @@ void Run::plan(double t) {
     pilot_.global_active = false;
     pilot_.dry_plans = config_.global.dry_plans;
   }
+  bool flown = false;
   if (plan.keep_reference) {
     next_plan_t_ = t + replan_period;  // the global move goes on
   } else if (!plan.committed.empty()) {
+    flown = plan.chosen >= 0;  // a lattice candidate, not an escape or a global move
     braking_ = false;
     escaping_ = plan.escape;
     reference_ = plan.committed;
@@ -448,14 +463,38 @@ void Run::plan(double t) {
   flying_ = plan.mode;
   const double wall_ms = 1e3 * secondsSince(w0);
   ++result_.plans;
-  plans_csv_.stream() << fmt(t, 3) << ',' << flightModeName(plan.mode) << ',' << plan.candidates
-                      << ',' << plan.feasible << ',' << plan.moves << ',' << plan.chosen << ','
-                      << (plan.hover ? 1 : 0) << ',' << fmt(plan.start_depth, 4) << ','
-                      << fmt(plan.gain.occupancy) << ',' << fmt(plan.gain.thermal_mi) << ','
-                      << fmt(plan.gain.m_z_given_o) << ',' << fmt(plan.gain.m_o_given_z) << ','
-                      << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4) << ','
-                      << fmt(plan.rate) << ',' << fmt(wall_ms, 3) << '\n';
+  std::ostringstream row;
+  row << fmt(t, 3) << ',' << flightModeName(plan.mode) << ',' << plan.candidates << ','
+      << plan.feasible << ',' << plan.moves << ',' << plan.chosen << ',' << (plan.hover ? 1 : 0)
+      << ',' << fmt(plan.start_depth, 4) << ',' << fmt(plan.gain.occupancy) << ','
+      << fmt(plan.gain.thermal_mi) << ',' << fmt(plan.gain.m_z_given_o) << ','
+      << fmt(plan.gain.m_o_given_z) << ',' << fmt(plan.gain_total) << ',' << fmt(plan.duration, 4)
+      << ',' << fmt(plan.rate) << ',' << fmt(wall_ms, 3);
+  pending_plan_ = PendingPlan{
+      row.str(), t, map_.spatialEntropy(), map_.thermalEntropy(), flown, std::move(plan.views)};
   if (plan.global_tried) writeGlobalRow(t, plan);
+}
+
+void Run::closePlanRow(double t) {
+  // The interval (t_plan, t] is what the plan was flown for: its frames are in the map now,
+  // and its predicted part is that of the chosen candidate's views in it. Other motions
+  // (global moves, escapes, fallbacks, stops) have no per-view prediction.
+  if (!pending_plan_) return;
+  const PendingPlan& p = *pending_plan_;
+  const double flown = t - p.t;
+  double spatial = NAN, thermal = NAN;
+  if (p.flown) {
+    spatial = thermal = 0.0;
+    for (const ViewCredit& v : p.views) {
+      if (v.t > flown + 1e-9) break;  // time order
+      spatial += v.gain.occupancy;
+      thermal += v.gain.thermal_mi + v.gain.m_z_given_o + v.gain.m_o_given_z;
+    }
+  }
+  plans_csv_.stream() << p.row << ',' << fmt(flown, 3) << ',' << fmt(spatial) << ',' << fmt(thermal)
+                      << ',' << fmt(p.spatial_entropy - map_.spatialEntropy()) << ','
+                      << fmt(p.thermal_entropy - map_.thermalEntropy()) << '\n';
+  pending_plan_.reset();
 }
 
 void Run::writeGlobalRow(double t, const PlanOutcome& plan) {
@@ -555,6 +594,7 @@ RunResult Run::finish(double t, bool interrupted) {
     StageTimer timer(times_.output);
     entropy_csv_.commit();
     trajectory_csv_.commit();
+    closePlanRow(t);
     plans_csv_.commit();
     global_csv_.commit();
     AtomicFile ply(dir_ + "map.ply", true);

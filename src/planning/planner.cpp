@@ -91,6 +91,7 @@ CandidateViews Planner::candidateViews(const CandidateSet& set,
         const FlatState s = e.piece.sample(k / frame_rate_hz_ - e.t_start);
         c.views.push_back(poseFromXyzYaw(s.p, s.yaw));
         c.view_weight.push_back(static_cast<double>(n) / static_cast<double>(m));
+        c.view_time.push_back(k / frame_rate_hz_);
       }
     }
     c.view_begin.push_back(static_cast<int>(c.views.size()));
@@ -136,6 +137,8 @@ Selection Planner::select(const MapView& map, const CandidateViews& c) const {
 
   const bool weighted = !c.view_weight.empty();
   auto weight = [&](int v) { return weighted ? c.view_weight[static_cast<std::size_t>(v)] : 1.0; };
+  const bool timed = !c.view_time.empty();
+  auto viewTime = [&](int v) { return c.view_time[static_cast<std::size_t>(v)]; };
 
   if (config_.overlap == OverlapPolicy::kSum) {
     // Every needed view scored once, in parallel; then summed per edge and along chains in
@@ -172,7 +175,14 @@ Selection Planner::select(const MapView& map, const CandidateViews& c) const {
       GainTerms g;
       for (auto it = chain.rbegin(); it != chain.rend(); ++it)
         g += edge_gain[static_cast<std::size_t>(*it)];
-      out.candidates[static_cast<std::size_t>(k)].gain = g;
+      CandidateScore& score = out.candidates[static_cast<std::size_t>(k)];
+      score.gain = g;
+      if (!timed) continue;
+      for (auto it = chain.rbegin(); it != chain.rend(); ++it)
+        for (int v = c.view_begin[static_cast<std::size_t>(*it)];
+             v < c.view_begin[static_cast<std::size_t>(*it) + 1]; ++v)
+          score.views.push_back(
+              {viewTime(v), view_gain[static_cast<std::size_t>(v)].scaled(weight(v))});
     }
   } else {
     // Count-once: each candidate scored serially by one thread, its views in time order,
@@ -189,16 +199,20 @@ Selection Planner::select(const MapView& map, const CandidateViews& c) const {
       for (int e = c.candidate_end_edge[static_cast<std::size_t>(k)]; e >= 0;
            e = c.edge_parent[static_cast<std::size_t>(e)])
         chain.push_back(e);
+      CandidateScore& score = out.candidates[static_cast<std::size_t>(k)];
       GainTerms g;
       for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
         for (int v = c.view_begin[static_cast<std::size_t>(*it)];
              v < c.view_begin[static_cast<std::size_t>(*it) + 1]; ++v) {
-          g += view_gain_.score(map, c.views[static_cast<std::size_t>(v)], scratch, &m)
-                   .scaled(weight(v));
+          const GainTerms view =
+              view_gain_.score(map, c.views[static_cast<std::size_t>(v)], scratch, &m)
+                  .scaled(weight(v));
+          g += view;
+          if (timed) score.views.push_back({viewTime(v), view});
           ++views_per_candidate[static_cast<std::size_t>(f)];
         }
       }
-      out.candidates[static_cast<std::size_t>(k)].gain = g;
+      score.gain = g;
     }
     for (std::int64_t n : views_per_candidate) out.views_scored += n;
   }

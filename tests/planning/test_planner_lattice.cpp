@@ -4,6 +4,8 @@
 #include <omp.h>
 
 #include <cmath>
+#include <string>
+#include <tuple>
 
 #include "../info/explored_office.hpp"
 #include "mmx/planning/lattice.hpp"
@@ -132,6 +134,75 @@ TEST(PlannerOffice, ThermalStrategiesGainThermalTermsMiDoesNot) {
   EXPECT_GT(mimi.selection.gain.thermal_mi, 0.0);
   EXPECT_GT(cmi.selection.gain.m_o_given_z + cmi.selection.gain.m_z_given_o, 0.0);
 }
+
+// The per-view credits of a candidate's score (what plans.csv's predicted_*_flown sum over):
+// in time order at the frame times, adding up to the candidate's gain, and without any
+// effect on the gains or the choice.
+void expectNear(const GainTerms& a, const GainTerms& b, const std::string& what) {
+  const double tol = 1e-9 * (1.0 + std::abs(b.occupancy) + std::abs(b.thermal_mi) +
+                             std::abs(b.m_z_given_o) + std::abs(b.m_o_given_z));
+  EXPECT_NEAR(a.occupancy, b.occupancy, tol) << what;
+  EXPECT_NEAR(a.thermal_mi, b.thermal_mi, tol) << what;
+  EXPECT_NEAR(a.m_z_given_o, b.m_z_given_o, tol) << what;
+  EXPECT_NEAR(a.m_o_given_z, b.m_o_given_z, tol) << what;
+}
+
+class ViewCredits : public ::testing::TestWithParam<std::tuple<Strategy, OverlapPolicy>> {};
+
+TEST_P(ViewCredits, AddUpToTheCandidateGainInTimeOrder) {
+  const ExploredOffice& o = office();
+  PlannerConfig pc;
+  pc.strategy = std::get<0>(GetParam());
+  pc.overlap = std::get<1>(GetParam());
+  pc.view_stride = 3;
+  pc.beam_stride = 8;  // coarse: the test is about the bookkeeping, not the gains
+  const Planner planner(pc, o.sensors.tof, o.sensors.thermal, o.map->config());
+  const CandidateSet set = lattice().expand(o.start);
+  const std::vector<std::uint8_t> ok(set.candidates.size(), 1);
+  const CandidateViews views = planner.candidateViews(set, ok);
+  const Selection s = planner.select(planner.mapView(*o.map), views);
+  ASSERT_GE(s.chosen, 0);
+
+  const double rate = o.sensors.tof.rate_hz;
+  for (int k = 0; k < s.num_candidates; ++k) {
+    const CandidateScore& score = s.candidates[static_cast<std::size_t>(k)];
+    ASSERT_TRUE(score.feasible);
+    const double duration = views.candidate_duration[static_cast<std::size_t>(k)];
+    if (duration * rate >= 1.0) EXPECT_FALSE(score.views.empty()) << k;
+    GainTerms sum;
+    double previous = 0.0;
+    for (const ViewCredit& v : score.views) {
+      // A frame time of the candidate, after the previous view, within its duration.
+      EXPECT_GT(v.t, previous + 1e-9) << k;
+      EXPECT_NEAR(v.t * rate, std::round(v.t * rate), 1e-9) << k;
+      EXPECT_LE(v.t, duration + 1e-9) << k;
+      previous = v.t;
+      sum += v.gain;
+    }
+    expectNear(sum, score.gain, "candidate " + std::to_string(k));
+  }
+
+  // Without view times the same gains and the same choice, and no credits.
+  CandidateViews untimed = views;
+  untimed.view_time.clear();
+  const Selection u = planner.select(planner.mapView(*o.map), untimed);
+  EXPECT_EQ(u.chosen, s.chosen);
+  EXPECT_EQ(u.rate, s.rate);
+  for (int k = 0; k < u.num_candidates; ++k) {
+    const CandidateScore& a = u.candidates[static_cast<std::size_t>(k)];
+    const CandidateScore& b = s.candidates[static_cast<std::size_t>(k)];
+    EXPECT_TRUE(a.views.empty());
+    EXPECT_EQ(a.gain.occupancy, b.gain.occupancy);
+    EXPECT_EQ(a.gain.thermal_mi, b.gain.thermal_mi);
+    EXPECT_EQ(a.gain.m_z_given_o, b.gain.m_z_given_o);
+    EXPECT_EQ(a.gain.m_o_given_z, b.gain.m_o_given_z);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    StrategiesAndOverlap, ViewCredits,
+    ::testing::Combine(::testing::Values(Strategy::kMi, Strategy::kMiMi, Strategy::kCmiMi),
+                       ::testing::Values(OverlapPolicy::kSum, OverlapPolicy::kCountOnce)));
 
 }  // namespace
 }  // namespace mmx

@@ -13,6 +13,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "mmx/experiment/config.hpp"
 #include "mmx/planning/escape.hpp"
@@ -64,6 +65,9 @@ struct PlanOutcome {
   int chosen = -1;
   bool hover = false;
   GainTerms gain;  // of the whole chosen candidate (bits)
+  // The chosen candidate's scored views (candidate-relative times), empty for an escape or
+  // a global move: what the part flown before the next plan is predicted to bring.
+  std::vector<ViewCredit> views;
   double gain_total = 0.0;
   double duration = 0.0;  // of the whole chosen candidate (s)
   double rate = 0.0;      // gain_total / duration (bits/s)

@@ -85,9 +85,17 @@ struct CandidateViews {
   std::vector<double> candidate_duration;  // D(u) (s)
   std::vector<std::uint8_t> feasible;      // 1 = in U_feasible
   std::vector<double> view_weight;         // frames each view stands for; empty = 1 each
+  // Candidate-relative time of each view (s); given, each candidate's score lists its views.
+  std::vector<double> view_time;
 
   int numEdges() const { return static_cast<int>(edge_parent.size()); }
   int numCandidates() const { return static_cast<int>(candidate_end_edge.size()); }
+};
+
+/// One scored view of a candidate: when it is taken and what it is credited with.
+struct ViewCredit {
+  double t = 0.0;  // candidate-relative time of the view (s)
+  GainTerms gain;  // its terms times the frames it stands for (bits)
 };
 
 /// Score of one candidate.
@@ -95,6 +103,9 @@ struct CandidateScore {
   GainTerms gain;     // summed over the candidate's views (bits)
   double rate = 0.0;  // gain.total(strategy) / duration (bits/s); 0 if infeasible
   bool feasible = false;
+  // Its views in time order when CandidateViews::view_time is given (feasible candidates
+  // only): what the part of it that is flown is predicted to bring.
+  std::vector<ViewCredit> views;
 };
 
 /// Outcome of a selection.
@@ -139,7 +150,8 @@ class Planner {
   /// Sensor poses along the candidates of `set`: the ToF frames fall at candidate-relative
   /// times k / rate_hz, k >= 1, each in the edge whose (t_start, t_start + duration] holds
   /// it; of an edge's n frames, m = ceil(n / view_stride) evenly spread ones are scored, each
-  /// standing for n / m frames. `candidate_ok` (FeasibilityChecker::check's) is the feasible set.
+  /// standing for n / m frames, with their times. `candidate_ok` (FeasibilityChecker::check's)
+  /// is the feasible set.
   CandidateViews candidateViews(const CandidateSet& set,
                                 const std::vector<std::uint8_t>& candidate_ok) const;
 
