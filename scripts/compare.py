@@ -357,21 +357,13 @@ def write_atomic(path, text):
     os.replace(tmp, path)
 
 
-def comparison_csv(results):
-    lines = [",".join(CSV_COLUMNS)]
+def rows_csv(results, key, columns):
+    """The rows res[key] of every variant as CSV with the given columns."""
+    lines = [",".join(columns)]
     for res in results:
-        for r in res["pairs"]:
+        for r in res[key]:
             lines.append(",".join(num(r[c]) if isinstance(r[c], float) else str(r[c])
-                                  for c in CSV_COLUMNS))
-    return "\n".join(lines) + "\n"
-
-
-def prediction_csv(results):
-    lines = [",".join(PREDICTION_COLUMNS)]
-    for res in results:
-        for r in res["prediction"]:
-            lines.append(",".join(num(r[c]) if isinstance(r[c], float) else str(r[c])
-                                  for c in PREDICTION_COLUMNS))
+                                  for c in columns))
     return "\n".join(lines) + "\n"
 
 
@@ -618,9 +610,10 @@ def run(sweep, out, times, n_boot, seed, log):
         written += plot_bands(by_metric, out_dir, plot_entropy.time_unit(by_strategy))
     md = comparison_md(sweep, results, n_boot, seed, notes)
     js = comparison_json(sweep, results, times, n_boot, seed, notes)
-    for name, text in (("comparison.csv", comparison_csv(results)), ("comparison.md", md),
+    for name, text in (("comparison.csv", rows_csv(results, "pairs", CSV_COLUMNS)),
+                       ("comparison.md", md),
                        ("comparison.json", js), ("curves_with_bands.csv", curves_csv(curves)),
-                       ("prediction.csv", prediction_csv(results))):
+                       ("prediction.csv", rows_csv(results, "prediction", PREDICTION_COLUMNS))):
         write_atomic(os.path.join(out, name), text)
         written.append(os.path.join(out, name))
     print(f"compare: wrote {len(written)} files to {out}", file=log)
