@@ -2,13 +2,14 @@
 # The strategy comparison of issue 11 (results/README.md): the three strategies x seeds x 600 s
 # with seeded take-off poses on the bundled office, the 2 x 2 ablation planner term (mi_mi,
 # cmi_mi) x thermal association (first_occupied, dependent), the office again with a filter
-# that knows the sensor noise (map.thermal_noise: occupancy_plus_sensor), the bundled
-# building and the Replica office_0 scan; then scripts/compare.py on each and
-# scripts/ablation.py on the 2 x 2.
+# that knows the sensor noise (map.thermal_noise: occupancy_plus_sensor) and with every
+# thermal pixel credited in full (planner.thermal_pixels: per_pixel, the balance of the two
+# terms before the per-cell credit), the bundled building and the Replica office_0 scan;
+# then scripts/compare.py on each and scripts/ablation.py on the 2 x 2.
 #   scripts/comparison_sweep.sh [--out DIR] [--seeds 1-20] [--scene-seeds 1-20]
 #                               [--noise-seeds 1-10] [--duration 600] [-j N]
 # --seeds: the office and the ablation; --scene-seeds: building and Replica; --noise-seeds:
-# the occupancy_plus_sensor office. Re-running skips complete runs (scripts/sweep.sh).
+# the occupancy_plus_sensor and per_pixel offices. Re-running skips complete runs (scripts/sweep.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=results/sweeps/comparison seeds=1-20 scene_seeds="" noise_seeds=1-10 duration=600
@@ -21,7 +22,7 @@ while [ $# -gt 0 ]; do
     --noise-seeds) noise_seeds=$2; shift 2 ;;
     --duration) duration=$2; shift 2 ;;
     -j) jobs=$2; shift 2 ;;
-    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,13p "$0"; exit 0 ;;
     *) echo "comparison_sweep.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -52,12 +53,14 @@ scripts/sweep.sh --out "$abl" --config 'configs/{strategy}.yaml' --strategies mi
 
 scripts/sweep.sh --out "$out/office_sensor_noise" --config 'configs/{strategy}.yaml' \
   --seeds "$noise_seeds" --set map.thermal_noise=occupancy_plus_sensor "${common[@]}"
+scripts/sweep.sh --out "$out/office_per_pixel" --config 'configs/{strategy}.yaml' \
+  --seeds "$noise_seeds" --set planner.thermal_pixels=per_pixel "${common[@]}"
 scripts/sweep.sh --out "$out/building" --config configs/building.yaml --seeds "$scene_seeds" \
   "${common[@]}"
 scripts/sweep.sh --out "$out/replica_office0" --config configs/replica_office0.yaml \
   --seeds "$scene_seeds" "${common[@]}"
 
-for d in office office_sensor_noise building replica_office0; do
+for d in office office_sensor_noise office_per_pixel building replica_office0; do
   "$PY" scripts/compare.py "$out/$d" --out "$out/$d/compare" >/dev/null
 done
 "$PY" scripts/compare.py "$abl" --out "$abl/compare" >/dev/null
