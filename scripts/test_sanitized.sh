@@ -35,8 +35,10 @@ t0=$(date +%s)
 # sanitized 60 s run per strategy below covers the same code. So is ClosedLoopGlobal (its
 # assertions are about where a GCC-built flight goes; clang flies other trajectories): the
 # global planner runs sanitized in its unit tests (tests/planning/test_global_planner.cpp).
+# PlanOutcomes (three 60 s runs checking plans.csv against entropy.csv) too: the runner's
+# plan rows are written in the sanitized runs below.
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" \
-  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal' \
+  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal|PlanOutcomes' \
   >"$BUILD/ctest.log" 2>&1 || {
   status=1
   grep -E "Failed|\*\*\*|ERROR: AddressSanitizer|runtime error" "$BUILD/ctest.log" | head -40
