@@ -29,12 +29,13 @@ done
 scene_seeds=${scene_seeds:-$seeds}
 PY=/usr/bin/python3
 # Take-off drawn from the seed within +-0.3 m horizontally, +-0.1 m in height, any heading:
-# N seeds are N different runs, not N noise draws of one.
+# N seeds are N different runs, not N noise draws of one. A run that crashes makes sweep.sh
+# exit 1; it is a result all the same (compare.py lists and excludes it), so go on.
 common=(--duration "$duration" -j "$jobs" --set 'run.start_jitter=[0.3,0.3,0.1]'
   --set run.start_yaw_jitter_deg=180)
 
 scripts/sweep.sh --out "$out/office" --config 'configs/{strategy}.yaml' --seeds "$seeds" \
-  "${common[@]}"
+  "${common[@]}" || true
 
 # The ablation's diagonal (each strategy with its own default association) is the office
 # sweep itself: its runs are copied under the ablation's names (same resolved config, same
@@ -49,16 +50,16 @@ for pair in mi_mi:first_occupied cmi_mi:dependent; do
   done
 done
 scripts/sweep.sh --out "$abl" --config 'configs/{strategy}.yaml' --strategies mi_mi,cmi_mi \
-  --seeds "$seeds" --grid map.thermal_association=first_occupied,dependent "${common[@]}"
+  --seeds "$seeds" --grid map.thermal_association=first_occupied,dependent "${common[@]}" || true
 
 scripts/sweep.sh --out "$out/office_sensor_noise" --config 'configs/{strategy}.yaml' \
-  --seeds "$noise_seeds" --set map.thermal_noise=occupancy_plus_sensor "${common[@]}"
+  --seeds "$noise_seeds" --set map.thermal_noise=occupancy_plus_sensor "${common[@]}" || true
 scripts/sweep.sh --out "$out/office_per_pixel" --config 'configs/{strategy}.yaml' \
-  --seeds "$noise_seeds" --set planner.thermal_pixels=per_pixel "${common[@]}"
+  --seeds "$noise_seeds" --set planner.thermal_pixels=per_pixel "${common[@]}" || true
 scripts/sweep.sh --out "$out/building" --config configs/building.yaml --seeds "$scene_seeds" \
-  "${common[@]}"
+  "${common[@]}" || true
 scripts/sweep.sh --out "$out/replica_office0" --config configs/replica_office0.yaml \
-  --seeds "$scene_seeds" "${common[@]}"
+  --seeds "$scene_seeds" "${common[@]}" || true
 
 for d in office office_sensor_noise office_per_pixel building replica_office0; do
   "$PY" scripts/compare.py "$out/$d" --out "$out/$d/compare" >/dev/null
