@@ -34,7 +34,8 @@ ASSOCIATIONS = ("first_occupied", "dependent")
 METRICS = (("thermal_gain", "thermal gain (bits)", 1.0, 0),
            ("thermal_coverage", "thermal coverage (%)", 100.0, 1),
            ("spatial_gain", "spatial gain (bits)", 1.0, 0),
-           ("sources_found", "sources found", 1.0, 1))
+           ("sources_found", "sources found", 1.0, 1),
+           ("first_person_t", "first person found (s; a run without one counts as t)", 1.0, 1))
 
 
 def cells_of(root):
