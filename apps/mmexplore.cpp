@@ -13,6 +13,7 @@
 
 int main(int argc, char** argv) {
   using namespace mmx;
+  preferPassiveOpenMPWait(argv);
   CLI::App app{"mmexplore: multimodal information-theoretic exploration experiments"};
   app.require_subcommand(0, 1);
   bool version = false;

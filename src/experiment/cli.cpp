@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <limits>
@@ -69,6 +70,13 @@ int guarded(std::ostream& err, Body&& body) {
 }
 
 }  // namespace
+
+void preferPassiveOpenMPWait(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr || std::getenv("GOMP_SPINCOUNT") != nullptr) return;
+  // The variable set is also what stops a second exec.
+  if (setenv("OMP_WAIT_POLICY", "passive", 0) != 0) return;
+  execv("/proc/self/exe", argv);
+}
 
 int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& err) {
   int code = kExitOk;

@@ -41,6 +41,16 @@ struct SceneRequest {
   double clearance = 0.6;  // m around a suggested start pose
 };
 
+/// Makes the OpenMP threads of this process sleep, not spin, while they wait for work, unless
+/// the user chose (OMP_WAIT_POLICY or GOMP_SPINCOUNT set): libgomp's default spins for ~300000
+/// iterations, milliseconds after every parallel region, and on a machine shared with other
+/// processes the spinning threads take the cores the working ones need (a 2-thread run 2-4x
+/// slower than a 1-thread one). libgomp reads its environment when it is loaded, before
+/// main(), so the policy is set by executing the program again once with
+/// OMP_WAIT_POLICY=passive; call it first in main(). Returns when nothing is to be done or the
+/// exec failed (the run then goes on with the default policy).
+void preferPassiveOpenMPWait(char** argv);
+
 int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& err);
 int runRender(const CommonOptions& common, const RenderRequest& req, std::ostream& out,
               std::ostream& err);
