@@ -51,6 +51,9 @@ struct VoxelMap::MissKernel {
   CellBlock::Stamp miss_tag;  // hit tag = miss_tag - 1
   float step, lmin, lmax;
   float free_lo, occ_lo;  // class thresholds (free below, occupied above)
+  // Log-odds of a cell that a miss leaves as it is: known, at the lower clamp (NaN, matching
+  // nothing, when the clamp is the prior, where an unknown cell would be skipped too).
+  float at_clamp;
 
   // Beams [begin, end) from o to ends[k] where clears[k]; kAtomic claims cells with a
   // compare-and-swap (several threads), else with a plain store. Two loops: the traversal
@@ -64,6 +67,8 @@ struct VoxelMap::MissKernel {
     claimed.clear();
     CellBlocks* const bl = blocks;
     const CellBlock::Stamp tag = miss_tag;
+    const float clamp_floor = at_clamp;
+    std::int64_t clamped = 0;
     // The block ids' strides in locals: the stamp stores below are atomic, after which the
     // compiler would reload anything read through bl.
     const std::int64_t bdx = bl->blockDims().x();
@@ -71,29 +76,32 @@ struct VoxelMap::MissKernel {
     constexpr int kShift = CellBlock::kShift;
     const std::atomic<CellBlock*>* const table = bl->table();
     const CellBlock* const prior = bl->priorBlock();
-    for (int k = begin; k < end; ++k) {
-      if (!clears[k]) continue;
-      traverseCells(
-          geometry, o, ends[k],
-          [bl, table, prior, tag, bdx, bplane, &claimed](const GridCell& c, double, double) {
-            // One table load per cell (an L1 hit), the block allocated on first write.
-            const std::int64_t b =
-                (c.z >> kShift) * bplane + (c.y >> kShift) * bdx + (c.x >> kShift);
-            CellBlock* blk = table[b].load(std::memory_order_acquire);
-            if (blk == prior) blk = bl->touch(b);
-            const int off = CellBlock::offset(c.x, c.y, c.z);
-            std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
-            CellBlock::Stamp seen = st.load(std::memory_order_relaxed);
-            if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
-            if (kAtomic) {
-              if (!st.compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
-            } else {
-              st.store(tag, std::memory_order_relaxed);
-            }
-            claimed.push_back({blk, off});
-            return true;
-          });
-    }
+    // One table load per cell (an L1 hit), the block allocated on first write.
+    const auto claim = [bl, table, prior, tag, bdx, bplane, clamp_floor, &clamped, &claimed](
+                           const GridCell& c, double, double) {
+      const std::int64_t b = (c.z >> kShift) * bplane + (c.y >> kShift) * bdx + (c.x >> kShift);
+      CellBlock* blk = table[b].load(std::memory_order_acquire);
+      if (blk == prior) blk = bl->touch(b);
+      const int off = CellBlock::offset(c.x, c.y, c.z);
+      std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
+      CellBlock::Stamp seen = st.load(std::memory_order_relaxed);
+      if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
+      if (kAtomic) {
+        if (!st.compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
+      } else {
+        st.store(tag, std::memory_order_relaxed);
+      }
+      // Most cells a beam crosses in explored space are free at the clamp: counted, nothing
+      // else to do (no write, no entropy change, no class change).
+      if (blk->log_odds[off] == clamp_floor) {
+        ++clamped;
+        return true;
+      }
+      claimed.push_back({blk, off});
+      return true;
+    };
+    for (int k = begin; k < end; ++k)
+      if (clears[k]) traverseCells(geometry, o, ends[k], claim);
     // The miss update of each claimed cell, eq. (3).
     auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
     std::int64_t delta = 0;
@@ -112,7 +120,7 @@ struct VoxelMap::MissKernel {
                memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
     }
     entropy_delta += delta;
-    count += static_cast<std::int64_t>(claimed.size());
+    count += static_cast<std::int64_t>(claimed.size()) + clamped;
   }
 };
 
@@ -422,16 +430,22 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   // parallel; a cell is claimed by exactly one beam through a compare-and-swap on its
   // stamp, and the update does not depend on which beam claims it, so the result (and the
   // integer entropy sum) is the same for any number of threads.
-  const MissKernel kernel{geometry_, &blocks_, entropy_memo_.get(), miss_tag,          miss_ - l0_,
-                          lmin_,     lmax_,    free_log_odds_,      occupied_log_odds_};
+  const MissKernel kernel{geometry_,
+                          &blocks_,
+                          entropy_memo_.get(),
+                          miss_tag,
+                          miss_ - l0_,
+                          lmin_,
+                          lmax_,
+                          free_log_odds_,
+                          occupied_log_odds_,
+                          lmin_ < l0_ ? lmin_ : std::numeric_limits<float>::quiet_NaN()};
   std::int64_t misses = 0;
   const Vec3* ends = tof_clear_end_.data();
   const std::uint8_t* clears = tof_clears_.data();
-  if (claimed_.size() < static_cast<std::size_t>(threads))
-    claimed_.resize(static_cast<std::size_t>(threads));
-  if (changed_per_thread_.size() < static_cast<std::size_t>(threads))
-    changed_per_thread_.resize(static_cast<std::size_t>(threads));
-  for (auto& c : changed_per_thread_) c.clear();
+  if (miss_scratch_.size() < static_cast<std::size_t>(threads))
+    miss_scratch_.resize(static_cast<std::size_t>(threads));
+  for (auto& m : miss_scratch_) m.changed.clear();
   if (threads > 1) {
     // Chunks of contiguous beams (neighbouring beams share most cells, so threads rarely
     // meet on a cell), handed out dynamically so that a thread slowed down by a busy machine
@@ -445,16 +459,18 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
 #pragma omp for schedule(dynamic, 1)
       for (int q = 0; q < n_chunks; ++q)
         kernel.run<true>(o_world, ends, clears, q * chunk, std::min(n_tof, (q + 1) * chunk),
-                         claimed_[me], changed_per_thread_[me], spatial_delta, misses);
+                         miss_scratch_[me].claimed, miss_scratch_[me].changed, spatial_delta,
+                         misses);
     }
   } else {
-    kernel.run<false>(o_world, ends, clears, 0, n_tof, claimed_[0], changed_per_thread_[0],
-                      spatial_delta, misses);
+    kernel.run<false>(o_world, ends, clears, 0, n_tof, miss_scratch_[0].claimed,
+                      miss_scratch_[0].changed, spatial_delta, misses);
   }
   for (int k = 0; k < n_tof; ++k)
     if (hit_changed_[static_cast<std::size_t>(k)])
       changed_.push_back(tof_hit_cell_[static_cast<std::size_t>(k)]);
-  for (const auto& c : changed_per_thread_) changed_.insert(changed_.end(), c.begin(), c.end());
+  for (const auto& m : miss_scratch_)
+    changed_.insert(changed_.end(), m.changed.begin(), m.changed.end());
   stats.miss_cells = misses;
   spatial_entropy_q_ += spatial_delta;
 

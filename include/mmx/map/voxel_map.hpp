@@ -383,14 +383,19 @@ class VoxelMap {
   // Per-frame scratch, kept to avoid allocating per frame.
   PinholeModel tof_model_, thermal_model_;
   std::vector<Vec3> tof_rays_cam_, thermal_rays_cam_;
-  std::vector<Vec3> tof_points_world_;       // return point per ToF pixel
-  std::vector<Vec3> tof_clear_end_;          // end of the free-space segment per ToF pixel
-  std::vector<std::uint8_t> tof_clears_;     // 1 if that pixel's beam clears free space
-  std::vector<std::vector<Claim>> claimed_;  // per thread: cells claimed as misses
-  std::vector<std::vector<std::int64_t>> changed_per_thread_;  // per thread: class changes
-  std::vector<std::int64_t> changed_;                          // changedCells()
-  std::vector<std::int64_t> tof_hit_cell_;                     // its cell, -1 for none
-  std::vector<CellBlock*> tof_hit_block_;                      // where that cell is stored
+  std::vector<Vec3> tof_points_world_;    // return point per ToF pixel
+  std::vector<Vec3> tof_clear_end_;       // end of the free-space segment per ToF pixel
+  std::vector<std::uint8_t> tof_clears_;  // 1 if that pixel's beam clears free space
+  // Per thread of the miss pass: the cells it claimed and the class changes it found. A cache
+  // line each, so that one thread's push_back does not invalidate another's vectors.
+  struct alignas(64) MissScratch {
+    std::vector<Claim> claimed;
+    std::vector<std::int64_t> changed;
+  };
+  std::vector<MissScratch> miss_scratch_;
+  std::vector<std::int64_t> changed_;       // changedCells()
+  std::vector<std::int64_t> tof_hit_cell_;  // its cell, -1 for none
+  std::vector<CellBlock*> tof_hit_block_;   // where that cell is stored
   std::vector<int> tof_hit_offset_;
   std::vector<std::uint8_t> hit_changed_;  // 1 if that pixel's hit changed a class
   std::vector<int> thermal_best_tof_;      // nearest associated ToF pixel per thermal pixel
