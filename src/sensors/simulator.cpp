@@ -10,19 +10,6 @@ namespace mmx {
 
 namespace {
 
-// Pixel indices in the order of 4 x 4 tiles (row-major tiles, row-major within a tile; the
-// tiles of the last columns and rows cut at the image's edge).
-std::vector<int> tileOrder(const PinholeModel& m) {
-  constexpr int kTile = 4;
-  std::vector<int> order;
-  order.reserve(static_cast<std::size_t>(m.numPixels()));
-  for (int tv = 0; tv < m.height; tv += kTile)
-    for (int tu = 0; tu < m.width; tu += kTile)
-      for (int v = tv; v < std::min(tv + kTile, m.height); ++v)
-        for (int u = tu; u < std::min(tu + kTile, m.width); ++u) order.push_back(v * m.width + u);
-  return order;
-}
-
 // Per-thread buffers of render(), kept across frames: no allocation per frame.
 struct RenderScratch {
   std::vector<Vec3> dirs;
@@ -41,16 +28,7 @@ CameraSimulator::CameraSimulator(const CameraConfig& config, SensorKind kind)
       kind_(kind),
       model_(pinholeFromConfig(config)),
       T_body_cam_(bodyToCamera(config)),
-      tile_pixel_(tileOrder(model_)) {
-  const std::vector<Vec3> rays = pixelRays(model_);
-  cast_of_pixel_.resize(tile_pixel_.size());
-  rays_cam_.resize(tile_pixel_.size());
-  for (std::size_t i = 0; i < tile_pixel_.size(); ++i) {
-    const auto px = static_cast<std::size_t>(tile_pixel_[i]);
-    cast_of_pixel_[px] = static_cast<int>(i);
-    rays_cam_[i] = rays[px];
-  }
-}
+      rays_cam_(pixelRays(model_)) {}
 
 CameraFrame CameraSimulator::render(const Scene& scene, const Isometry3& T_world_body,
                                     std::int64_t frame_index, double t, std::uint64_t seed,
@@ -66,8 +44,8 @@ CameraFrame CameraSimulator::render(const Scene& scene, const Isometry3& T_world
   const auto nn = static_cast<std::size_t>(n);
   frame.values.resize(nn);
 
-  // Rays into the world, in cast order; cast from t = 0 so that a surface closer than
-  // min_range occludes (and gives no return) instead of being seen through.
+  // Rays into the world; cast from t = 0 so that a surface closer than min_range occludes
+  // (and gives no return) instead of being seen through.
   const Mat3 R = frame.T_world_cam.linear();
   const Vec3 origin = frame.T_world_cam.translation();
   RenderScratch& sc = renderScratch();
@@ -85,8 +63,7 @@ CameraFrame CameraSimulator::render(const Scene& scene, const Isometry3& T_world
       streamSeed(seed, static_cast<std::uint64_t>(kind_), static_cast<std::uint64_t>(frame_index)));
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 0; i < nn; ++i) {
-    const auto c = static_cast<std::size_t>(cast_of_pixel_[i]);
-    const float d = distance[c];
+    const float d = distance[i];
     const double noise = rng.normal();  // drawn for every pixel, so pixels keep their numbers
     if (std::isnan(d) || d < config_.min_range) {
       frame.values[i] = nan;
@@ -97,7 +74,7 @@ CameraFrame CameraSimulator::render(const Scene& scene, const Isometry3& T_world
       // Depth noise cannot push a return outside the sensor's range.
       frame.values[i] = static_cast<float>(std::clamp(d + s, config_.min_range, config_.max_range));
     } else {
-      frame.values[i] = static_cast<float>(temperature[c] + s);
+      frame.values[i] = static_cast<float>(temperature[i] + s);
     }
   }
   return frame;

@@ -51,10 +51,7 @@ class CameraSimulator {
   SensorKind kind_;
   PinholeModel model_;
   Isometry3 T_body_cam_;
-  // Rays are cast in tiles of 4 x 4 pixels, the order of tile_pixel_ (pixel index per cast
-  // ray), so that Embree's packets hold neighbouring rays; cast_of_pixel_ is the inverse.
-  std::vector<int> tile_pixel_, cast_of_pixel_;
-  std::vector<Vec3> rays_cam_;  // camera-frame unit rays in cast order
+  std::vector<Vec3> rays_cam_;
 };
 
 }  // namespace mmx
