@@ -27,7 +27,7 @@ struct SensorsConfig {
   }
 };
 
-/// One simulated camera. Thread safe: render() is const and keeps no state.
+/// One simulated camera. Thread safe: render() is const; its buffers are per thread.
 class CameraSimulator {
  public:
   CameraSimulator(const CameraConfig& config, SensorKind kind);
