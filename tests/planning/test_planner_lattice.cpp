@@ -178,7 +178,9 @@ TEST_P(ViewCredits, AddUpToTheCandidateGainInTimeOrder) {
     const CandidateScore& score = s.candidates[static_cast<std::size_t>(k)];
     ASSERT_TRUE(score.feasible);
     const double duration = views.candidate_duration[static_cast<std::size_t>(k)];
-    if (duration * rate >= 1.0) EXPECT_FALSE(score.views.empty()) << k;
+    if (duration * rate >= 1.0) {
+      EXPECT_FALSE(score.views.empty()) << k;
+    }
     GainTerms sum;
     double previous = 0.0;
     for (const ViewCredit& v : score.views) {

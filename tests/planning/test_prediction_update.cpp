@@ -86,7 +86,9 @@ TEST_P(PredictionEqualsUpdate, PerPixelCreditOvercountsAtShortRange) {
   const Outcome per_pixel = predictAndIntegrate(d, ThermalPixels::kPerPixel);
   ASSERT_GT(per_pixel.realised, 0.0);
   // Pixels per cell face: res^2 / (d^2 omega), about 26 at 1 m and 4 at 2.5 m.
-  if (d <= 1.5) EXPECT_GT(per_pixel.predicted / per_pixel.realised, 5.0) << "d = " << d;
+  if (d <= 1.5) {
+    EXPECT_GT(per_pixel.predicted / per_pixel.realised, 5.0) << "d = " << d;
+  }
   EXPECT_GT(per_pixel.predicted / per_pixel.realised, 2.0) << "d = " << d;
 }
 
