@@ -4,10 +4,6 @@
 #include <cmath>
 
 namespace mmx {
-namespace {
-constexpr double kBrakeSeconds = 0.05;  // shortest stop tried; lengthened until within limits
-}  // namespace
-
 const char* flightModeName(FlightMode mode) {
   switch (mode) {
     case FlightMode::kLocal:
@@ -30,6 +26,7 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
                     config.vehicle.collision_half_height)),
       planner_(config.planner, config.sensors.tof, config.sensors.thermal, config.map),
       recovery_(config.recovery),
+      trackable_jerk_(config.controller.trackable_jerk),
       global_(config.global, checker_, config.lattice, planner_) {}
 
 PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker* frontiers,
@@ -110,8 +107,7 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   out.feasible = feasible.num_feasible;
   out.moves = feasible.num_moves;
   out.start_depth = feasible.start_depth;
-  // The hardest stop within the limits (the shortest stop-and-hover piece), for emergencies.
-  out.stop_now = stopAndHoverPiece(start, lattice_.config().limits, kBrakeSeconds);
+  out.stop_now = emergencyStopPiece(start, lattice_.config().limits, trackable_jerk_);
   out.chosen = r.selection.chosen;
 
   // Recovery: after `after_plans` plans without a feasible translation, at rest: turn in

@@ -77,11 +77,16 @@ double sourceTriangles(const HeatSourceConfig& s, double e) {
 
 int plannerThreads() { return std::max(1, omp_get_max_threads()); }
 
-// Grid cells over the scene bounds, as VoxelMap sizes them.
+// Grid cells over the map's extent, as VoxelMap sizes them (around_start: one cell more per
+// axis, wherever the start is).
 double gridCells(const MapConfig& c, const Scene& scene) {
   const double margin = std::ceil(c.margin / c.resolution - 1e-9) * c.resolution;
-  const Vec3 extent =
-      scene.boundsMax() - scene.boundsMin() + Vec3::Constant(2.0 * margin + c.resolution);
+  const Vec3 extent = c.extent == MapExtent::kScene
+                          ? Vec3(scene.boundsMax() - scene.boundsMin() +
+                                 Vec3::Constant(2.0 * margin + c.resolution))
+                      : c.extent == MapExtent::kBox
+                          ? Vec3(c.bounds_max - c.bounds_min + Vec3::Constant(c.resolution))
+                          : Vec3(c.size + Vec3::Constant(c.resolution));
   double cells = 1.0;
   for (int a = 0; a < 3; ++a) cells *= std::max(1.0, std::ceil(extent[a] / c.resolution - 1e-9));
   return cells;

@@ -72,7 +72,9 @@ Isometry3 bodyPose(const QuadState& s) {
 
 /// Safety events of a run, for summary.json.
 struct SafetyStats {
-  double min_clearance = std::numeric_limits<double>::infinity();  // m, true ellipsoid to mesh
+  double min_clearance = std::numeric_limits<double>::infinity();     // m, true ellipsoid to mesh
+  double min_clearance_t = std::numeric_limits<double>::quiet_NaN();  // s, when (NaN: > cap)
+  Vec3 min_clearance_at = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());  // where
   double pinned_seconds = 0.0;        // time after plans with no feasible translation
   double pinned_stretch = 0.0;        // the current run of such time
   double longest_pinned = 0.0;        // the longest run of such time
@@ -151,6 +153,39 @@ StartPose chooseStart(const ExperimentConfig& config, const Scene& scene, const 
   return pose;
 }
 
+// The vehicle's ellipsoid as every translation is checked (FeasibilityChecker::semiAxes).
+Vec3 inflatedAxes(const ExperimentConfig& config) {
+  const QuadrotorConfig& v = config.vehicle;
+  return FeasibilityChecker(config.feasibility,
+                            Vec3(v.collision_radius, v.collision_radius, v.collision_half_height))
+      .semiAxes();
+}
+
+// The map over the extent map.extent names: the scene's bounds (ground truth), the box of
+// the config, or a box of map.size centred on the take-off position. A box must hold the
+// take-off pose with the inflated vehicle and a cell to spare.
+VoxelMap makeMap(const ExperimentConfig& config, const Scene& scene, const Vec3& start) {
+  const MapConfig& c = config.map;
+  switch (c.extent) {
+    case MapExtent::kScene:
+      return VoxelMap(c, scene.boundsMin(), scene.boundsMax());
+    case MapExtent::kAroundStart:
+      return VoxelMap(c, start - 0.5 * c.size, start + 0.5 * c.size);
+    case MapExtent::kBox:
+      break;
+  }
+  const Vec3 reach = inflatedAxes(config) + Vec3::Constant(c.resolution);
+  if (!((start - reach).array() >= c.bounds_min.array()).all() ||
+      !((start + reach).array() <= c.bounds_max.array()).all())
+    throw ConfigError({"map.bounds_min, map.bounds_max: the box [" + fmt(c.bounds_min.x(), 3) +
+                       ", " + fmt(c.bounds_min.y(), 3) + ", " + fmt(c.bounds_min.z(), 3) +
+                       "] .. [" + fmt(c.bounds_max.x(), 3) + ", " + fmt(c.bounds_max.y(), 3) +
+                       ", " + fmt(c.bounds_max.z(), 3) + "] does not hold the take-off pose (" +
+                       fmt(start.x(), 3) + ", " + fmt(start.y(), 3) + ", " + fmt(start.z(), 3) +
+                       ") with the inflated vehicle and one cell around it"});
+  return VoxelMap(c, c.bounds_min, c.bounds_max);
+}
+
 const char* strategyName(Strategy s) {
   switch (s) {
     case Strategy::kMi:
@@ -221,12 +256,12 @@ class Run {
 
   // The world, the vehicle and what it knows.
   Scene scene_;
+  StartPose start_;
   VoxelMap map_;
   GroundTruthTracker tracker_;
   CameraSimulator tof_, thermal_;
   ExplorationPlanner planner_;
   SE3Controller controller_;
-  StartPose start_;
   Vec3 takeoff_;
   Quadrotor quad_;
   FrontierTracker frontiers_;
@@ -299,7 +334,9 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
       dir_((prepareRunFolder(options.out_dir, options.force), options.out_dir + "/")),
       scene_(loadTimed(config, times_, warnings_)),
       // checkRunResources (every large allocation below, the start pose) runs first.
-      map_((checkRunResources(config, scene_), config.map), scene_.boundsMin(), scene_.boundsMax()),
+      start_((checkRunResources(config, scene_),
+              chooseStart(config, scene_, inflatedAxes(config), config.map.resolution))),
+      map_(makeMap(config, scene_, start_.position)),
       tracker_(voxelizeSurface(map_.geometry(), scene_.mesh().vertices, scene_.mesh().indices,
                                scene_.mesh().temperature, scene_.mesh().source),
                config.metrics),
@@ -307,8 +344,6 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
       thermal_(config.sensors.thermal, SensorKind::kThermal),
       planner_(config),
       controller_(config.vehicle, config.controller),
-      start_(
-          chooseStart(config, scene_, planner_.checker().semiAxes(), map_.geometry().resolution)),
       takeoff_(takeoffVolume(config, scene_, start_.position, planner_.checker().semiAxes(),
                              map_.geometry().resolution)),
       quad_(config.vehicle, Quadrotor(config.vehicle).hoverState(start_.position, start_.yaw)),
@@ -552,9 +587,14 @@ bool Run::fly(std::int64_t k, double t) {
   // minimum, touches nothing cannot lower it (one point query instead of a bisection).
   if (k % safety_every_ == 0) {
     const double bound = std::min(safety_.min_clearance, kClearanceCap);
-    if (scene_.touchesEllipsoid(s.p, contact_axes_ + Vec3::Constant(bound)))
-      safety_.min_clearance =
-          std::min(safety_.min_clearance, scene_.ellipsoidClearance(s.p, contact_axes_, bound));
+    if (scene_.touchesEllipsoid(s.p, contact_axes_ + Vec3::Constant(bound))) {
+      const double clearance = scene_.ellipsoidClearance(s.p, contact_axes_, bound);
+      if (clearance < safety_.min_clearance) {
+        safety_.min_clearance = clearance;
+        safety_.min_clearance_t = t + dt_;
+        safety_.min_clearance_at = s.p;
+      }
+    }
   }
   if (!result_.crashed && scene_.touchesEllipsoid(s.p, contact_axes_)) {
     result_.crashed = true;
@@ -632,6 +672,12 @@ void Run::writeSummary() {
                 {"yaw_deg", start_.yaw / kDegToRad},
                 {"clear_volume", {takeoff_.x(), takeoff_.y(), takeoff_.z()}}};
   j["min_clearance"] = std::min(safety_.min_clearance, kClearanceCap);  // capped at 0.5 m
+  j["min_clearance_t"] = orNull(safety_.min_clearance_t);
+  j["min_clearance_position"] =
+      std::isnan(safety_.min_clearance_t)
+          ? nlohmann::json()
+          : nlohmann::json({safety_.min_clearance_at.x(), safety_.min_clearance_at.y(),
+                            safety_.min_clearance_at.z()});
   j["recoveries"] = pilot_.recoveries;
   j["fallbacks"] = safety_.fallbacks;
   j["max_tracking_error"] = safety_.max_tracking_error;
@@ -682,6 +728,10 @@ void Run::writeSummary() {
       {"triangles", scene_.mesh().numTriangles()},
       {"bounds_min", {scene_.boundsMin().x(), scene_.boundsMin().y(), scene_.boundsMin().z()}},
       {"bounds_max", {scene_.boundsMax().x(), scene_.boundsMax().y(), scene_.boundsMax().z()}}};
+  const GridGeometry& g = map_.geometry();
+  j["map"] = {{"origin", {g.origin.x(), g.origin.y(), g.origin.z()}},
+              {"dims", {g.dims.x(), g.dims.y(), g.dims.z()}},
+              {"resolution", g.resolution}};
   j["warnings"] = warnings_;
   j["config"] = nlohmann::json::parse(configToJson(config_));
   writeFileAtomic(dir_ + "summary.json", j.dump(2) + "\n");

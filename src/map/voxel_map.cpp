@@ -145,14 +145,24 @@ VoxelMap::VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& 
   if (!(bounds_min.array() <= bounds_max.array()).all())
     throw std::invalid_argument("map: bounds_min must not exceed bounds_max");
 
-  // The grid is shifted by half a cell so that the faces of the bounds (a scene's floor and
-  // outer walls) lie at cell centres, not on cell boundaries where rounding would split
-  // their returns between two layers of cells. Dimensions are computed in double first so
-  // that a huge request is reported, not overflowed.
-  // The margin is rounded up to whole cells for the same reason.
-  const double margin = std::ceil(c.margin / c.resolution - 1e-9) * c.resolution;
-  const Vec3 origin = bounds_min - Vec3::Constant(margin + 0.5 * c.resolution);
-  const Vec3 extent = bounds_max - bounds_min + Vec3::Constant(2.0 * margin + c.resolution);
+  // kScene: the grid is shifted by half a cell so that the faces of the bounds (a scene's
+  // floor and outer walls) lie at cell centres, not on cell boundaries where rounding would
+  // split their returns between two layers of cells; the margin is rounded up to whole cells
+  // for the same reason. That alignment is taken from the ground truth: it flatters every
+  // strategy, and kBox / kAroundStart do without it. Dimensions are computed in double first
+  // so that a huge request is reported, not overflowed.
+  Vec3 origin, extent;
+  if (c.extent == MapExtent::kScene) {
+    const double margin = std::ceil(c.margin / c.resolution - 1e-9) * c.resolution;
+    origin = bounds_min - Vec3::Constant(margin + 0.5 * c.resolution);
+    extent = bounds_max - bounds_min + Vec3::Constant(2.0 * margin + c.resolution);
+  } else {
+    // World-aligned cells: the map frame's cell faces at whole multiples of the resolution.
+    for (int a = 0; a < 3; ++a) {
+      origin[a] = std::floor(bounds_min[a] / c.resolution) * c.resolution;
+      extent[a] = std::ceil(bounds_max[a] / c.resolution) * c.resolution - origin[a];
+    }
+  }
   Vec3i dims;
   double cells = 1.0;
   for (int a = 0; a < 3; ++a) {
@@ -387,7 +397,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     if (seen == hit_tag) continue;
     if (!st.compare_exchange_strong(seen, hit_tag, std::memory_order_relaxed)) continue;
     const bool was_known = blk->flags[o] & kKnown;
-    blk->flags[o] |= kKnown | kHit;
+    // A cell hit in an earlier frame (this frame's hits are claimed once) is a surface.
+    blk->flags[o] |= kKnown | kHit | ((blk->flags[o] & kHit) ? kSurface : 0);
     float& l = blk->log_odds[o];
     const float l_before = l;
     const std::int64_t before = spatialQuantaMemo(l);

@@ -2,8 +2,8 @@
 // the middle of room 1 the local lattice alone does not get the vehicle into room 2 within
 // 150 s (it wanders on the residual gains of room 1 and the corridor; it gets there after
 // about 3 to 4 minutes); global moves to frontiers must take it there within that time,
-// through both doors, safely, and (by 240 s) find the person standing in room 2 out of
-// sight of room 1.
+// through both doors, safely, and (by 240 s, CMI+MI) find the person standing in room 2
+// out of sight of room 1.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -98,8 +98,10 @@ TEST_P(ClosedLoopGlobal, ReachesTheSecondRoomSafely) {
   EXPECT_GT(j["mode_seconds"]["global"].get<double>(), 0.0);
   EXPECT_GT(j["path_length"].get<double>(), 8.0);  // at least the way from room 1 to room 2
   EXPECT_GT(j["final"]["surface_coverage"].get<double>(), 0.7);
-  if (GetParam() != "mi") {
-    // The strategies that map heat find the person (hidden from room 1) once in room 2.
+  if (GetParam() == "cmi_mi") {
+    // CMI+MI finds the person (hidden from room 1) once in room 2: within 240 s from 5 of 5
+    // seeded take-offs (60-184 s). MI+MI, whose naive association puts the person's heat on
+    // whatever cell was occupied first, found it from 1 or 2 of 5: not a property to test.
     EXPECT_FALSE(j["all_found_t"].is_null());
     EXPECT_FALSE(j["sources"][0]["first_found_t"].is_null());
   }

@@ -53,6 +53,19 @@ TEST(Occupancy, GridCoversBoundsPlusMargin) {
   }
 }
 
+// extent box: no margin, no half-cell shift; the cells with faces at whole multiples of the
+// resolution that cover the box.
+TEST(Occupancy, BoxGridIsWorldAligned) {
+  MapConfig c = smallConfig();
+  c.extent = MapExtent::kBox;
+  c.margin = 0.5;  // not used by a box
+  const VoxelMap m(c, Vec3(0.03, -0.12, 0.0), Vec3(1.0, 0.5, 0.33));
+  EXPECT_TRUE(m.geometry().origin.isApprox(Vec3(0.0, -0.2, 0.0)));
+  EXPECT_EQ(m.geometry().dims, Vec3i(10, 7, 4));
+  // A point on a multiple of the resolution lies on a cell face: the cell above it holds it.
+  EXPECT_EQ(m.geometry().cellOf(Vec3(0.3, 0.2, 0.1001)), Vec3i(3, 4, 1));
+}
+
 TEST(Occupancy, RefusesGridsOverTheBudget) {
   MapConfig c = smallConfig();
   c.resolution = 0.01;
@@ -278,6 +291,33 @@ TEST(Occupancy, ClearForFlightNeedsFirmlyFreeCellsWhereAReturnWasSeen) {
     EXPECT_EQ(m.clearForFlight(target), l < -0.8) << k;
   }
   EXPECT_TRUE(m.clearForFlight(target));
+  EXPECT_FALSE(m.surface(target));
+}
+
+// A cell that held returns in two frames is a surface: never clear for flight, however many
+// misses cross it since (the chair-backrest crash: a 5 cm panel in a 10 cm cell, hit from the
+// front, then erased to the lower clamp by beams through its empty half). Two returns in one
+// frame are one hit update and do not make a surface.
+TEST(Occupancy, CellsWithReturnsInTwoFramesAreNeverClearForFlight) {
+  const MapConfig c = smallConfig();
+  VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
+  const GridGeometry& g = m.geometry();
+  const Vec3 o(0.05, 0.5, 0.5);
+  const std::int64_t target = g.index(g.cellOf(Vec3(1.0, 0.5, 0.5)));
+  CameraFrame two = singleBeam(o, 0.95f);
+  two.model = PinholeModel(2, 1, 1e-4, 1e-4);  // two nearly parallel beams, one frame
+  two.values = {0.95f, 0.96f};
+  m.integrate(two, nullptr);
+  EXPECT_TRUE(m.everHit(target));
+  EXPECT_FALSE(m.surface(target));
+  m.integrate(singleBeam(o, 0.97f), nullptr);  // the second frame with a return
+  EXPECT_TRUE(m.surface(target));
+  for (int k = 0; k < 20; ++k) m.integrate(singleBeam(o, 1.9f), nullptr);
+  EXPECT_FLOAT_EQ(m.logOdds(target), static_cast<float>(c.log_odds_min));
+  EXPECT_TRUE(m.free(target));
+  EXPECT_FALSE(m.clearForFlight(target));
+  // The cells the beams only crossed stay clear.
+  EXPECT_TRUE(m.clearForFlight(g.index(g.cellOf(Vec3(0.5, 0.5, 0.5)))));
 }
 
 }  // namespace

@@ -28,6 +28,13 @@
 namespace mmx {
 
 /// What a ToF beam without a return (NaN: nothing within [min_range, max_range]) does.
+/// Where the map's grid comes from (MapConfig::extent).
+enum class MapExtent {
+  kScene,        // the ground-truth mesh's bounds + margin, their faces at cell centres
+  kBox,          // bounds_min .. bounds_max, cell faces at whole multiples of the resolution
+  kAroundStart,  // a box of `size` centred on the take-off position, cells as for kBox
+};
+
 enum class NoReturn {
   kClear,   // the beam's cells up to max_range are observed free
   kIgnore,  // the beam is dropped
@@ -75,7 +82,13 @@ inline double thermalNoiseVariance(ThermalNoise kind, double sigma0, double sigm
 /// Config section `map`. Log-odds values are natural-log odds, eq. (1).
 struct MapConfig {
   double resolution = 0.1;  // cell edge (m)
-  double margin = 0.5;      // grid = scene bounds grown by this on every side (m, whole cells)
+  // The grid's extent and alignment. kScene reads the ground-truth mesh's bounds, which a
+  // real vehicle does not know, and puts their faces at cell centres; kBox and kAroundStart
+  // know nothing of the scene: the world frame's cell faces lie at multiples of resolution.
+  MapExtent extent = MapExtent::kScene;
+  double margin = 0.5;  // kScene: grid = scene bounds grown by this on every side (m, whole cells)
+  Vec3 bounds_min = Vec3::Zero(), bounds_max = Vec3::Zero();  // kBox (m, world)
+  Vec3 size = Vec3(40.0, 40.0, 8.0);                          // kAroundStart (m)
   // Inverse sensor model, eq. (3): l_t = clamp(l_{t-1} + ism - l0, min, max).
   double log_odds_hit = 0.85;   // ism value of the cell holding a return (p = 0.70)
   double log_odds_miss = -0.4;  // ism value of a cell a beam passes through (p = 0.40)
@@ -105,8 +118,25 @@ struct MapConfig {
   template <class V>
   void visit(V& v) {
     v.field("resolution", resolution, "voxel edge length (m)", Range::positive());
-    v.field("margin", margin, "grid extends the scene bounds by this on every side (m)",
+    v.choice("extent", extent,
+             {{"scene", MapExtent::kScene},
+              {"box", MapExtent::kBox},
+              {"around_start", MapExtent::kAroundStart}},
+             "the grid: the ground-truth mesh's bounds plus margin (faces at cell centres), the "
+             "box bounds_min..bounds_max, or a box of size centred on the take-off position "
+             "(both with cell faces at multiples of resolution, nothing taken from the scene)");
+    v.field("margin", margin, "extent scene: the grid extends the scene bounds by this (m)",
             Range::nonNegative());
+    v.field("bounds_min", bounds_min, "extent box: the grid's lower corner (m, world)");
+    v.field("bounds_max", bounds_max, "extent box: the grid's upper corner (m, world)");
+    v.field("size", size, "extent around_start: the grid's size, centred on the take-off (m)");
+    v.check(bounds_min.allFinite() && bounds_max.allFinite(), "bounds_min",
+            "bounds_min and bounds_max must be finite");
+    if (extent == MapExtent::kBox) {
+      const bool box_ok = (bounds_max.array() > bounds_min.array()).all();
+      v.check(box_ok, "bounds_max", "must exceed bounds_min on every axis");
+    }
+    v.check((size.array() > 0.0).all(), "size", "must be positive on every axis");
     v.field("log_odds_hit", log_odds_hit, "inverse sensor model: log-odds of a cell with a return",
             Range::any());
     v.field("log_odds_miss", log_odds_miss,
@@ -216,15 +246,19 @@ class VoxelMap {
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
   static constexpr std::uint8_t kTemperature = 2;  // flag: has a temperature estimate
   static constexpr std::uint8_t kHit = 4;          // flag: has held a return at least once
+  static constexpr std::uint8_t kSurface = 8;      // flag: has held returns in two frames
   /// Bytes of storage per allocated cell (all channels).
   static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 2;
   static_assert(CellBlocks::kBlockBytes == CellBlock::kCells * kBytesPerCell + 12, "block layout");
 
-  /// Grid over [bounds_min - margin, bounds_max + margin], the margin rounded up to whole
-  /// cells and grown by half a cell on each side so that the faces of the bounds lie at cell
-  /// centres: origin = bounds_min - (ceil(margin / resolution) + 1/2) * resolution. No cell
-  /// is allocated yet. Throws MapBudgetError when the block table would exceed
-  /// config.memory_budget_mb, std::invalid_argument on an invalid config or bounds.
+  /// The grid over the bounds given, as config.extent says. kScene: over [bounds_min -
+  /// margin, bounds_max + margin], the margin rounded up to whole cells and grown by half a
+  /// cell on each side so that the faces of the bounds lie at cell centres: origin =
+  /// bounds_min - (ceil(margin / resolution) + 1/2) * resolution. kBox, kAroundStart (the
+  /// caller passes the box): the cells with faces at whole multiples of the resolution that
+  /// cover [bounds_min, bounds_max], no margin. No cell is allocated yet. Throws MapBudgetError
+  /// when the block table would exceed config.memory_budget_mb, std::invalid_argument on an invalid
+  /// config or bounds.
   VoxelMap(const MapConfig& config, const Vec3& bounds_min, const Vec3& bounds_max);
 
   const GridGeometry& geometry() const { return geometry_; }
@@ -252,22 +286,31 @@ class VoxelMap {
     const CellBlock* b = blocks_.cell(i, o);
     return (b->flags[o] & kKnown) && b->log_odds[o] < free_log_odds_;
   }
-  /// What a flight may pass through: known free, and firmly free (log-odds below twice the
-  /// miss step, p < 0.31 by default) if the cell ever held a return. A thin surface seen
-  /// edge-on (a table top in the upper half of its cell) collects hits and misses and can
-  /// hover just below the free threshold; a cell with one stray hit that many beams crossed
-  /// since is firmly free again.
+  /// What a flight may pass through: known free, never a surface (returns in two frames or
+  /// more), and firmly free (log-odds below twice the miss step, p < 0.31 by default) if it
+  /// held one return. Misses only say that some of a cell's volume is empty: a 5 cm chair
+  /// backrest in a 10 cm cell collects hits from the front and misses through its empty
+  /// half, and the misses drove it to the lower clamp (a crash in the office sweep). A
+  /// surface is hit again whenever it is seen, so two frames with returns mark it for good;
+  /// one stray return (range noise beside a surface) is forgiven once many beams crossed the
+  /// cell since.
   bool clearForFlight(std::int64_t i) const {
     int o;
     const CellBlock* b = blocks_.cell(i, o);
     const std::uint8_t f = b->flags[o];
     const float l = b->log_odds[o];
-    return (f & kKnown) && l < ((f & kHit) ? firm_free_log_odds_ : free_log_odds_);
+    return (f & (kKnown | kSurface)) == kKnown &&
+           l < ((f & kHit) ? firm_free_log_odds_ : free_log_odds_);
   }
   /// The cell has held a return at least once (flag kHit).
   bool everHit(std::int64_t i) const {
     int o;
     return blocks_.cell(i, o)->flags[o] & kHit;
+  }
+  /// The cell has held returns in two frames or more (flag kSurface): never clear for flight.
+  bool surface(std::int64_t i) const {
+    int o;
+    return blocks_.cell(i, o)->flags[o] & kSurface;
   }
   bool hasTemperature(std::int64_t i) const {
     int o;

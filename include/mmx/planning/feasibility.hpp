@@ -1,9 +1,10 @@
 #pragma once
 // Plan-time feasibility of the candidates (Sect. IV-A, III-C), conservative by design.
 //
-// Map view: a cell is clear only when it is known free (observed, p(o) < free_probability)
-// and has never held a return (VoxelMap::clearForFlight: a thin surface seen edge-on can turn
-// its cell free; found by a crash onto a table's edge in the building).
+// Map view: a cell is clear only when it is known free (observed, p(o) < free_probability),
+// never held returns in two frames, and is firmly free if it held one (VoxelMap::clearForFlight:
+// misses through a partly filled cell erase it; found by crashes onto a table's edge in the
+// building and a chair backrest in the office).
 // Occupied, unknown and uncertain cells block, and so does the outside of the map. The
 // vehicle is its collision ellipsoid (semi-axes r, r, h) inflated by safety_margin plus
 // tracking_bound on every axis. A position p collides with cell b (the closed box [lo, hi]) iff

@@ -24,6 +24,7 @@
 // Thread-safety: a built Lattice is immutable; expand() is const and safe to call from
 // several threads at once.
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -218,6 +219,14 @@ class Lattice {
 /// Stop-and-hover piece from a lattice state: decelerates along the heading to rest
 /// and holds, at least `duration` s, within `limits` (world frame in, world frame out).
 PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, double duration);
+
+/// The hardest stop for an emergency (nothing feasible, the committed motion blocked): the
+/// shortest stop-and-hover piece from `start` within `limits`.
+PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits,
+                             double max_jerk = std::numeric_limits<double>::infinity());
+
+/// Largest jerk along a piece (m/s^3), at n samples.
+double pieceMaxJerk(const PolyPiece& piece, int n = 256);
 
 /// Appends the feasibility samples of one edge piece to `out` (see LatticeEdge): uniform
 /// times, n = max(1, ceil(max_speed duration / spacing)) intervals, t = 0 included only if
