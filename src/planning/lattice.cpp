@@ -334,11 +334,11 @@ void Lattice::refitRootEdges(const FlatState& start_world, CandidateSet& out) co
           latticeState(e.end_p, e.end_yaw, config_.speed_values[static_cast<size_t>(e.end_speed)]);
       const double T_lattice = e.duration;
       double T = 0.4 * T_lattice;
-      PolyPiece piece = solvePiece(bc, T);
+      PolyPiece piece;
       e.within_limits = false;
       while (T <= 4.0 * T_lattice) {
         piece = solvePiece(bc, T);
-        if (limitRatio(piece, config_.limits, 64) <= ok_ratio) {
+        if (withinLimits(piece, config_.limits, 64, ok_ratio)) {
           e.within_limits = true;
           break;
         }

@@ -74,12 +74,38 @@ double limitRatio(const PolyPiece& piece, const MotionLimits& limits, int n) {
   return worst;
 }
 
+bool withinLimits(const PolyPiece& piece, const MotionLimits& limits, int n, double ok_ratio) {
+  const double inv_v = 1.0 / limits.max_speed, inv_a = 1.0 / limits.max_accel,
+               inv_w = 1.0 / limits.max_yaw_rate;
+  // Sample k exceeds ok_ratio exactly when limitRatio's max over it would (a NaN term is
+  // never the max there and never exceeds here).
+  auto exceeds = [&](int k) {
+    const double tau = piece.duration * k / (n - 1);
+    double o[4];
+    Vec3 v, a;
+    for (int i = 0; i < 3; ++i) {
+      piece.evalAxis(i, tau, o);
+      v[i] = o[1];
+      a[i] = o[2];
+    }
+    piece.evalAxis(3, tau, o);
+    return v.norm() * inv_v > ok_ratio || a.norm() * inv_a > ok_ratio ||
+           std::abs(o[1]) * inv_w > ok_ratio;
+  };
+  constexpr int kCoarse = 8;
+  for (int k = 0; k < n; k += kCoarse)
+    if (exceeds(k)) return false;
+  for (int k = 0; k < n; ++k)
+    if (k % kCoarse != 0 && exceeds(k)) return false;
+  return true;
+}
+
 bool solveMinimumDuration(const BoundaryConditions& bc, const MotionLimits& limits,
                           PolyPiece& piece, const DurationSearch& search) {
   const double ok_ratio = 1.0 - search.margin;
   auto feasible = [&](double T, PolyPiece& out) {
     out = solvePiece(bc, T);
-    return limitRatio(out, limits, search.check_samples) <= ok_ratio;
+    return withinLimits(out, limits, search.check_samples, ok_ratio);
   };
   // Grow a bracket [lo, hi] with hi the first feasible duration of a geometric series,
   // then bisect: the shortest feasible duration to time_tolerance (within the bracket).

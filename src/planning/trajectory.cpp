@@ -5,22 +5,6 @@
 
 namespace mmx {
 
-void PolyPiece::evalAxis(int axis, double tau, double out[4]) const {
-  // Horner for the value and the first three derivatives together.
-  const auto& c = coeffs[static_cast<size_t>(axis)];
-  double p = 0.0, d1 = 0.0, d2 = 0.0, d3 = 0.0;
-  for (int k = kDegree; k >= 0; --k) {
-    d3 = d3 * tau + 3.0 * d2;
-    d2 = d2 * tau + 2.0 * d1;
-    d1 = d1 * tau + p;
-    p = p * tau + c[static_cast<size_t>(k)];
-  }
-  out[0] = p;
-  out[1] = d1;
-  out[2] = d2;
-  out[3] = d3;
-}
-
 FlatState PolyPiece::sample(double tau) const {
   tau = std::clamp(tau, 0.0, duration);
   FlatState s;

@@ -44,6 +44,12 @@ PolyPiece solvePiece(const BoundaryConditions& bc, double duration);
 /// samples of the piece (endpoints included).
 double limitRatio(const PolyPiece& piece, const MotionLimits& limits, int n);
 
+/// limitRatio(piece, limits, n) <= ok_ratio, decided from the same samples with the same
+/// arithmetic (so always the same answer), but stopping at the first sample above ok_ratio
+/// and visiting every 8th sample first: a duration too short exceeds the limits over a wide
+/// stretch, which the coarse pass finds after a few samples.
+bool withinLimits(const PolyPiece& piece, const MotionLimits& limits, int n, double ok_ratio);
+
 /// Shortest-duration piece meeting `bc` within `limits`. Durations are searched by growing
 /// a bracket and bisecting to `time_tolerance`; limits are checked at `check_samples`
 /// points with a relative design margin `margin`, so that the limits also hold between

@@ -8,6 +8,7 @@
 // Thread-safety: PolyPiece and Trajectory are plain values; const methods are safe to call
 // concurrently.
 #include <array>
+#include <cstddef>
 #include <vector>
 
 #include "mmx/common/types.hpp"
@@ -23,8 +24,24 @@ struct PolyPiece {
   std::array<std::array<double, kNumCoeffs>, 4> coeffs{};  // [axis][power]
   double duration = 0.0;                                   // s
 
-  /// Value and first three derivatives of axis `axis` at tau (not clamped).
-  void evalAxis(int axis, double tau, double out[4]) const;
+  /// Value and first three derivatives of axis `axis` at tau (not clamped). Inline: the
+  /// limit checks and samplers call it per sample and read only some outputs, whose unused
+  /// recurrences the compiler then drops (the ones they read are computed the same way).
+  void evalAxis(int axis, double tau, double out[4]) const {
+    // Horner for the value and the first three derivatives together.
+    const auto& c = coeffs[static_cast<std::size_t>(axis)];
+    double p = 0.0, d1 = 0.0, d2 = 0.0, d3 = 0.0;
+    for (int k = kDegree; k >= 0; --k) {
+      d3 = d3 * tau + 3.0 * d2;
+      d2 = d2 * tau + 2.0 * d1;
+      d1 = d1 * tau + p;
+      p = p * tau + c[static_cast<std::size_t>(k)];
+    }
+    out[0] = p;
+    out[1] = d1;
+    out[2] = d2;
+    out[3] = d3;
+  }
   /// Flat state at local time tau, clamped to [0, duration].
   FlatState sample(double tau) const;
 
