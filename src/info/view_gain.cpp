@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace mmx {
 namespace {
@@ -103,38 +104,47 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   double* sigma_out = s.sigma.data();
   // Gather the cells up to max range, stopping after the first near-certain one (the cells
   // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2). One block lookup per block
-  // crossed; p(o) through the memo (no per-plan pass over the map).
+  // crossed; p(o) through the memo (no per-plan pass over the map). The loop is compiled
+  // twice, with and without count-once marks, so that the common path (sum) carries no
+  // per-cell test of them and keeps its state in registers.
   const CellBlocks& cells = *map.cells;
   const float saturated = map.saturated_free_log_odds;
   const std::uint8_t known = map.known_flag;
-  std::int64_t cached = -1;
-  const CellBlock* blk = nullptr;
-  traverseCells(map.geometry, o + r0 * d, o + tof_.max_range * d,
-                [&](const GridCell& c, double t0, double t1) {
-                  const std::int64_t b = cells.blockOf(c.x, c.y, c.z);
-                  if (b != cached) {
-                    cached = b;
-                    blk = cells.block(b);
-                  }
-                  const int off = CellBlock::offset(c.x, c.y, c.z);
-                  const float l = blk->log_odds[off];
-                  double p = l <= saturated && (blk->flags[off] & known) ? 0.0 : s.probability(l);
-                  const std::int64_t i = c.index;
-                  // Count-once: a cell seen by an earlier view of the candidate is predicted
-                  // known: free unless it was likely occupied.
-                  if (marks && marks->occupancy.contains(i)) p = p > 0.5 ? 1.0 : 0.0;
-                  // A certainly free cell is no event and leaves every product unchanged
-                  // (q = 1, (1 - p)^2 / q = 1): dropping it is exact and keeps explored
-                  // space cheap.
-                  if (p == 0.0) return true;
-                  const double mu = r0 + 0.5 * (t0 + t1);
-                  p_out[n] = p;
-                  mu_out[n] = mu;
-                  sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu;
-                  ++n;
-                  if (marks) s.seen_occupancy.push_back(i);
-                  return p < stop;
-                });
+  const Vec3 a = o + r0 * d, b = o + tof_.max_range * d;
+  auto gather = [&](auto with_marks) {
+    constexpr bool kMarks = decltype(with_marks)::value;
+    std::int64_t cached = -1;
+    const CellBlock* blk = nullptr;
+    traverseCells(map.geometry, a, b, [&](const GridCell& c, double t0, double t1) {
+      const std::int64_t bi = cells.blockOf(c.x, c.y, c.z);
+      if (bi != cached) {
+        cached = bi;
+        blk = cells.block(bi);
+      }
+      const int off = CellBlock::offset(c.x, c.y, c.z);
+      const float l = blk->log_odds[off];
+      double p = l <= saturated && (blk->flags[off] & known) ? 0.0 : s.probability(l);
+      // Count-once: a cell seen by an earlier view of the candidate is predicted known:
+      // free unless it was likely occupied.
+      if constexpr (kMarks) {
+        if (marks->occupancy.contains(c.index)) p = p > 0.5 ? 1.0 : 0.0;
+      }
+      // A certainly free cell is no event and leaves every product unchanged (q = 1,
+      // (1 - p)^2 / q = 1): dropping it is exact and keeps explored space cheap.
+      if (p == 0.0) return true;
+      const double mu = r0 + 0.5 * (t0 + t1);
+      p_out[n] = p;
+      mu_out[n] = mu;
+      sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu;
+      ++n;
+      if constexpr (kMarks) s.seen_occupancy.push_back(c.index);
+      return p < stop;
+    });
+  };
+  if (marks)
+    gather(std::true_type{});
+  else
+    gather(std::false_type{});
   if (n == 0) return 0.0;
   CsqmiBeam beam;
   beam.p = p_out;
@@ -151,12 +161,25 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
 void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d, double pixel_angle,
                            const Isometry3& T_cam_world_tof, ViewScratch& s, ViewMarks* marks,
                            GainTerms& out) const {
-  s.p.clear();
-  s.var.clear();
-  s.range.clear();
-  s.weight.clear();
-  s.flags.clear();
-  s.cells.clear();
+  const double r0 = thermal_.min_range;
+  // Sized once for the longest segment (as in tofBeam) and written by index.
+  const std::size_t n_max = static_cast<std::size_t>(
+      5.0 + 1.7320508075688772 * (thermal_.max_range - r0) * map.geometry.inv_resolution);
+  if (s.p.size() < n_max) s.p.resize(n_max);
+  if (s.var.size() < n_max) {
+    s.var.resize(n_max);
+    s.range.resize(n_max);
+    s.weight.resize(n_max);
+    s.flags.resize(n_max);
+  }
+  if (marks && s.cells.size() < n_max) s.cells.resize(n_max);
+  double* p_out = s.p.data();
+  double* var_out = s.var.data();
+  double* range_out = s.range.data();
+  double* weight_out = s.weight.data();
+  std::uint8_t* flags_out = s.flags.data();
+  std::int64_t* cells_out = s.cells.data();
+  int n = 0;
   // Per cell: of the pixels this beam stands for, the share that sees a cell of its own at
   // range r. The map fuses all pixels on one cell into one update per frame. An image row of
   // W pixels of footprint l = r * angle on a surface meets about W l / res + 1 cells, so each
@@ -165,58 +188,68 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d, dou
   const double len_per_r = pixel_angle * map.geometry.inv_resolution;
   const double edge_u = 1.0 / thermal_model_.width, edge_v = 1.0 / thermal_model_.height;
   const bool cmi = config_.strategy == Strategy::kCmiMi;
-  const double r0 = thermal_.min_range;
   const double stop = config_.stop_probability;
   const CellBlocks& cells = *map.cells;
-  std::int64_t cached = -1;
-  const CellBlock* blk = nullptr;
-  traverseCells(
-      map.geometry, o + r0 * d, o + thermal_.max_range * d,
-      [&](const GridCell& c, double t0, double t1) {
-        const std::int64_t b = cells.blockOf(c.x, c.y, c.z);
-        if (b != cached) {
-          cached = b;
-          blk = cells.block(b);
-        }
-        const int off = CellBlock::offset(c.x, c.y, c.z);
-        const std::int64_t i = c.index;
-        const float l = blk->log_odds[off];
-        const bool is_known = blk->flags[off] & map.known_flag;
-        double p = l <= map.saturated_free_log_odds && is_known ? 0.0 : s.probability(l);
-        const bool known_occupied = is_known && l > map.occupied_log_odds;
-        if (marks && marks->occupancy.contains(i)) p = p > 0.5 ? 1.0 : 0.0;
-        if (p == 0.0) return true;  // no event, no factor: exact to drop (see tofBeam)
-        double var = blk->thermal_var[off];
-        if (marks && marks->thermal.contains(i)) var = 0.0;  // already credited
-        const double range = r0 + 0.5 * (t0 + t1);
-        std::uint8_t f = known_occupied ? kCellKnownOccupied : 0;
-        if (cmi) {
-          // Case 1 needs the ToF camera of the same view to see this point (Sect. III-B (1)).
-          const Vec3 p_tof = T_cam_world_tof * (o + range * d);
-          int u, v;
-          const double r_tof = p_tof.norm();
-          if (tof_model_.project(p_tof, u, v) && r_tof >= tof_.min_range && r_tof <= tof_.max_range)
-            f |= kCellTofCovered;
-        }
-        s.p.push_back(p);
-        s.var.push_back(var);
-        s.range.push_back(range);
-        s.weight.push_back(per_cell ? std::min(1.0, range * len_per_r + edge_u) *
-                                          std::min(1.0, range * len_per_r + edge_v)
-                                    : 1.0);
-        s.flags.push_back(f);
-        s.cells.push_back(i);
-        // mi_mi only ever uses the first known-occupied cell.
-        return cmi ? p < stop : !known_occupied;
-      });
-  if (s.p.empty()) return;
+  const Vec3 a = o + r0 * d, b = o + thermal_.max_range * d;
+  // Compiled with and without count-once marks, as in tofBeam.
+  auto gather = [&](auto with_marks) {
+    constexpr bool kMarks = decltype(with_marks)::value;
+    std::int64_t cached = -1;
+    const CellBlock* blk = nullptr;
+    traverseCells(map.geometry, a, b, [&](const GridCell& c, double t0, double t1) {
+      const std::int64_t bi = cells.blockOf(c.x, c.y, c.z);
+      if (bi != cached) {
+        cached = bi;
+        blk = cells.block(bi);
+      }
+      const int off = CellBlock::offset(c.x, c.y, c.z);
+      const float l = blk->log_odds[off];
+      const bool is_known = blk->flags[off] & map.known_flag;
+      double p = l <= map.saturated_free_log_odds && is_known ? 0.0 : s.probability(l);
+      const bool known_occupied = is_known && l > map.occupied_log_odds;
+      if constexpr (kMarks) {
+        if (marks->occupancy.contains(c.index)) p = p > 0.5 ? 1.0 : 0.0;
+      }
+      if (p == 0.0) return true;  // no event, no factor: exact to drop (see tofBeam)
+      double var = blk->thermal_var[off];
+      if constexpr (kMarks) {
+        if (marks->thermal.contains(c.index)) var = 0.0;  // already credited
+      }
+      const double range = r0 + 0.5 * (t0 + t1);
+      std::uint8_t f = known_occupied ? kCellKnownOccupied : 0;
+      if (cmi) {
+        // Case 1 needs the ToF camera of the same view to see this point (Sect. III-B (1)).
+        const Vec3 p_tof = T_cam_world_tof * (o + range * d);
+        int u, v;
+        const double r_tof = p_tof.norm();
+        if (tof_model_.project(p_tof, u, v) && r_tof >= tof_.min_range && r_tof <= tof_.max_range)
+          f |= kCellTofCovered;
+      }
+      p_out[n] = p;
+      var_out[n] = var;
+      range_out[n] = range;
+      weight_out[n] = per_cell ? std::min(1.0, range * len_per_r + edge_u) *
+                                     std::min(1.0, range * len_per_r + edge_v)
+                               : 1.0;
+      flags_out[n] = f;
+      if constexpr (kMarks) cells_out[n] = c.index;
+      ++n;
+      // mi_mi only ever uses the first known-occupied cell.
+      return cmi ? p < stop : !known_occupied;
+    });
+  };
+  if (marks)
+    gather(std::true_type{});
+  else
+    gather(std::false_type{});
+  if (n == 0) return;
   ThermalBeam beam;
-  beam.p = s.p.data();
-  beam.var = s.var.data();
-  beam.range = s.range.data();
-  beam.flags = s.flags.data();
-  beam.weight = s.weight.data();
-  beam.n = static_cast<int>(s.p.size());
+  beam.p = p_out;
+  beam.var = var_out;
+  beam.range = range_out;
+  beam.flags = flags_out;
+  beam.weight = weight_out;
+  beam.n = n;
   if (cmi) {
     const CmiTerms t = cmiBeam(beam, config_.thermal);
     out.m_z_given_o += t.m_z_given_o;
@@ -227,9 +260,9 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d, dou
   if (marks) {
     // Count-once, thermal: mi_mi credits the one cell it scores, cmi_mi every event's cell.
     if (cmi) {
-      s.seen_thermal.insert(s.seen_thermal.end(), s.cells.begin(), s.cells.end());
-    } else if (s.flags.back() & kCellKnownOccupied) {
-      s.seen_thermal.push_back(s.cells.back());
+      s.seen_thermal.insert(s.seen_thermal.end(), cells_out, cells_out + n);
+    } else if (flags_out[n - 1] & kCellKnownOccupied) {
+      s.seen_thermal.push_back(cells_out[n - 1]);
     }
   }
 }
