@@ -17,6 +17,127 @@ std::vector<Vec3> stridedRays(const PinholeModel& m, int stride) {
   return rays;
 }
 
+// traverseCells (grid.hpp) for the gain prediction: the same cells with the same t0, t1, in
+// the same order, handed to fn(block, offset, index, t0, t1) with the cell's block and its
+// offset in it. The cell is followed as (block id, offset) instead of coordinates: a step
+// moves the offset by 1, 8 or 64 and changes block only when it leaves the block's 8 cells
+// on that axis, so the loop carries no block lookup per cell and few live variables (the
+// beams of a plan cross ~10^6 cells). The flat index is kept only if kIndex (count-once).
+template <bool kIndex, class Fn>
+void traverseBlockCells(const GridGeometry& g, const CellBlocks& cells, const Vec3& a,
+                        const Vec3& b, Fn&& fn) {
+  const Vec3 d = b - a;
+  const double length = d.norm();
+  if (!(length > 0.0)) {
+    const Vec3i c = g.cellOf(a);
+    if (g.inside(c))
+      fn(cells.block(cells.blockOf(c.x(), c.y(), c.z())), CellBlock::offset(c.x(), c.y(), c.z()),
+         g.index(c), 0.0, 0.0);
+    return;
+  }
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Set-up exactly as in traverseCells.
+  double m_per_unit[3];
+  for (int i = 0; i < 3; ++i) m_per_unit[i] = d[i] == 0.0 ? kInf : length / d[i];
+  const Vec3 lo = g.origin;
+  const Vec3 hi = g.maxCorner();
+  double t_enter = 0.0, t_exit = length;
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] == 0.0) {
+      if (a[i] < lo[i] || a[i] >= hi[i]) return;
+      continue;
+    }
+    double u0 = (lo[i] - a[i]) * m_per_unit[i];
+    double u1 = (hi[i] - a[i]) * m_per_unit[i];
+    if (u0 > u1) std::swap(u0, u1);
+    t_enter = std::max(t_enter, u0);
+    t_exit = std::min(t_exit, u1);
+  }
+  if (t_enter > t_exit) return;
+  const Vec3 p0 = t_enter == 0.0 ? a : Vec3(a + (t_enter / length) * d);
+  const Vec3 p1 = t_exit == length ? b : Vec3(a + (t_exit / length) * d);
+  Vec3i c = g.cellOf(p0);
+  Vec3i c_end = g.cellOf(p1);
+  for (int i = 0; i < 3; ++i) {
+    c[i] = std::clamp(c[i], 0, g.dims[i] - 1);
+    c_end[i] = std::clamp(c_end[i], 0, g.dims[i] - 1);
+  }
+  const Vec3i& bd = cells.blockDims();
+  const std::int64_t axis_stride[3] = {1, g.dims.x(),
+                                       static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
+  const std::int64_t block_axis_stride[3] = {1, bd.x(), static_cast<std::int64_t>(bd.x()) * bd.y()};
+  constexpr int kShift[3] = {0, CellBlock::kShift, 2 * CellBlock::kShift};
+  std::int64_t stride[3], block_stride[3];
+  int off_step[3], off_wrap[3], edge[3];
+  int remaining[3];
+  double t_max[3];
+  double t_delta[3];
+  int steps = 0;
+  for (int i = 0; i < 3; ++i) {
+    const int step = d[i] > 0.0 ? 1 : (d[i] < 0.0 ? -1 : 0);
+    remaining[i] = step == 0 ? 0 : std::max(0, step * (c_end[i] - c[i]));
+    stride[i] = step * axis_stride[i];
+    block_stride[i] = step * block_axis_stride[i];
+    // Within the block the offset moves by off_step; from the last cell of the block on this
+    // axis (local coordinate `edge`) to the first of the next block by off_wrap.
+    off_step[i] = step * (1 << kShift[i]);
+    off_wrap[i] = -step * (CellBlock::kMask << kShift[i]);
+    edge[i] = step > 0 ? CellBlock::kMask : 0;
+    t_delta[i] = step == 0 ? kInf : g.resolution * std::abs(m_per_unit[i]);
+    if (remaining[i] == 0) {
+      t_max[i] = kInf;
+    } else {
+      const double boundary = g.origin[i] + (c[i] + (step > 0 ? 1 : 0)) * g.resolution;
+      t_max[i] = (boundary - a[i]) * m_per_unit[i];
+    }
+    steps += remaining[i];
+  }
+
+  std::int64_t block_id = cells.blockOf(c.x(), c.y(), c.z());
+  const CellBlock* blk = cells.block(block_id);
+  int off = CellBlock::offset(c.x(), c.y(), c.z());
+  std::int64_t index = kIndex ? g.index(c) : 0;
+  double t = t_enter;
+  const double t_last = t_exit;
+  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  int rx = remaining[0], ry = remaining[1], rz = remaining[2];
+  // One axis' step: the next offset, or the next block's when the cell is on its far face.
+  auto move = [&](int i) {
+    if (((off >> kShift[i]) & CellBlock::kMask) == edge[i]) {
+      off += off_wrap[i];
+      block_id += block_stride[i];
+      blk = cells.block(block_id);
+    } else {
+      off += off_step[i];
+    }
+    if constexpr (kIndex) index += stride[i];
+  };
+  for (; steps > 0; --steps) {
+    // The smallest crossing; ties go to the lowest axis (as traverseCells).
+    double t_cross;
+    const CellBlock* here_blk = blk;
+    const int here_off = off;
+    const std::int64_t here_index = index;
+    if (tx <= ty && tx <= tz) {
+      t_cross = tx;
+      move(0);
+      tx = --rx == 0 ? kInf : tx + t_delta[0];
+    } else if (ty <= tz) {
+      t_cross = ty;
+      move(1);
+      ty = --ry == 0 ? kInf : ty + t_delta[1];
+    } else {
+      t_cross = tz;
+      move(2);
+      tz = --rz == 0 ? kInf : tz + t_delta[2];
+    }
+    const double t_next = std::min(std::max(t_cross, t), t_last);
+    if (!fn(here_blk, here_off, here_index, t, t_next)) return;
+    t = t_next;
+  }
+  fn(blk, off, index, t, t_last);
+}
+
 }  // namespace
 
 double predictedProbability(const MapView& map, std::int64_t i) {
@@ -104,8 +225,8 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   double* sigma_out = s.sigma.data();
   // Gather the cells up to max range, stopping after the first near-certain one (the cells
   // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2). One block lookup per block
-  // crossed; p(o) through the memo (no per-plan pass over the map). The loop is compiled
-  // twice, with and without count-once marks, so that the common path (sum) carries no
+  // crossed (traverseBlockCells); p(o) through the memo (no per-plan pass over the map). The loop
+  // is compiled twice, with and without count-once marks, so that the common path (sum) carries no
   // per-cell test of them and keeps its state in registers.
   const CellBlocks& cells = *map.cells;
   const float saturated = map.saturated_free_log_odds;
@@ -113,33 +234,27 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   const Vec3 a = o + r0 * d, b = o + tof_.max_range * d;
   auto gather = [&](auto with_marks) {
     constexpr bool kMarks = decltype(with_marks)::value;
-    std::int64_t cached = -1;
-    const CellBlock* blk = nullptr;
-    traverseCells(map.geometry, a, b, [&](const GridCell& c, double t0, double t1) {
-      const std::int64_t bi = cells.blockOf(c.x, c.y, c.z);
-      if (bi != cached) {
-        cached = bi;
-        blk = cells.block(bi);
-      }
-      const int off = CellBlock::offset(c.x, c.y, c.z);
-      const float l = blk->log_odds[off];
-      double p = l <= saturated && (blk->flags[off] & known) ? 0.0 : s.probability(l);
-      // Count-once: a cell seen by an earlier view of the candidate is predicted known:
-      // free unless it was likely occupied.
-      if constexpr (kMarks) {
-        if (marks->occupancy.contains(c.index)) p = p > 0.5 ? 1.0 : 0.0;
-      }
-      // A certainly free cell is no event and leaves every product unchanged (q = 1,
-      // (1 - p)^2 / q = 1): dropping it is exact and keeps explored space cheap.
-      if (p == 0.0) return true;
-      const double mu = r0 + 0.5 * (t0 + t1);
-      p_out[n] = p;
-      mu_out[n] = mu;
-      sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu;
-      ++n;
-      if constexpr (kMarks) s.seen_occupancy.push_back(c.index);
-      return p < stop;
-    });
+    traverseBlockCells<kMarks>(
+        map.geometry, cells, a, b,
+        [&](const CellBlock* blk, int off, std::int64_t index, double t0, double t1) {
+          const float l = blk->log_odds[off];
+          double p = l <= saturated && (blk->flags[off] & known) ? 0.0 : s.probability(l);
+          // Count-once: a cell seen by an earlier view of the candidate is predicted known:
+          // free unless it was likely occupied.
+          if constexpr (kMarks) {
+            if (marks->occupancy.contains(index)) p = p > 0.5 ? 1.0 : 0.0;
+          }
+          // A certainly free cell is no event and leaves every product unchanged (q = 1,
+          // (1 - p)^2 / q = 1): dropping it is exact and keeps explored space cheap.
+          if (p == 0.0) return true;
+          const double mu = r0 + 0.5 * (t0 + t1);
+          p_out[n] = p;
+          mu_out[n] = mu;
+          sigma_out[n] = tof_.noise_sigma0 + tof_.noise_sigma_per_m * mu;
+          ++n;
+          if constexpr (kMarks) s.seen_occupancy.push_back(index);
+          return p < stop;
+        });
   };
   if (marks)
     gather(std::true_type{});
@@ -194,49 +309,44 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d, dou
   // Compiled with and without count-once marks, as in tofBeam.
   auto gather = [&](auto with_marks) {
     constexpr bool kMarks = decltype(with_marks)::value;
-    std::int64_t cached = -1;
-    const CellBlock* blk = nullptr;
-    traverseCells(map.geometry, a, b, [&](const GridCell& c, double t0, double t1) {
-      const std::int64_t bi = cells.blockOf(c.x, c.y, c.z);
-      if (bi != cached) {
-        cached = bi;
-        blk = cells.block(bi);
-      }
-      const int off = CellBlock::offset(c.x, c.y, c.z);
-      const float l = blk->log_odds[off];
-      const bool is_known = blk->flags[off] & map.known_flag;
-      double p = l <= map.saturated_free_log_odds && is_known ? 0.0 : s.probability(l);
-      const bool known_occupied = is_known && l > map.occupied_log_odds;
-      if constexpr (kMarks) {
-        if (marks->occupancy.contains(c.index)) p = p > 0.5 ? 1.0 : 0.0;
-      }
-      if (p == 0.0) return true;  // no event, no factor: exact to drop (see tofBeam)
-      double var = blk->thermal_var[off];
-      if constexpr (kMarks) {
-        if (marks->thermal.contains(c.index)) var = 0.0;  // already credited
-      }
-      const double range = r0 + 0.5 * (t0 + t1);
-      std::uint8_t f = known_occupied ? kCellKnownOccupied : 0;
-      if (cmi) {
-        // Case 1 needs the ToF camera of the same view to see this point (Sect. III-B (1)).
-        const Vec3 p_tof = T_cam_world_tof * (o + range * d);
-        int u, v;
-        const double r_tof = p_tof.norm();
-        if (tof_model_.project(p_tof, u, v) && r_tof >= tof_.min_range && r_tof <= tof_.max_range)
-          f |= kCellTofCovered;
-      }
-      p_out[n] = p;
-      var_out[n] = var;
-      range_out[n] = range;
-      weight_out[n] = per_cell ? std::min(1.0, range * len_per_r + edge_u) *
-                                     std::min(1.0, range * len_per_r + edge_v)
-                               : 1.0;
-      flags_out[n] = f;
-      if constexpr (kMarks) cells_out[n] = c.index;
-      ++n;
-      // mi_mi only ever uses the first known-occupied cell.
-      return cmi ? p < stop : !known_occupied;
-    });
+    traverseBlockCells<kMarks>(
+        map.geometry, cells, a, b,
+        [&](const CellBlock* blk, int off, std::int64_t index, double t0, double t1) {
+          const float l = blk->log_odds[off];
+          const bool is_known = blk->flags[off] & map.known_flag;
+          double p = l <= map.saturated_free_log_odds && is_known ? 0.0 : s.probability(l);
+          const bool known_occupied = is_known && l > map.occupied_log_odds;
+          if constexpr (kMarks) {
+            if (marks->occupancy.contains(index)) p = p > 0.5 ? 1.0 : 0.0;
+          }
+          if (p == 0.0) return true;  // no event, no factor: exact to drop (see tofBeam)
+          double var = blk->thermal_var[off];
+          if constexpr (kMarks) {
+            if (marks->thermal.contains(index)) var = 0.0;  // already credited
+          }
+          const double range = r0 + 0.5 * (t0 + t1);
+          std::uint8_t f = known_occupied ? kCellKnownOccupied : 0;
+          if (cmi) {
+            // Case 1 needs the ToF camera of the same view to see this point (Sect. III-B (1)).
+            const Vec3 p_tof = T_cam_world_tof * (o + range * d);
+            int u, v;
+            const double r_tof = p_tof.norm();
+            if (tof_model_.project(p_tof, u, v) && r_tof >= tof_.min_range &&
+                r_tof <= tof_.max_range)
+              f |= kCellTofCovered;
+          }
+          p_out[n] = p;
+          var_out[n] = var;
+          range_out[n] = range;
+          weight_out[n] = per_cell ? std::min(1.0, range * len_per_r + edge_u) *
+                                         std::min(1.0, range * len_per_r + edge_v)
+                                   : 1.0;
+          flags_out[n] = f;
+          if constexpr (kMarks) cells_out[n] = index;
+          ++n;
+          // mi_mi only ever uses the first known-occupied cell.
+          return cmi ? p < stop : !known_occupied;
+        });
   };
   if (marks)
     gather(std::true_type{});
