@@ -166,24 +166,55 @@ GroundTruthTracker::GroundTruthTracker(GroundTruth truth, const MetricsConfig& c
                                         std::numeric_limits<double>::quiet_NaN());
 }
 
-const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
+namespace {
+
+constexpr int kOffsetBits = 3 * CellBlock::kShift;
+constexpr std::int64_t kOffsetMask = CellBlock::kCells - 1;
+
+}  // namespace
+
+void GroundTruthTracker::locate(const VoxelMap& map) {
   const std::int64_t n_cells = map.numCells();
+  const CellBlocks& blocks = map.blocks();
+  const auto at = [&](std::int64_t i) {
+    if (i < 0 || i >= n_cells)
+      throw std::invalid_argument("GroundTruthTracker: truth made on another grid");
+    const Vec3i c = blocks.coords(i);
+    return blocks.blockOf(c.x(), c.y(), c.z()) << kOffsetBits |
+           CellBlock::offset(c.x(), c.y(), c.z());
+  };
+  cell_at_.clear();
+  for (const std::int64_t i : truth_.cells) cell_at_.push_back(at(i));
+  source_cell_at_.assign(truth_.source_cells.size(), {});
+  for (std::size_t s = 0; s < truth_.source_cells.size(); ++s)
+    for (const std::int64_t i : truth_.source_cells[s]) source_cell_at_[s].push_back(at(i));
+  located_dims_ = map.geometry().dims;
+}
+
+const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
+  if (map.geometry().dims != located_dims_ || cell_at_.size() != truth_.cells.size()) locate(map);
+  const std::atomic<CellBlock*>* const table = map.blocks().table();
   const float threshold = static_cast<float>(config_.thermal_variance_threshold);
-  auto temperatureKnown = [&](std::int64_t i) {
-    return map.hasTemperature(i) && map.thermalVariance(i) < threshold;
+  const float occupied_log_odds = map.occupiedLogOdds();
+  // The cell stored at `at` (an unallocated block reads as the prior: unknown, no estimate).
+  const auto cellAt = [table](std::int64_t at, int& o) -> const CellBlock& {
+    o = static_cast<int>(at & kOffsetMask);
+    return *table[at >> kOffsetBits].load(std::memory_order_acquire);
+  };
+  auto temperatureKnown = [&](const CellBlock& b, int o) {
+    return (b.flags[o] & VoxelMap::kTemperature) && b.thermal_var[o] < threshold;
   };
 
   std::int64_t occupied = 0, known_temperature = 0, estimated = 0, within_2sigma = 0;
   double squared_error = 0.0, normalised_squared_error = 0.0;
   for (std::size_t k = 0; k < truth_.cells.size(); ++k) {
-    const std::int64_t i = truth_.cells[k];
-    if (i < 0 || i >= n_cells)
-      throw std::invalid_argument("GroundTruthTracker: truth made on another grid");
-    occupied += map.occupied(i);
-    known_temperature += temperatureKnown(i);
-    if (map.hasTemperature(i)) {
-      const double e = static_cast<double>(map.thermalMean(i)) - truth_.temperature[k];
-      const double var = map.thermalVariance(i);  // > 0: sigma_r^2 is floored
+    int o;
+    const CellBlock& b = cellAt(cell_at_[k], o);
+    occupied += (b.flags[o] & VoxelMap::kKnown) && b.log_odds[o] > occupied_log_odds;
+    known_temperature += temperatureKnown(b, o);
+    if (b.flags[o] & VoxelMap::kTemperature) {
+      const double e = static_cast<double>(b.thermal_mean[o]) - truth_.temperature[k];
+      const double var = b.thermal_var[o];  // > 0: sigma_r^2 is floored
       squared_error += e * e;
       normalised_squared_error += e * e / var;
       within_2sigma += std::abs(e) <= 2.0 * std::sqrt(var);
@@ -202,9 +233,13 @@ const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
   metrics_.thermal_nees = estimated > 0 ? normalised_squared_error / n_estimated : nan;
 
   for (std::size_t s = 0; s < truth_.source_cells.size(); ++s) {
-    const std::vector<std::int64_t>& cells = truth_.source_cells[s];
+    const std::vector<std::int64_t>& cells = source_cell_at_[s];
     std::int64_t known = 0;
-    for (const std::int64_t i : cells) known += temperatureKnown(i);
+    for (const std::int64_t at : cells) {
+      int o;
+      const CellBlock& b = cellAt(at, o);
+      known += temperatureKnown(b, o);
+    }
     const double fraction =
         cells.empty() ? 0.0 : static_cast<double>(known) / static_cast<double>(cells.size());
     metrics_.source_fraction[s] = fraction;

@@ -81,7 +81,9 @@ struct MapMetrics {
 };
 
 /// Per-frame metrics of a map against the ground truth, remembering the first time each
-/// source was observed with confidence. Cost per update: O(surface cells).
+/// source was observed with confidence. Cost per update: O(surface cells), a block-table load
+/// and the cell's channels per cell (where each cell is stored is worked out at the first
+/// update on a grid of new dimensions).
 /// Thread-safety: none (one tracker per run).
 class GroundTruthTracker {
  public:
@@ -92,9 +94,16 @@ class GroundTruthTracker {
   const GroundTruth& truth() const { return truth_; }
 
  private:
+  // Where the truth's cells are stored in the blocks of a grid of dimensions located_dims_:
+  // block id << (3 * CellBlock::kShift) | offset in the block, per cell and per source cell.
+  void locate(const VoxelMap& map);
+
   GroundTruth truth_;
   MetricsConfig config_;
   MapMetrics metrics_;
+  Vec3i located_dims_ = Vec3i::Zero();
+  std::vector<std::int64_t> cell_at_;
+  std::vector<std::vector<std::int64_t>> source_cell_at_;
 };
 
 }  // namespace mmx
