@@ -69,20 +69,15 @@ struct VoxelMap::MissKernel {
     const CellBlock::Stamp tag = miss_tag;
     const float clamp_floor = at_clamp;
     std::int64_t clamped = 0;
-    // The block ids' strides in locals: the stamp stores below are atomic, after which the
-    // compiler would reload anything read through bl.
-    const std::int64_t bdx = bl->blockDims().x();
-    const std::int64_t bplane = bdx * bl->blockDims().y();
-    constexpr int kShift = CellBlock::kShift;
     const std::atomic<CellBlock*>* const table = bl->table();
     const CellBlock* const prior = bl->priorBlock();
-    // One table load per cell (an L1 hit), the block allocated on first write.
-    const auto claim = [bl, table, prior, tag, bdx, bplane, clamp_floor, &clamped, &claimed](
-                           const GridCell& c, double, double) {
-      const std::int64_t b = (c.z >> kShift) * bplane + (c.y >> kShift) * bdx + (c.x >> kShift);
-      CellBlock* blk = table[b].load(std::memory_order_acquire);
-      if (blk == prior) blk = bl->touch(b);
-      const int off = CellBlock::offset(c.x, c.y, c.z);
+    // The cursor hands the block id and the offset; one table load per cell (an L1 hit), the
+    // block allocated on first write.
+    const auto claim = [bl, table, prior, tag, clamp_floor, &clamped, &claimed](
+                           const BlockCursor& c, double, double) {
+      CellBlock* blk = table[c.block].load(std::memory_order_acquire);
+      if (blk == prior) blk = bl->touch(c.block);
+      const int off = c.offset();
       std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
       CellBlock::Stamp seen = st.load(std::memory_order_relaxed);
       if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
@@ -100,8 +95,9 @@ struct VoxelMap::MissKernel {
       claimed.push_back({blk, off});
       return true;
     };
+    const auto cursor = [bl](const Vec3i& c, const int unit[3]) { return bl->cursor(c, unit); };
     for (int k = begin; k < end; ++k)
-      if (clears[k]) traverseCells(geometry, o, ends[k], claim);
+      if (clears[k]) traverseCursor(geometry, o, ends[k], cursor, claim);
     // The miss update of each claimed cell, eq. (3).
     auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
     std::int64_t delta = 0;
@@ -495,22 +491,20 @@ bool VoxelMap::associateFirstOccupied(const CameraFrame& thermal, int j) {
   float found_log_odds = 0.0f;
   Vec3i found_cell = Vec3i::Zero();
   const double min_range = thermal.min_range;
-  std::int64_t cached = -1;
-  const CellBlock* blk = nullptr;
-  traverseCells(geometry_, o_th, end, [&](const GridCell& c, double, double t1) {
-    if (t1 < min_range) return true;
-    const std::int64_t b = blocks_.blockOf(c.x, c.y, c.z);
-    if (b != cached) {
-      cached = b;
-      blk = blocks_.block(b);
-    }
-    const int o = CellBlock::offset(c.x, c.y, c.z);
-    if (!(blk->flags[o] & kKnown) || !(blk->log_odds[o] > occupied_log_odds_)) return true;
-    found = c.index;
-    found_log_odds = blk->log_odds[o];
-    found_cell = Vec3i(c.x, c.y, c.z);
-    return false;
-  });
+  const CellBlocks& bl = blocks_;
+  traverseCursor(
+      geometry_, o_th, end, [&bl](const Vec3i& c, const int unit[3]) { return bl.cursor(c, unit); },
+      [&](const BlockCursor& c, double, double t1) {
+        if (t1 < min_range) return true;
+        const CellBlock* blk = bl.block(c.block);
+        const int o = c.offset();
+        if (!(blk->flags[o] & kKnown) || !(blk->log_odds[o] > occupied_log_odds_)) return true;
+        // Known: the block is allocated, its origin set.
+        found_cell = blk->cellAt(o);
+        found = geometry_.index(found_cell);
+        found_log_odds = blk->log_odds[o];
+        return false;
+      });
   if (found < 0) return false;
   const double r = (geometry_.center(found_cell) - o_th).norm();
   thermal_obs_.push_back({found, j, 2, thermal.values[static_cast<std::size_t>(j)],

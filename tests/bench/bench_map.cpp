@@ -154,8 +154,8 @@ void BM_Traverse(benchmark::State& state) {
 }
 BENCHMARK(BM_Traverse)->Arg(100)->Unit(benchmark::kMillisecond);
 
-// The same traversal handing out cell coordinates and looking up each cell's block, as the
-// sparse map's miss pass does: the cost of the addressing alone.
+// The same traversal with the block cursor, looking up each cell's block, as the sparse map's
+// miss pass does: the cost of the addressing alone.
 void BM_TraverseBlocks(benchmark::State& state) {
   const Recording& rec = recording();
   VoxelMap map(mapConfig(state.range(0) * 1e-3), rec.bounds_min, rec.bounds_max);
@@ -177,12 +177,14 @@ void BM_TraverseBlocks(benchmark::State& state) {
   std::int64_t cells = 0, sum = 0;
   for (auto _ : state) {
     for (std::size_t k = 0; k < ends.size(); ++k) {
-      traverseCells(g, origins[k], ends[k], [&](const GridCell& c, double, double) {
-        const CellBlock* b = blocks.block(blocks.blockOf(c.x, c.y, c.z));
-        sum += b->flags[CellBlock::offset(c.x, c.y, c.z)];
-        ++cells;
-        return true;
-      });
+      traverseCursor(
+          g, origins[k], ends[k],
+          [&blocks](const Vec3i& c, const int unit[3]) { return blocks.cursor(c, unit); },
+          [&](const BlockCursor& c, double, double) {
+            sum += blocks.block(c.block)->flags[c.offset()];
+            ++cells;
+            return true;
+          });
     }
     benchmark::DoNotOptimize(sum);
   }

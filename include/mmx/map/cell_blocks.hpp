@@ -53,6 +53,30 @@ struct CellBlock {
   void fillPrior(float l0, float thermal_prior_variance);
 };
 
+/// A traversal's position in the blocks (a cursor of traverseCursor, grid.hpp): the block id
+/// and the coordinates inside the block. A step along an axis moves the coordinate and, when
+/// it leaves the block, the block id, without a branch (which would mispredict about every
+/// eighth step) and without the shifts and multiplies of looking the block up from the cell's
+/// coordinates.
+struct BlockCursor {
+  std::int64_t block;
+  int local[3];                // 0 .. CellBlock::kMask
+  int unit[3];                 // -1, 0 or 1 per axis
+  std::int64_t block_axis[3];  // block-id stride of each axis
+
+  template <int A>
+  void step() {
+    const int l = local[A] + unit[A];  // -1 .. kEdge
+    local[A] = l & CellBlock::kMask;
+    // l >> kShift: -1 or 1 when the step left the block, else 0.
+    block += (l >> CellBlock::kShift) * block_axis[A];
+  }
+  int offset() const {
+    return ((local[2] << CellBlock::kShift | local[1]) << CellBlock::kShift) | local[0];
+  }
+  const BlockCursor& value() const { return *this; }
+};
+
 /// The block table of one grid. Thread-safety: touch() may be called concurrently from any
 /// number of threads (a block is installed by compare-and-swap; its content, the prior, does
 /// not depend on which thread installs it); the const members may run concurrently with each
@@ -84,6 +108,19 @@ class CellBlocks {
             (y >> CellBlock::kShift)) *
                block_dims_.x() +
            (x >> CellBlock::kShift);
+  }
+  /// The cursor at cell c (inside the grid) stepping by unit[i] along axis i.
+  BlockCursor cursor(const Vec3i& c, const int unit[3]) const {
+    BlockCursor k;
+    k.block = blockOf(c.x(), c.y(), c.z());
+    k.block_axis[0] = 1;
+    k.block_axis[1] = block_dims_.x();
+    k.block_axis[2] = static_cast<std::int64_t>(block_dims_.x()) * block_dims_.y();
+    for (int i = 0; i < 3; ++i) {
+      k.local[i] = c[i] & CellBlock::kMask;
+      k.unit[i] = unit[i];
+    }
+    return k;
   }
   /// Coordinates of the first cell of block b.
   Vec3i blockOrigin(std::int64_t b) const {

@@ -2,12 +2,14 @@
 // Grid geometry (the map's index space: dense addressing, sparse storage in CellBlocks) and
 // the one voxel traversal every user shares (map update, gains, collision checks): exact
 // Amanatides–Woo, calling fn(index, t_enter, t_exit) per cell in order along the segment and
-// stopping as soon as fn returns false; traverseCells hands fn the cell coordinates too.
+// stopping as soon as fn returns false; traverseCells hands fn the cell coordinates too, and
+// traverseCursor the cell in the addressing of the caller's choice (the map's blocks).
 #include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <utility>
 
 #include "mmx/common/types.hpp"
 
@@ -66,18 +68,49 @@ struct GridCell {
   int x, y, z;
 };
 
+/// The position of a traversal as a GridCell: a step along axis A adds that axis's signed
+/// flat-index stride and unit. The addressing of traverseCursor by default; a user that
+/// addresses cells otherwise (the map's blocks) brings a cursor of its own with the same
+/// members: step<A>() and the value handed to fn.
+struct GridCellCursor {
+  GridCell cell;
+  std::int64_t stride[3];
+  int unit[3];
+
+  /// At cell c, stepping by unit[i] (-1, 0 or 1) along axis i.
+  GridCellCursor(const GridGeometry& g, const Vec3i& c, const int step[3])
+      : cell{g.index(c), c.x(), c.y(), c.z()} {
+    const std::int64_t axis_stride[3] = {1, g.dims.x(),
+                                         static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
+    for (int i = 0; i < 3; ++i) {
+      stride[i] = step[i] * axis_stride[i];
+      unit[i] = step[i];
+    }
+  }
+  template <int A>
+  void step() {
+    cell.index += stride[A];
+    (A == 0 ? cell.x : A == 1 ? cell.y : cell.z) += unit[A];
+  }
+  const GridCell& value() const { return cell; }
+};
+
 /// Visit the cells that the segment a→b crosses, in order, with the distances (m from a)
 /// at which the segment enters and leaves each cell. The segment is clipped to the grid
-/// first; cells outside are never visited. fn(const GridCell& cell, double t0, double t1)
-/// returns false to stop. The number of steps per axis is fixed by the end cell, so float
-/// drift can never step past it (the guard OctoMap's computeRayKeys also needs).
-template <class Fn>
-void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn) {
+/// first; cells outside are never visited. make_cursor(const Vec3i& first_cell, const int
+/// unit[3]) returns the cursor at the first cell (see GridCellCursor); fn(cursor.value(),
+/// double t0, double t1) returns false to stop. The number of steps per axis is fixed by the
+/// end cell, so float drift can never step past it (the guard OctoMap's computeRayKeys also
+/// needs).
+template <class MakeCursor, class Fn>
+void traverseCursor(const GridGeometry& g, const Vec3& a, const Vec3& b, MakeCursor&& make_cursor,
+                    Fn&& fn) {
   const Vec3 d = b - a;
   const double length = d.norm();
   if (!(length > 0.0)) {
     const Vec3i c = g.cellOf(a);
-    if (g.inside(c)) fn(GridCell{g.index(c), c.x(), c.y(), c.z()}, 0.0, 0.0);
+    const int none[3] = {0, 0, 0};
+    if (g.inside(c)) fn(make_cursor(c, none).value(), 0.0, 0.0);
     return;
   }
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -114,12 +147,9 @@ void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn)
     c_end[i] = std::clamp(c_end[i], 0, g.dims[i] - 1);
   }
 
-  // Per axis: flat-index stride of one step, steps left, distance (from a) of the next
-  // boundary crossing, distance between crossings. An axis with no steps left has its next
-  // crossing at +inf, so the smallest crossing is always a step still to make.
-  const std::int64_t axis_stride[3] = {1, g.dims.x(),
-                                       static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
-  std::int64_t stride[3];
+  // Per axis: direction of one step, steps left, distance (from a) of the next boundary
+  // crossing, distance between crossings. An axis with no steps left has its next crossing
+  // at +inf, so the smallest crossing is always a step still to make.
   int unit[3];
   int remaining[3];
   double t_max[3];
@@ -130,7 +160,6 @@ void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn)
     // Rounding is monotone, so c_end lies on the side of c that step points to; the max()
     // keeps a count of zero (never a step backwards) should it not.
     remaining[i] = step == 0 ? 0 : std::max(0, step * (c_end[i] - c[i]));
-    stride[i] = step * axis_stride[i];
     unit[i] = step;
     t_delta[i] = step == 0 ? kInf : g.resolution * std::abs(m_per_unit[i]);
     if (remaining[i] == 0) {
@@ -143,7 +172,7 @@ void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn)
   }
 
   // The loop keeps its per-axis state in scalars (registers), not arrays.
-  GridCell cell{g.index(c), c.x(), c.y(), c.z()};
+  auto cell = make_cursor(c, unit);
   double t = t_enter;
   const double t_last = t_exit;
   double tx = t_max[0], ty = t_max[1], tz = t_max[2];
@@ -152,29 +181,34 @@ void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn)
   for (; steps > 0; --steps) {
     // Smallest crossing; ties go to the lowest axis. Unused coordinates fold away inlined.
     double t_cross;
-    GridCell next = cell;
+    auto next = cell;
     if (tx <= ty && tx <= tz) {
       t_cross = tx;
-      next.index += stride[0];
-      next.x += unit[0];
+      next.template step<0>();
       tx = --rx == 0 ? kInf : tx + t_delta[0];
     } else if (ty <= tz) {
       t_cross = ty;
-      next.index += stride[1];
-      next.y += unit[1];
+      next.template step<1>();
       ty = --ry == 0 ? kInf : ty + t_delta[1];
     } else {
       t_cross = tz;
-      next.index += stride[2];
-      next.z += unit[2];
+      next.template step<2>();
       tz = --rz == 0 ? kInf : tz + t_delta[2];
     }
     const double t_next = std::min(std::max(t_cross, t), t_last);
-    if (!fn(static_cast<const GridCell&>(cell), t, t_next)) return;
+    if (!fn(cell.value(), t, t_next)) return;
     cell = next;
     t = t_next;
   }
-  fn(static_cast<const GridCell&>(cell), t, t_last);
+  fn(cell.value(), t, t_last);
+}
+
+/// traverseCursor with GridCellCursor: fn(const GridCell& cell, double t0, double t1).
+template <class Fn>
+void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn) {
+  traverseCursor(
+      g, a, b, [&g](const Vec3i& c, const int unit[3]) { return GridCellCursor(g, c, unit); },
+      std::forward<Fn>(fn));
 }
 
 /// traverseCells with fn(std::int64_t index, double t0, double t1).
