@@ -170,10 +170,11 @@ TEST(MapConfig, VisitListsEveryKeyAndDefaultsPassTheChecks) {
   MapConfig c;
   KeyCollector v;
   c.visit(v);
-  EXPECT_EQ(v.keys.size(), 19u);
+  EXPECT_EQ(v.keys.size(), 23u);
   EXPECT_TRUE(v.failed_checks.empty());
-  for (const char* k : {"resolution", "margin", "log_odds_hit", "log_odds_miss", "no_return",
-                        "memory_budget_mb", "thermal_prior_variance", "thermal_noise"})
+  for (const char* k :
+       {"resolution", "margin", "log_odds_hit", "log_odds_miss", "no_return", "memory_budget_mb",
+        "thermal_prior_variance", "thermal_noise", "extent", "bounds_min", "bounds_max", "size"})
     EXPECT_TRUE(v.keys.count(k)) << k;
   c.log_odds_hit = -1.0;
   KeyCollector bad;
