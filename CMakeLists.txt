@@ -42,20 +42,21 @@ if(MMX_FUZZ)
   target_compile_options(mmx_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
-# The git revision, baked in at configure time for `mmexplore --version`.
-execute_process(
-  COMMAND git describe --always --dirty --abbrev=10
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-  OUTPUT_VARIABLE MMX_GIT_REVISION
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT MMX_GIT_REVISION)
-  set(MMX_GIT_REVISION "unknown")
-endif()
-configure_file(src/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
+# The git revision for `mmexplore --version` and summary.json, worked out at every build
+# (scripts/git_revision.cmake), so that it names the tree the binary was built from.
+set(MMX_VERSION_CPP ${CMAKE_BINARY_DIR}/generated/version.cpp)
+add_custom_target(mmx_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+          -DINPUT=${CMAKE_SOURCE_DIR}/src/version.cpp.in -DOUTPUT=${MMX_VERSION_CPP}
+          -DPROJECT_VERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/scripts/git_revision.cmake
+  BYPRODUCTS ${MMX_VERSION_CPP}
+  COMMENT "git revision"
+  VERBATIM)
 
 # The core library: every module under src/, one target.
 file(GLOB_RECURSE MMX_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
-add_library(mmx STATIC ${MMX_SOURCES} ${CMAKE_BINARY_DIR}/generated/version.cpp)
+add_library(mmx STATIC ${MMX_SOURCES} ${MMX_VERSION_CPP})
+add_dependencies(mmx mmx_version)
 target_include_directories(mmx PUBLIC ${CMAKE_SOURCE_DIR}/include)
 # Where the bundled configs/ and scenes/ live, for `mmexplore run` with no arguments.
 target_compile_definitions(mmx PRIVATE MMX_DATA_DIR="${CMAKE_SOURCE_DIR}")
