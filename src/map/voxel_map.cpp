@@ -71,10 +71,10 @@ struct VoxelMap::MissKernel {
     std::int64_t clamped = 0;
     const std::atomic<CellBlock*>* const table = bl->table();
     const CellBlock* const prior = bl->priorBlock();
-    // The cursor hands the block id and the offset; one table load per cell (an L1 hit), the
+    // The stepper hands the block id and the offset; one table load per cell (an L1 hit), the
     // block allocated on first write.
-    const auto claim = [bl, table, prior, tag, clamp_floor, &clamped, &claimed](
-                           const BlockCursor& c, double, double) {
+    const auto claim = [bl, table, prior, tag, clamp_floor, &clamped, &claimed](const BlockCell& c,
+                                                                                double, double) {
       CellBlock* blk = table[c.block].load(std::memory_order_acquire);
       if (blk == prior) blk = bl->touch(c.block);
       const int off = c.offset();
@@ -95,9 +95,9 @@ struct VoxelMap::MissKernel {
       claimed.push_back({blk, off});
       return true;
     };
-    const auto cursor = [bl](const Vec3i& c, const int unit[3]) { return bl->cursor(c, unit); };
+    const auto stepper = [bl](const Vec3i& c, const int unit[3]) { return bl->stepper(c, unit); };
     for (int k = begin; k < end; ++k)
-      if (clears[k]) traverseCursor(geometry, o, ends[k], cursor, claim);
+      if (clears[k]) traverseCursor(geometry, o, ends[k], stepper, claim);
     // The miss update of each claimed cell, eq. (3).
     auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
     std::int64_t delta = 0;
@@ -493,8 +493,9 @@ bool VoxelMap::associateFirstOccupied(const CameraFrame& thermal, int j) {
   const double min_range = thermal.min_range;
   const CellBlocks& bl = blocks_;
   traverseCursor(
-      geometry_, o_th, end, [&bl](const Vec3i& c, const int unit[3]) { return bl.cursor(c, unit); },
-      [&](const BlockCursor& c, double, double t1) {
+      geometry_, o_th, end,
+      [&bl](const Vec3i& c, const int unit[3]) { return bl.stepper(c, unit); },
+      [&](const BlockCell& c, double, double t1) {
         if (t1 < min_range) return true;
         const CellBlock* blk = bl.block(c.block);
         const int o = c.offset();

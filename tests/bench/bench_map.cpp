@@ -154,7 +154,7 @@ void BM_Traverse(benchmark::State& state) {
 }
 BENCHMARK(BM_Traverse)->Arg(100)->Unit(benchmark::kMillisecond);
 
-// The same traversal with the block cursor, looking up each cell's block, as the sparse map's
+// The same traversal with the block stepper, looking up each cell's block, as the sparse map's
 // miss pass does: the cost of the addressing alone.
 void BM_TraverseBlocks(benchmark::State& state) {
   const Recording& rec = recording();
@@ -179,8 +179,8 @@ void BM_TraverseBlocks(benchmark::State& state) {
     for (std::size_t k = 0; k < ends.size(); ++k) {
       traverseCursor(
           g, origins[k], ends[k],
-          [&blocks](const Vec3i& c, const int unit[3]) { return blocks.cursor(c, unit); },
-          [&](const BlockCursor& c, double, double) {
+          [&blocks](const Vec3i& c, const int unit[3]) { return blocks.stepper(c, unit); },
+          [&](const BlockCell& c, double, double) {
             sum += blocks.block(c.block)->flags[c.offset()];
             ++cells;
             return true;

@@ -53,28 +53,33 @@ struct CellBlock {
   void fillPrior(float l0, float thermal_prior_variance);
 };
 
-/// A traversal's position in the blocks (a cursor of traverseCursor, grid.hpp): the block id
-/// and the coordinates inside the block. A step along an axis moves the coordinate and, when
-/// it leaves the block, the block id, without a branch (which would mispredict about every
-/// eighth step) and without the shifts and multiplies of looking the block up from the cell's
-/// coordinates.
-struct BlockCursor {
+/// A cell as a traversal over the blocks sees it (BlockStepper): its block id and its
+/// coordinates inside the block.
+struct BlockCell {
   std::int64_t block;
-  int local[3];                // 0 .. CellBlock::kMask
-  int unit[3];                 // -1, 0 or 1 per axis
-  std::int64_t block_axis[3];  // block-id stride of each axis
-
-  template <int A>
-  void step() {
-    const int l = local[A] + unit[A];  // -1 .. kEdge
-    local[A] = l & CellBlock::kMask;
-    // l >> kShift: -1 or 1 when the step left the block, else 0.
-    block += (l >> CellBlock::kShift) * block_axis[A];
-  }
+  int local[3];  // 0 .. CellBlock::kMask
   int offset() const {
     return ((local[2] << CellBlock::kShift | local[1]) << CellBlock::kShift) | local[0];
   }
-  const BlockCursor& value() const { return *this; }
+};
+
+/// The stepping of traverseCursor (grid.hpp) over BlockCells, fixed for one segment. A step
+/// along an axis moves the coordinate and, when it leaves the block, the block id, without a
+/// branch (which would mispredict about every eighth step) and without the shifts and
+/// multiplies of looking the block up from the cell's coordinates.
+struct BlockStepper {
+  BlockCell start;
+  int unit[3];                 // -1, 0 or 1 per axis
+  std::int64_t block_axis[3];  // block-id stride of each axis
+
+  BlockCell first() const { return start; }
+  template <int A>
+  void step(BlockCell& c) const {
+    const int l = c.local[A] + unit[A];  // -1 .. kEdge
+    c.local[A] = l & CellBlock::kMask;
+    // l >> kShift: -1 or 1 when the step left the block, else 0.
+    c.block += (l >> CellBlock::kShift) * block_axis[A];
+  }
 };
 
 /// The block table of one grid. Thread-safety: touch() may be called concurrently from any
@@ -109,15 +114,15 @@ class CellBlocks {
                block_dims_.x() +
            (x >> CellBlock::kShift);
   }
-  /// The cursor at cell c (inside the grid) stepping by unit[i] along axis i.
-  BlockCursor cursor(const Vec3i& c, const int unit[3]) const {
-    BlockCursor k;
-    k.block = blockOf(c.x(), c.y(), c.z());
+  /// The stepper from cell c (inside the grid) by unit[i] along axis i.
+  BlockStepper stepper(const Vec3i& c, const int unit[3]) const {
+    BlockStepper k;
+    k.start.block = blockOf(c.x(), c.y(), c.z());
     k.block_axis[0] = 1;
     k.block_axis[1] = block_dims_.x();
     k.block_axis[2] = static_cast<std::int64_t>(block_dims_.x()) * block_dims_.y();
     for (int i = 0; i < 3; ++i) {
-      k.local[i] = c[i] & CellBlock::kMask;
+      k.start.local[i] = c[i] & CellBlock::kMask;
       k.unit[i] = unit[i];
     }
     return k;

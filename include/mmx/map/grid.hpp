@@ -68,18 +68,18 @@ struct GridCell {
   int x, y, z;
 };
 
-/// The position of a traversal as a GridCell: a step along axis A adds that axis's signed
-/// flat-index stride and unit. The addressing of traverseCursor by default; a user that
-/// addresses cells otherwise (the map's blocks) brings a cursor of its own with the same
-/// members: step<A>() and the value handed to fn.
-struct GridCellCursor {
-  GridCell cell;
+/// The stepping of a traversal over GridCells, fixed for one segment: a step along axis A adds
+/// that axis's signed flat-index stride and unit. The addressing of traverseCursor by default;
+/// a user that addresses cells otherwise (the map's blocks) brings a stepper of its own with
+/// the same members: first(), the cell to start at, and step<A>(cell).
+struct GridStepper {
+  GridCell start;
   std::int64_t stride[3];
   int unit[3];
 
-  /// At cell c, stepping by unit[i] (-1, 0 or 1) along axis i.
-  GridCellCursor(const GridGeometry& g, const Vec3i& c, const int step[3])
-      : cell{g.index(c), c.x(), c.y(), c.z()} {
+  /// From cell c, stepping by step[i] (-1, 0 or 1) along axis i.
+  GridStepper(const GridGeometry& g, const Vec3i& c, const int step[3])
+      : start{g.index(c), c.x(), c.y(), c.z()} {
     const std::int64_t axis_stride[3] = {1, g.dims.x(),
                                          static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
     for (int i = 0; i < 3; ++i) {
@@ -87,30 +87,30 @@ struct GridCellCursor {
       unit[i] = step[i];
     }
   }
+  GridCell first() const { return start; }
   template <int A>
-  void step() {
-    cell.index += stride[A];
-    (A == 0 ? cell.x : A == 1 ? cell.y : cell.z) += unit[A];
+  void step(GridCell& c) const {
+    c.index += stride[A];
+    (A == 0 ? c.x : A == 1 ? c.y : c.z) += unit[A];
   }
-  const GridCell& value() const { return cell; }
 };
 
 /// Visit the cells that the segment a→b crosses, in order, with the distances (m from a)
 /// at which the segment enters and leaves each cell. The segment is clipped to the grid
-/// first; cells outside are never visited. make_cursor(const Vec3i& first_cell, const int
-/// unit[3]) returns the cursor at the first cell (see GridCellCursor); fn(cursor.value(),
-/// double t0, double t1) returns false to stop. The number of steps per axis is fixed by the
+/// first; cells outside are never visited. make_stepper(const Vec3i& first_cell, const int
+/// unit[3]) returns the segment's stepper (see GridStepper); fn(cell, double t0, double t1)
+/// returns false to stop. The number of steps per axis is fixed by the
 /// end cell, so float drift can never step past it (the guard OctoMap's computeRayKeys also
 /// needs).
-template <class MakeCursor, class Fn>
-void traverseCursor(const GridGeometry& g, const Vec3& a, const Vec3& b, MakeCursor&& make_cursor,
+template <class MakeStepper, class Fn>
+void traverseCursor(const GridGeometry& g, const Vec3& a, const Vec3& b, MakeStepper&& make_stepper,
                     Fn&& fn) {
   const Vec3 d = b - a;
   const double length = d.norm();
   if (!(length > 0.0)) {
     const Vec3i c = g.cellOf(a);
     const int none[3] = {0, 0, 0};
-    if (g.inside(c)) fn(make_cursor(c, none).value(), 0.0, 0.0);
+    if (g.inside(c)) fn(make_stepper(c, none).first(), 0.0, 0.0);
     return;
   }
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -172,7 +172,8 @@ void traverseCursor(const GridGeometry& g, const Vec3& a, const Vec3& b, MakeCur
   }
 
   // The loop keeps its per-axis state in scalars (registers), not arrays.
-  auto cell = make_cursor(c, unit);
+  const auto stepper = make_stepper(c, unit);
+  auto cell = stepper.first();
   double t = t_enter;
   const double t_last = t_exit;
   double tx = t_max[0], ty = t_max[1], tz = t_max[2];
@@ -184,30 +185,30 @@ void traverseCursor(const GridGeometry& g, const Vec3& a, const Vec3& b, MakeCur
     auto next = cell;
     if (tx <= ty && tx <= tz) {
       t_cross = tx;
-      next.template step<0>();
+      stepper.template step<0>(next);
       tx = --rx == 0 ? kInf : tx + t_delta[0];
     } else if (ty <= tz) {
       t_cross = ty;
-      next.template step<1>();
+      stepper.template step<1>(next);
       ty = --ry == 0 ? kInf : ty + t_delta[1];
     } else {
       t_cross = tz;
-      next.template step<2>();
+      stepper.template step<2>(next);
       tz = --rz == 0 ? kInf : tz + t_delta[2];
     }
     const double t_next = std::min(std::max(t_cross, t), t_last);
-    if (!fn(cell.value(), t, t_next)) return;
+    if (!fn(static_cast<const decltype(cell)&>(cell), t, t_next)) return;
     cell = next;
     t = t_next;
   }
-  fn(cell.value(), t, t_last);
+  fn(static_cast<const decltype(cell)&>(cell), t, t_last);
 }
 
-/// traverseCursor with GridCellCursor: fn(const GridCell& cell, double t0, double t1).
+/// traverseCursor with GridStepper: fn(const GridCell& cell, double t0, double t1).
 template <class Fn>
 void traverseCells(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& fn) {
   traverseCursor(
-      g, a, b, [&g](const Vec3i& c, const int unit[3]) { return GridCellCursor(g, c, unit); },
+      g, a, b, [&g](const Vec3i& c, const int unit[3]) { return GridStepper(g, c, unit); },
       std::forward<Fn>(fn));
 }
 
