@@ -7,7 +7,9 @@
 //   build/tests/bench_map [--benchmark_min_time=2]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <set>
@@ -116,6 +118,130 @@ BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)
     ->Args({100, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The dense-grid reference: the map's ToF integration (hits, then misses once per cell and
+// frame, a cell at the lower clamp skipped, class changes listed and sorted, entropy summed in
+// the map's quanta) over flat arrays indexed by the traversal's flat index, the way the map
+// stored its cells before the blocks. BM_VoxelMap/tof/100/1 against BM_DenseReference/100 in
+// the same run is what the sparse storage costs (issue 10: within 15 %); its entropy equals
+// the map's.
+class DenseReference {
+ public:
+  DenseReference(const GridGeometry& g, const MapConfig& c)
+      : g_(g),
+        hit_(static_cast<float>(c.log_odds_hit - c.log_odds_prior)),
+        miss_(static_cast<float>(c.log_odds_miss - c.log_odds_prior)),
+        lmin_(static_cast<float>(c.log_odds_min)),
+        lmax_(static_cast<float>(c.log_odds_max)),
+        free_(logit(c.free_probability)),
+        occ_(logit(c.occupied_probability)),
+        log_odds_(static_cast<std::size_t>(g.numCells()), static_cast<float>(c.log_odds_prior)),
+        flags_(static_cast<std::size_t>(g.numCells()), 0),
+        stamp_(static_cast<std::size_t>(g.numCells()), 0),
+        memo_(kMemoSize, ~std::uint64_t(0)) {
+    entropy_q_ = g.numCells() * quanta(static_cast<float>(c.log_odds_prior));
+  }
+
+  void integrate(const CameraFrame& f) {
+    // Hit tag even, miss tag = hit + 1 (odd), so that (stamp | 1) == miss tag is either.
+    const std::uint16_t hit_tag = ++tag_, miss_tag = ++tag_;
+    if (rays_.empty()) rays_ = pixelRays(f.model);
+    const Mat3 R = f.T_world_cam.linear();
+    const Vec3 o = f.T_world_cam.translation();
+    ends_.clear();
+    hits_.clear();
+    changed_.clear();
+    for (std::size_t k = 0; k < f.values.size(); ++k) {
+      const float r = f.values[k];
+      const bool is_return = r >= f.min_range && r <= f.max_range;
+      if (!is_return && r < f.min_range) continue;  // NoReturn::kClear otherwise
+      const Vec3 end = o + (is_return ? static_cast<double>(r) : f.max_range) * (R * rays_[k]);
+      ends_.push_back(end);
+      const Vec3i c = g_.cellOf(end);
+      if (is_return && g_.inside(c)) hits_.push_back(g_.index(c));
+    }
+    for (const std::int64_t i : hits_) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      if (stamp_[ii] == hit_tag) continue;
+      stamp_[ii] = hit_tag;
+      update(i, hit_);
+      flags_[ii] |= VoxelMap::kHit;
+    }
+    const float clamp_floor = lmin_;
+    std::uint16_t* const st = stamp_.data();
+    const float* const lo = log_odds_.data();
+    claimed_.clear();
+    for (const Vec3& end : ends_) {
+      traverseSegment(g_, o, end, [&](std::int64_t i, double, double) {
+        const std::uint16_t seen = st[i];
+        if ((seen | 1u) == miss_tag) return true;
+        st[i] = miss_tag;
+        if (lo[i] != clamp_floor) claimed_.push_back(i);
+        return true;
+      });
+    }
+    for (const std::int64_t i : claimed_) update(i, miss_);
+    std::sort(changed_.begin(), changed_.end());
+    changed_.erase(std::unique(changed_.begin(), changed_.end()), changed_.end());
+  }
+  double spatialEntropy() const { return static_cast<double>(entropy_q_) / 1073741824.0; }
+
+ private:
+  static constexpr std::size_t kMemoSize = 1024;
+  static float logit(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
+  // Entropy quanta of log-odds l (2^-30 bit), through a direct-mapped memo as the map's.
+  std::int64_t quanta(float l) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &l, sizeof bits);
+    std::uint64_t& e = memo_[(bits * 2654435761u) >> 22];
+    if (static_cast<std::uint32_t>(e >> 32) != bits || e == ~std::uint64_t(0))
+      e = std::uint64_t(bits) << 32 |
+          static_cast<std::uint32_t>(std::llround(binaryEntropyBitsFromLogOdds(l) * 1073741824.0));
+    return static_cast<std::int64_t>(e & 0xFFFFFFFFu);
+  }
+  void update(std::int64_t i, float step) {
+    const std::size_t ii = static_cast<std::size_t>(i);
+    const bool was_known = flags_[ii] & VoxelMap::kKnown;
+    flags_[ii] |= VoxelMap::kKnown;
+    const float before = log_odds_[ii];
+    const float after = std::clamp(before + step, lmin_, lmax_);
+    log_odds_[ii] = after;
+    if (!was_known || (before < free_) != (after < free_) || (before > occ_) != (after > occ_))
+      changed_.push_back(i);
+    entropy_q_ += quanta(after) - quanta(before);
+  }
+
+  GridGeometry g_;
+  float hit_, miss_, lmin_, lmax_, free_, occ_;
+  std::vector<float> log_odds_;
+  std::vector<std::uint8_t> flags_;
+  std::vector<std::uint16_t> stamp_;
+  std::vector<std::uint64_t> memo_;
+  std::uint16_t tag_ = 1;  // no wrap-around in a recording of 60 frames
+  std::int64_t entropy_q_ = 0;
+  std::vector<Vec3> rays_, ends_;
+  std::vector<std::int64_t> hits_, claimed_, changed_;
+};
+
+void BM_DenseReference(benchmark::State& state) {
+  const Recording& rec = recording();
+  const MapConfig config = mapConfig(state.range(0) * 1e-3);
+  const GridGeometry g = VoxelMap(config, rec.bounds_min, rec.bounds_max).geometry();
+  double entropy = 0.0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    DenseReference dense(g, config);
+    state.ResumeTiming();
+    for (const CameraFrame& f : rec.tof) dense.integrate(f);
+    entropy = dense.spatialEntropy();
+    benchmark::DoNotOptimize(static_cast<const double&>(entropy));
+  }
+  state.counters["beams_per_s"] =
+      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.counters["spatial_entropy_bits"] = entropy;
+}
+BENCHMARK(BM_DenseReference)->Arg(100)->Unit(benchmark::kMillisecond);
 
 // The shared traversal alone over the same beams, up to the return or max range: what the
 // gains and collision checks pay per beam, and the cells a beam crosses.
@@ -317,6 +443,15 @@ class RatioReporter : public benchmark::ConsoleReporter {
         rec.tof.size(), static_cast<long long>(rec.beams), rec.max_range);
     for (const auto& kv : rates_)
       std::printf("  %-42s %12.0f beams/s\n", kv.first.c_str(), kv.second);
+    const auto dense = rates_.find("BM_DenseReference/100");
+    const auto dda = rates_.find("BM_Traverse/100");
+    const auto sparse = rates_.find("BM_VoxelMap/tof/100/1");
+    if (sparse != rates_.end() && dense != rates_.end())
+      std::printf("  ratio %-36s / dense reference:            %6.2fx\n", sparse->first.c_str(),
+                  sparse->second / dense->second);
+    if (sparse != rates_.end() && dda != rates_.end())
+      std::printf("  ratio %-36s / bare traversal:             %6.2fx\n", sparse->first.c_str(),
+                  sparse->second / dda->second);
     const char* octo = "BM_OctoMap/100/0";
     const auto o = rates_.find(octo);
     if (o == rates_.end()) return;
@@ -326,10 +461,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   kv.second / o->second);
     }
     const auto lazy = rates_.find("BM_OctoMap/100/1");
-    const auto one = rates_.find("BM_VoxelMap/tof/100/1");
-    if (lazy != rates_.end() && one != rates_.end())
-      std::printf("  ratio %-36s / OctoMap (lazy_eval):        %6.1fx\n", one->first.c_str(),
-                  one->second / lazy->second);
+    if (lazy != rates_.end() && sparse != rates_.end())
+      std::printf("  ratio %-36s / OctoMap (lazy_eval):        %6.1fx\n", sparse->first.c_str(),
+                  sparse->second / lazy->second);
   }
 
  private:
