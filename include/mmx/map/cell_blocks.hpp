@@ -24,8 +24,9 @@ namespace mmx {
 
 /// One block of cells, channels as parallel arrays indexed by CellBlock::offset.
 struct CellBlock {
-  // 8^3: on the office (bench_map) 2.35 MiB against the dense grid's 2.74 and 1.27x its
-  // integration time; 16^3 is faster (1.1-1.2x) but holds 4.05 MiB, 4^3 1.66 MiB but slower.
+  // 8^3: on the office (bench_map) 2.35 MiB against the dense grid's 2.74, integration at
+  // 0.99-1.17x the speed of the same update over dense arrays (BM_DenseReference) once the
+  // traversal steps through the blocks; 16^3 held 4.05 MiB, 4^3 1.66 MiB but was slower.
   static constexpr int kShift = 3;
   static constexpr int kEdge = 1 << kShift;
   static constexpr int kMask = kEdge - 1;
