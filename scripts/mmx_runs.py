@@ -319,7 +319,7 @@ def read_map_changes(path):
     header: {"dims": (nx, ny, nz), "origin": (x, y, z), "resolution": r,
     "occupied_log_odds": l, "free_log_odds": l}; records: [(t, index, log_odds, temperature,
     flags)] with numpy arrays (flat cell index, x fastest; temperature NaN = none; flags bit 0
-    known, bit 1 temperature, bit 2 has held a return, bit 3 returns in two frames: a surface).
+    known, bit 1 temperature, bit 2 has held a return, bit 3 hit again while occupied: a surface).
     Raises InputError naming the file.
     """
     import numpy as np

@@ -26,7 +26,6 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
                     config.vehicle.collision_half_height)),
       planner_(config.planner, config.sensors.tof, config.sensors.thermal, config.map),
       recovery_(config.recovery),
-      trackable_jerk_(config.controller.trackable_jerk),
       global_(config.global, checker_, config.lattice, planner_) {}
 
 PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker* frontiers,
@@ -107,7 +106,7 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   out.feasible = feasible.num_feasible;
   out.moves = feasible.num_moves;
   out.start_depth = feasible.start_depth;
-  out.stop_now = emergencyStopPiece(start, lattice_.config().limits, trackable_jerk_);
+  out.stop_now = emergencyStopPiece(start, lattice_.config().limits);
   out.chosen = r.selection.chosen;
 
   // Recovery: after `after_plans` plans without a feasible translation, at rest: turn in

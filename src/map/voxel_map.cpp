@@ -393,10 +393,13 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     if (seen == hit_tag) continue;
     if (!st.compare_exchange_strong(seen, hit_tag, std::memory_order_relaxed)) continue;
     const bool was_known = blk->flags[o] & kKnown;
-    // A cell hit in an earlier frame (this frame's hits are claimed once) is a surface.
-    blk->flags[o] |= kKnown | kHit | ((blk->flags[o] & kHit) ? kSurface : 0);
     float& l = blk->log_odds[o];
     const float l_before = l;
+    // A return confirmed by a later frame before misses cleared the cell is a surface: hit
+    // again while occupied (this frame's hits are claimed once per cell). A stray return of
+    // range noise in a cell that beams keep crossing finds it free and does not count.
+    const bool confirmed = was_known && l_before > occupied_log_odds_;
+    blk->flags[o] |= kKnown | kHit | (confirmed ? kSurface : 0);
     const std::int64_t before = spatialQuantaMemo(l);
     l = std::clamp(l + hit_step, lmin_, lmax_);
     spatial_delta += spatialQuantaMemo(l) - before;

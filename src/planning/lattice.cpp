@@ -422,35 +422,9 @@ PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, 
   return best;
 }
 
-PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits, double max_jerk) {
+PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits) {
   constexpr double kBrakeSeconds = 0.05;  // shortest stop tried; lengthened until within limits
-  PolyPiece piece = stopAndHoverPiece(start, limits, kBrakeSeconds);
-  if (!(max_jerk < std::numeric_limits<double>::infinity())) return piece;
-  BoundaryConditions bc;
-  bc.start = start;
-  bc.end = FlatState{};
-  bc.end.yaw = start.yaw;
-  for (int iter = 0; iter < 60 && pieceMaxJerk(piece) > max_jerk; ++iter) {
-    const double T = piece.duration * 1.05;
-    bc.end.p = start.p + 0.5 * T * start.v;
-    piece = solvePiece(bc, T);
-  }
-  return piece;
-}
-
-double pieceMaxJerk(const PolyPiece& piece, int n) {
-  double best = 0.0;
-  for (int k = 0; k < n; ++k) {
-    const double tau = piece.duration * k / (n - 1);
-    Vec3 j;
-    double o[4];
-    for (int i = 0; i < 3; ++i) {
-      piece.evalAxis(i, tau, o);
-      j[i] = o[3];
-    }
-    best = std::max(best, j.norm());
-  }
-  return best;
+  return stopAndHoverPiece(start, limits, kBrakeSeconds);
 }
 
 void appendEdgeSamples(const PolyPiece& piece, double max_speed, double spacing, bool include_start,

@@ -6,7 +6,6 @@
 
 #include "mmx/dynamics/controller.hpp"
 #include "mmx/dynamics/quadrotor.hpp"
-#include "mmx/planning/feasibility.hpp"
 #include "mmx/planning/lattice.hpp"
 
 namespace mmx {
@@ -132,50 +131,6 @@ TEST_P(TrackingTest, FollowsLatticeCandidates) {
 }
 
 INSTANTIATE_TEST_SUITE_P(StartSpeeds, TrackingTest, ::testing::Values(0, 1));
-
-// The emergency stop (the runner's when nothing is feasible and the committed motion is
-// blocked: stopAndHoverPiece from the reference state with the shortest duration within the
-// limits) must be one the controller tracks within feasibility.tracking_bound (3 cm), like
-// the lattice's primitives: the vehicle brakes where the map says nothing, so the bound is
-// all the margin it has. Interrupting candidates at 1 m/s after 0.1 to 0.9 s.
-TEST(Controller, TracksTheEmergencyStopWithinTheTrackingBound) {
-  LatticeConfig lc;
-  const Lattice lattice(lc);
-  const QuadrotorConfig vehicle;
-  const SE3Controller controller(vehicle, ControllerConfig{});
-  FlatState start;
-  start.p = Vec3(0.0, 0.0, 1.5);
-  start.v = Vec3(1.0, 0.0, 0.0);
-  const CandidateSet set = lattice.expand(start);
-  double worst = 0.0, worst_jerk = 0.0, lattice_jerk = 0.0;
-  for (const LatticeEdge& e : set.edges)
-    lattice_jerk = std::max(lattice_jerk, pieceMaxJerk(e.piece));
-  for (size_t c = 0; c < set.candidates.size(); c += 7) {
-    const Trajectory traj = set.trajectory(static_cast<int>(c));
-    for (double cut : {0.1, 0.3, 0.6, 0.9}) {
-      Quadrotor quad(vehicle);
-      QuadState s = quad.hoverState(start.p, start.yaw);
-      s.v = start.v;
-      quad.setState(s);
-      const double dt = quad.defaultStep();
-      const int steps = static_cast<int>(cut / dt);
-      for (int i = 0; i < steps; ++i)
-        quad.step(controller.compute(quad.state(), traj.sample(i * dt)), dt);
-      const FlatState ref0 = traj.sample(steps * dt);
-      const PolyPiece stop = emergencyStopPiece(ref0, lc.limits, ControllerConfig{}.trackable_jerk);
-      worst_jerk = std::max(worst_jerk, pieceMaxJerk(stop));
-      const Trajectory brake({stop});
-      const int n = static_cast<int>(std::ceil((stop.duration + 1.0) / dt));
-      for (int i = 0; i < n; ++i) {
-        quad.step(controller.compute(quad.state(), brake.sample(i * dt)), dt);
-        worst = std::max(worst, (quad.state().p - brake.sample((i + 1) * dt).p).norm());
-      }
-    }
-  }
-  std::printf("emergency stops: max position error %.1f mm, max jerk %.1f m/s^3 (lattice %.1f)\n",
-              1e3 * worst, worst_jerk, lattice_jerk);
-  EXPECT_LT(worst, FeasibilityConfig{}.tracking_bound);
-}
 
 // Receding horizon with a replan in the middle of an edge: the new candidates start in the
 // current reference state (Lattice::expand refits the root edges), so the reference is

@@ -294,11 +294,12 @@ TEST(Occupancy, ClearForFlightNeedsFirmlyFreeCellsWhereAReturnWasSeen) {
   EXPECT_FALSE(m.surface(target));
 }
 
-// A cell that held returns in two frames is a surface: never clear for flight, however many
-// misses cross it since (the chair-backrest crash: a 5 cm panel in a 10 cm cell, hit from the
-// front, then erased to the lower clamp by beams through its empty half). Two returns in one
-// frame are one hit update and do not make a surface.
-TEST(Occupancy, CellsWithReturnsInTwoFramesAreNeverClearForFlight) {
+// A cell hit again while occupied is a surface: never clear for flight, however many misses
+// cross it since (the chair-backrest crash: a 5 cm panel in a 10 cm cell, hit from the front,
+// then erased to the lower clamp by beams through its empty half). Two returns in one frame
+// are one hit update and do not make a surface; stray returns in a cell that misses keep
+// clearing (range noise beside a surface) do not either.
+TEST(Occupancy, CellsHitAgainWhileOccupiedAreNeverClearForFlight) {
   const MapConfig c = smallConfig();
   VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
   const GridGeometry& g = m.geometry();
@@ -318,6 +319,19 @@ TEST(Occupancy, CellsWithReturnsInTwoFramesAreNeverClearForFlight) {
   EXPECT_FALSE(m.clearForFlight(target));
   // The cells the beams only crossed stay clear.
   EXPECT_TRUE(m.clearForFlight(g.index(g.cellOf(Vec3(0.5, 0.5, 0.5)))));
+
+  // A stray return at x = 0.7, in a cell the beams to x = 1.9 cleared, then misses, then a
+  // second stray return: each finds the cell free, so it is no surface, and once misses
+  // crossed it again it is firmly free.
+  const std::int64_t stray = g.index(g.cellOf(Vec3(0.7, 0.5, 0.5)));
+  ASSERT_TRUE(m.free(stray));
+  m.integrate(singleBeam(o, 0.65f), nullptr);
+  m.integrate(singleBeam(o, 1.9f), nullptr);
+  m.integrate(singleBeam(o, 0.66f), nullptr);
+  EXPECT_TRUE(m.everHit(stray));
+  EXPECT_FALSE(m.surface(stray));
+  for (int k = 0; k < 3; ++k) m.integrate(singleBeam(o, 1.9f), nullptr);
+  EXPECT_TRUE(m.clearForFlight(stray));
 }
 
 }  // namespace

@@ -36,10 +36,6 @@ struct ControllerConfig {
   Vec3 k_rate = Vec3(27.0, 27.0, 18.0);         // 1/s
   bool drag_feedforward = true;  // add the model's drag at the reference velocity to F_d
   double max_tilt_deg = 35.0;    // limit on the angle between F_d and the vertical
-  // Largest reference jerk the controller tracks within feasibility.tracking_bound; the
-  // emergency stop stays below it (tests/dynamics: 16.6 mm at 20 m/s^3, 113 mm at the 186
-  // m/s^3 of the shortest stop within the lattice's speed and acceleration limits).
-  double trackable_jerk = 20.0;  // m/s^3
 
   template <class V>
   void visit(V& v) {
@@ -50,10 +46,6 @@ struct ControllerConfig {
     v.field("drag_feedforward", drag_feedforward,
             "compensate the model's linear drag at the reference velocity");
     v.field("max_tilt_deg", max_tilt_deg, "largest commanded tilt (deg)", Range::open(0, 90));
-    v.field("trackable_jerk", trackable_jerk,
-            "largest reference jerk tracked within feasibility.tracking_bound (m/s^3): the "
-            "emergency stop is the hardest stop below it",
-            Range::positive());
     v.check(k_position.minCoeff() > 0 && k_velocity.minCoeff() > 0 && k_attitude.minCoeff() > 0 &&
                 k_rate.minCoeff() > 0,
             "k_position", "every gain must be > 0");

@@ -110,8 +110,7 @@ class ExplorationPlanner {
   FeasibilityChecker checker_;
   Planner planner_;
   RecoveryConfig recovery_;
-  double trackable_jerk_;  // m/s^3, controller.trackable_jerk: the emergency stop's bound
-  GlobalPlanner global_;   // refers to checker_ and planner_
+  GlobalPlanner global_;  // refers to checker_ and planner_
 };
 
 }  // namespace mmx

@@ -246,7 +246,7 @@ class VoxelMap {
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
   static constexpr std::uint8_t kTemperature = 2;  // flag: has a temperature estimate
   static constexpr std::uint8_t kHit = 4;          // flag: has held a return at least once
-  static constexpr std::uint8_t kSurface = 8;      // flag: has held returns in two frames
+  static constexpr std::uint8_t kSurface = 8;      // flag: hit again while occupied
   /// Bytes of storage per allocated cell (all channels).
   static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 2;
   static_assert(CellBlocks::kBlockBytes == CellBlock::kCells * kBytesPerCell + 12, "block layout");
@@ -286,14 +286,15 @@ class VoxelMap {
     const CellBlock* b = blocks_.cell(i, o);
     return (b->flags[o] & kKnown) && b->log_odds[o] < free_log_odds_;
   }
-  /// What a flight may pass through: known free, never a surface (returns in two frames or
-  /// more), and firmly free (log-odds below twice the miss step, p < 0.31 by default) if it
-  /// held one return. Misses only say that some of a cell's volume is empty: a 5 cm chair
-  /// backrest in a 10 cm cell collects hits from the front and misses through its empty
-  /// half, and the misses drove it to the lower clamp (a crash in the office sweep). A
-  /// surface is hit again whenever it is seen, so two frames with returns mark it for good;
-  /// one stray return (range noise beside a surface) is forgiven once many beams crossed the
-  /// cell since.
+  /// What a flight may pass through: known free, never a surface (a cell hit again while it
+  /// was occupied: a return confirmed by a later frame), and firmly free (log-odds below
+  /// twice the miss step, p < 0.31 by default) if it ever held a return. Misses only say that
+  /// some of a cell's volume is empty: a 5 cm chair backrest in a 10 cm cell collects hits
+  /// from the front and misses through its empty half, and the misses drove it to the lower
+  /// clamp (a crash in the office sweep). Stray returns of range noise in a cell beside a
+  /// surface find it free (the beams to the surface keep clearing it) and are forgiven once
+  /// beams crossed it since: counting every cell with returns in two frames as a surface
+  /// closed doorways of the building (coverage 0.88 -> 0.75, one run trapped in a room).
   bool clearForFlight(std::int64_t i) const {
     int o;
     const CellBlock* b = blocks_.cell(i, o);
@@ -307,7 +308,7 @@ class VoxelMap {
     int o;
     return blocks_.cell(i, o)->flags[o] & kHit;
   }
-  /// The cell has held returns in two frames or more (flag kSurface): never clear for flight.
+  /// The cell was hit again while occupied (flag kSurface): never clear for flight.
   bool surface(std::int64_t i) const {
     int o;
     return blocks_.cell(i, o)->flags[o] & kSurface;

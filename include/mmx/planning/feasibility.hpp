@@ -2,7 +2,7 @@
 // Plan-time feasibility of the candidates (Sect. IV-A, III-C), conservative by design.
 //
 // Map view: a cell is clear only when it is known free (observed, p(o) < free_probability),
-// never held returns in two frames, and is firmly free if it held one (VoxelMap::clearForFlight:
+// no surface (hit again while occupied), and firmly free if it held a return (clearForFlight:
 // misses through a partly filled cell erase it; found by crashes onto a table's edge in the
 // building and a chair backrest in the office).
 // Occupied, unknown and uncertain cells block, and so does the outside of the map. The

@@ -24,7 +24,6 @@
 // Thread-safety: a built Lattice is immutable; expand() is const and safe to call from
 // several threads at once.
 #include <cstdint>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -222,11 +221,7 @@ PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, 
 
 /// The hardest stop for an emergency (nothing feasible, the committed motion blocked): the
 /// shortest stop-and-hover piece from `start` within `limits`.
-PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits,
-                             double max_jerk = std::numeric_limits<double>::infinity());
-
-/// Largest jerk along a piece (m/s^3), at n samples.
-double pieceMaxJerk(const PolyPiece& piece, int n = 256);
+PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits);
 
 /// Appends the feasibility samples of one edge piece to `out` (see LatticeEdge): uniform
 /// times, n = max(1, ceil(max_speed duration / spacing)) intervals, t = 0 included only if
