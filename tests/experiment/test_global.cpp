@@ -1,9 +1,9 @@
 // Beyond one room (issue 10): two rooms joined by a 4 m corridor (scene/building.hpp). From
 // the middle of room 1 the local lattice alone does not get the vehicle into room 2 within
-// 150 s (it wanders on the residual gains of room 1 and the corridor; it gets there after
-// about 3 to 4 minutes); global moves to frontiers must take it there within that time,
-// through both doors, safely, and (by 240 s, CMI+MI) find the person standing in room 2
-// out of sight of room 1.
+// 90 s (it wanders on the residual gains of room 1 and the corridor; measured at 9ef7c3c: it
+// gets there after 111-178 s, by strategy); global moves to frontiers must take it there
+// within that time (measured: 44-51 s), through both doors, safely, and (by 240 s, CMI+MI)
+// find the person standing in room 2 out of sight of room 1.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -81,7 +81,7 @@ TwoRoomsRun fly(const std::string& strategy, bool global, double duration) {
   return out;
 }
 
-constexpr double kHorizon = 150.0;  // s: room 2 must be reached before
+constexpr double kHorizon = 90.0;  // s: room 2 must be reached before
 
 class ClosedLoopGlobal : public ::testing::TestWithParam<std::string> {};
 
