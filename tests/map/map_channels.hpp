@@ -17,10 +17,9 @@ inline std::vector<float> denseLogOdds(const VoxelMap& m) {
 inline std::vector<std::uint8_t> denseFlags(const VoxelMap& m) {
   std::vector<std::uint8_t> v(static_cast<std::size_t>(m.numCells()));
   for (std::int64_t i = 0; i < m.numCells(); ++i)
-    v[static_cast<std::size_t>(i)] = (m.known(i) ? VoxelMap::kKnown : 0) |
-                                     (m.hasTemperature(i) ? VoxelMap::kTemperature : 0) |
-                                     (m.everHit(i) ? VoxelMap::kHit : 0) |
-                                     (m.surface(i) ? VoxelMap::kSurface : 0);
+    v[static_cast<std::size_t>(i)] =
+        (m.known(i) ? VoxelMap::kKnown : 0) | (m.hasTemperature(i) ? VoxelMap::kTemperature : 0) |
+        (m.everHit(i) ? VoxelMap::kHit : 0) | (m.surface(i) ? VoxelMap::kSurface : 0);
   return v;
 }
 inline std::vector<float> denseThermalMean(const VoxelMap& m) {
