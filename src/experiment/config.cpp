@@ -48,6 +48,13 @@ std::string problemPath(const std::string& key) {
   return out;
 }
 
+// The first n parts of a dotted key, joined again.
+std::string joinKey(const std::vector<std::string>& parts, std::size_t n) {
+  std::string out;
+  for (std::size_t i = 0; i < n && i < parts.size(); ++i) out += (i ? "." : "") + parts[i];
+  return out;
+}
+
 // Puts `value` at the dotted path in the tree, creating mappings on the way; a numeric part
 // indexes into an existing list (`scene.heat_sources.0.temperature`).
 bool applyOverride(YAML::Node root, const Override& o, const YAML::Node& value,
@@ -65,6 +72,13 @@ bool applyOverride(YAML::Node root, const Override& o, const YAML::Node& value,
         return false;
       }
       YAML::Node next = cur[k];
+      if (!next.IsMap() && !next.IsSequence()) {
+        // A key below a list entry that is a scalar: yaml-cpp's operator[] would throw.
+        problems.push_back(o.text + ": " + problemPath(joinKey(parts, i + 1)) +
+                           " is a scalar, not a mapping or list, so it has no key '" +
+                           parts[i + 1] + "'");
+        return false;
+      }
       cur.reset(next);
       continue;
     }
@@ -315,7 +329,14 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
     }
     if (value.IsNull() && o.value.empty()) value = YAML::Node(std::string());
     if (!root.IsMap()) break;
-    if (applyOverride(root, o, value, ctx.problems)) ctx.override_of[problemPath(o.key)] = o.text;
+    bool applied = false;
+    try {
+      applied = applyOverride(root, o, value, ctx.problems);
+    } catch (const YAML::Exception& e) {
+      // A tree shape applyOverride does not foresee: still a problem with this --set.
+      ctx.problems.push_back(o.text + ": cannot be applied (" + e.msg + ")");
+    }
+    if (applied) ctx.override_of[problemPath(o.key)] = o.text;
     mesh_overridden |= o.key == "scene.mesh";
     sources_overridden |= o.key == "scene.heat_sources_file";
   }

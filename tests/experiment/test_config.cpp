@@ -166,6 +166,18 @@ TEST(Config, HeatSourcesFromTheConfigAndFromAFile) {
   EXPECT_NE(p[0].find("scene.heat_sources[0].shape"), std::string::npos) << p[0];
 }
 
+// Found by the config fuzzer: a key below a list entry that another --set made a scalar
+// threw YAML::BadSubscript out of loadConfig (terminate, exit 134).
+TEST(Config, KeyBelowAScalarListEntryIsAProblem) {
+  const std::string f = writeConfig("scalar_entry.yaml", "run:\n  seed: 3\n");
+  for (const char* key : {"scene.heat_sources.0.name=x", "scene.heat_sources.1.a.b=x"}) {
+    const auto p = problemsOf(f, {"scene.heat_sources=[1, 2]", key});
+    ASSERT_FALSE(p.empty()) << key;
+    EXPECT_NE(p[0].find(key), std::string::npos) << p[0];
+    EXPECT_NE(p[0].find("is a scalar"), std::string::npos) << p[0];
+  }
+}
+
 TEST(Config, ReferenceDocumentsEveryKey) {
   const std::string doc = configReference();
   for (const char* key : {"`scene.mesh`", "`scene.transform.up_axis`", "`sensors.tof.fov_x_deg`",
