@@ -106,7 +106,6 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   out.feasible = feasible.num_feasible;
   out.moves = feasible.num_moves;
   out.start_depth = feasible.start_depth;
-  out.stop_now = emergencyStopPiece(start, lattice_.config().limits);
   out.chosen = r.selection.chosen;
 
   // Recovery: after `after_plans` plans without a feasible translation, at rest: turn in

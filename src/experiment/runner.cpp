@@ -21,6 +21,7 @@
 #include "mmx/map/octomap_export.hpp"  // viewers: run.write_octomap
 #include "mmx/map/ply.hpp"
 #include "mmx/map/voxel_map.hpp"
+#include "mmx/planning/lattice.hpp"
 #include "mmx/sensors/simulator.hpp"
 #include "mmx/version.hpp"
 
@@ -480,13 +481,13 @@ void Run::plan(double t) {
     next_plan_t_ = t + replan_period;
   } else {
     // Nothing feasible and the committed motion is blocked: brake as hard as the limits
-    // allow, once (braking again from the braking state would never end), replanning each
-    // frame until a candidate is feasible again.
+    // allow and the vehicle can track (emergencyStopPiece), once (braking again from the braking
+    // state would never end), replanning each frame until a candidate is feasible again.
     plan.mode = FlightMode::kEmergency;
     if (!braking_) {
       ++safety_.emergencies;
       escaping_ = false;
-      reference_ = Trajectory({plan.stop_now});
+      reference_ = Trajectory({emergencyStopPiece(plan_start, config_.lattice.limits)});
       t_ref0_ = t;
       braking_ = true;
     }

@@ -422,9 +422,80 @@ PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, 
   return best;
 }
 
+namespace {
+
+// How far a stop is from the limits: `hard` the largest of speed, acceleration and yaw rate
+// over their limits (limitRatio); `soft` the largest of jerk and yaw acceleration over what
+// the vehicle tracks well (kStopMaxJerk, kStopMaxYawAcc).
+struct StopRatios {
+  double hard = std::numeric_limits<double>::infinity();
+  double soft = std::numeric_limits<double>::infinity();
+};
+
+constexpr double kStopMaxJerk = 40.0;   // m/s^3 (the lattice's primitives: <= 9.4)
+constexpr double kStopMaxYawAcc = 4.0;  // rad/s^2 (the lattice's primitives: <= 2.0)
+
+StopRatios stopRatios(const PolyPiece& piece, const MotionLimits& limits) {
+  constexpr int kSamples = 256;
+  StopRatios r;
+  r.hard = limitRatio(piece, limits, kSamples);
+  double jerk = 0.0, yaw_acc = 0.0;
+  for (int k = 0; k < kSamples; ++k) {
+    const double tau = piece.duration * k / (kSamples - 1);
+    Vec3 j;
+    double o[4];
+    for (int i = 0; i < 3; ++i) {
+      piece.evalAxis(i, tau, o);
+      j[i] = o[3];
+    }
+    piece.evalAxis(3, tau, o);
+    jerk = std::max(jerk, j.norm());
+    yaw_acc = std::max(yaw_acc, std::abs(o[2]));
+  }
+  r.soft = std::max(jerk / kStopMaxJerk, yaw_acc / kStopMaxYawAcc);
+  return r;
+}
+
+}  // namespace
+
 PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits) {
-  constexpr double kBrakeSeconds = 0.05;  // shortest stop tried; lengthened until within limits
-  return stopAndHoverPiece(start, limits, kBrakeSeconds);
+  // Two families of stops to rest, each over durations T growing by 10 % from 0.05 s:
+  //   free end: the least-snap stop, which comes to rest where the state takes it;
+  //   v T / 2:  the end placed where a stop from constant speed lands (braking harder from
+  //             some accelerating states, where the free end overshoots the speed limit).
+  // Both leave the yaw free to come to rest: a stop back to the start yaw reverses a turn at
+  // the yaw-rate limit within a fraction of a second, which the vehicle tracked with 0.11 m
+  // of position error. Speed, acceleration and yaw rate must stay within the limits; jerk
+  // and yaw acceleration within what the vehicle tracks well, unless no stop does that.
+  // Taken: the shortest stop meeting both (free end first), else the stop within the limits
+  // that is gentlest, else the one nearest the limits (a start already past them).
+  constexpr double kOk = 1.0 - 2e-3;
+  PolyPiece best_hard, best_soft;
+  StopRatios hard_of_best, soft_of_best;
+  for (int family = 0; family < 2; ++family) {
+    for (double T = 0.05; T <= 20.0; T *= 1.1) {
+      PolyPiece piece = solveFreeEndStop(start, T);
+      if (family == 1) {
+        BoundaryConditions bc;
+        bc.start = start;
+        bc.end.p = start.p + 0.5 * T * start.v;
+        const auto yaw = piece.coeffs[3];
+        piece = solvePiece(bc, T);
+        piece.coeffs[3] = yaw;
+      }
+      const StopRatios r = stopRatios(piece, limits);
+      if (r.hard <= kOk && r.soft <= 1.0) return piece;
+      if (r.hard <= kOk && r.soft < soft_of_best.soft) {
+        soft_of_best = r;
+        best_soft = piece;
+      }
+      if (r.hard < hard_of_best.hard) {
+        hard_of_best = r;
+        best_hard = piece;
+      }
+    }
+  }
+  return soft_of_best.hard <= kOk ? best_soft : best_hard;
 }
 
 void appendEdgeSamples(const PolyPiece& piece, double max_speed, double spacing, bool include_start,

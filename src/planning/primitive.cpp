@@ -39,6 +39,54 @@ void solveAxis(const double start[4], const double end[4], double T, double* c) 
   }
 }
 
+// The same end conditions with the end value free: the least-snap piece then meets the
+// natural condition q^(7)(1) = 0, so d7 = 0 and the rows q', q'', q''' at s = 1 fix d4..d6.
+const Eigen::Matrix3d& freeEndConditionInverse() {
+  static const Eigen::Matrix3d inv = [] {
+    Eigen::Matrix3d m;
+    m << 4, 5, 6,    //
+        12, 20, 30,  //
+        24, 60, 120;
+    return Eigen::Matrix3d(m.inverse());
+  }();
+  return inv;
+}
+
+// One axis of a stop to rest: start value and derivatives `start`, zero first to third
+// derivatives at T, the end value free (coefficients c[0..7], c[7] = 0).
+void solveFreeEndStopAxis(const double start[4], double T, double* c) {
+  const double T2 = T * T, T3 = T2 * T;
+  const double d1 = start[1] * T, d2 = 0.5 * start[2] * T2, d3 = start[3] * T3 / 6.0;
+  const Eigen::Vector3d r(-(d1 + 2 * d2 + 3 * d3), -(2 * d2 + 6 * d3), -6 * d3);
+  const Eigen::Vector3d d = freeEndConditionInverse() * r;
+  c[0] = start[0];
+  c[1] = start[1];
+  c[2] = 0.5 * start[2];
+  c[3] = start[3] / 6.0;
+  double Tk = T3 * T;
+  for (int k = 4; k < 7; ++k) {
+    c[k] = d[k - 4] / Tk;
+    Tk *= T;
+  }
+  c[7] = 0.0;
+}
+
+// The largest of |v|/max_speed, |a|/max_accel and |yaw rate|/max_yaw_rate at sample k of n
+// (a NaN term is never the largest: std::max keeps its first argument unless it is less).
+inline double sampleRatio(const PolyPiece& piece, int k, int n, double inv_v, double inv_a,
+                          double inv_w) {
+  const double tau = piece.duration * k / (n - 1);
+  double o[4];
+  Vec3 v, a;
+  for (int i = 0; i < 3; ++i) {
+    piece.evalAxis(i, tau, o);
+    v[i] = o[1];
+    a[i] = o[2];
+  }
+  piece.evalAxis(3, tau, o);
+  return std::max({0.0, v.norm() * inv_v, a.norm() * inv_a, std::abs(o[1]) * inv_w});
+}
+
 }  // namespace
 
 PolyPiece solvePiece(const BoundaryConditions& bc, double duration) {
@@ -55,43 +103,32 @@ PolyPiece solvePiece(const BoundaryConditions& bc, double duration) {
   return piece;
 }
 
+PolyPiece solveFreeEndStop(const FlatState& start, double duration) {
+  PolyPiece piece;
+  piece.duration = duration;
+  for (int i = 0; i < 3; ++i) {
+    const double s[4] = {start.p[i], start.v[i], start.a[i], start.j[i]};
+    solveFreeEndStopAxis(s, duration, piece.coeffs[static_cast<size_t>(i)].data());
+  }
+  const double s[4] = {start.yaw, start.yaw_rate, start.yaw_acc, 0.0};
+  solveFreeEndStopAxis(s, duration, piece.coeffs[3].data());
+  return piece;
+}
+
 double limitRatio(const PolyPiece& piece, const MotionLimits& limits, int n) {
-  double worst = 0.0;
   const double inv_v = 1.0 / limits.max_speed, inv_a = 1.0 / limits.max_accel,
                inv_w = 1.0 / limits.max_yaw_rate;
-  for (int k = 0; k < n; ++k) {
-    const double tau = piece.duration * k / (n - 1);
-    double o[4];
-    Vec3 v, a;
-    for (int i = 0; i < 3; ++i) {
-      piece.evalAxis(i, tau, o);
-      v[i] = o[1];
-      a[i] = o[2];
-    }
-    piece.evalAxis(3, tau, o);
-    worst = std::max({worst, v.norm() * inv_v, a.norm() * inv_a, std::abs(o[1]) * inv_w});
-  }
+  double worst = 0.0;
+  for (int k = 0; k < n; ++k)
+    worst = std::max(worst, sampleRatio(piece, k, n, inv_v, inv_a, inv_w));
   return worst;
 }
 
 bool withinLimits(const PolyPiece& piece, const MotionLimits& limits, int n, double ok_ratio) {
   const double inv_v = 1.0 / limits.max_speed, inv_a = 1.0 / limits.max_accel,
                inv_w = 1.0 / limits.max_yaw_rate;
-  // Sample k exceeds ok_ratio exactly when limitRatio's max over it would (a NaN term is
-  // never the max there and never exceeds here).
-  auto exceeds = [&](int k) {
-    const double tau = piece.duration * k / (n - 1);
-    double o[4];
-    Vec3 v, a;
-    for (int i = 0; i < 3; ++i) {
-      piece.evalAxis(i, tau, o);
-      v[i] = o[1];
-      a[i] = o[2];
-    }
-    piece.evalAxis(3, tau, o);
-    return v.norm() * inv_v > ok_ratio || a.norm() * inv_a > ok_ratio ||
-           std::abs(o[1]) * inv_w > ok_ratio;
-  };
+  // Sample k exceeds ok_ratio exactly when limitRatio's max over it would.
+  auto exceeds = [&](int k) { return sampleRatio(piece, k, n, inv_v, inv_a, inv_w) > ok_ratio; };
   constexpr int kCoarse = 8;
   for (int k = 0; k < n; k += kCoarse)
     if (exceeds(k)) return false;

@@ -6,6 +6,7 @@
 
 #include "mmx/dynamics/controller.hpp"
 #include "mmx/dynamics/quadrotor.hpp"
+#include "mmx/planning/feasibility.hpp"
 #include "mmx/planning/lattice.hpp"
 
 namespace mmx {
@@ -172,6 +173,128 @@ TEST(Controller, TracksAcrossAReplanInTheMiddleOfAnEdge) {
   EXPECT_EQ(switches, 3);
   EXPECT_LT(worst_jump, 1e-9);
   EXPECT_LT(worst, 0.015);
+}
+
+}  // namespace
+}  // namespace mmx
+
+namespace mmx {
+namespace {
+
+// Emergency stops cut out of real candidates: the vehicle follows a candidate, and at some
+// time the reference is replaced by the emergency stop from the reference state there (as
+// the runner does when nothing is feasible and the committed motion is blocked); one frame
+// later a candidate is feasible again and is flown from the stop's reference state (the
+// runner replans every frame while braking). The stop must stay within the speed and
+// acceleration limits and, like every other reference, be tracked within the feasibility
+// check's tracking_bound, and so must the plan after it.
+TEST(Controller, EmergencyStopsCutFromCandidatesAreTrackedWithinTheBound) {
+  const LatticeConfig lc;
+  const Lattice lattice(lc);
+  const QuadrotorConfig vehicle;
+  const SE3Controller controller(vehicle, ControllerConfig{});
+  const FeasibilityConfig feasibility;
+  const MotionLimits& limits = lc.limits;
+  double worst_stop = 0.0, worst_after = 0.0, worst_ratio = 0.0, worst_dist = 0.0, worst_T = 0.0;
+  int stops = 0;
+  // At rest, at the lattice's cruise speed, and at a global move's full speed.
+  for (const double speed : {0.0, 0.25, 1.0}) {
+    FlatState start;
+    start.p = Vec3(0.0, 0.0, 1.5);
+    start.yaw = 0.4 + speed;
+    start.v = speed * Vec3(std::cos(start.yaw), std::sin(start.yaw), 0.0);
+    const CandidateSet set = lattice.expand(start);
+    for (size_t c = 0; c < set.candidates.size(); c += 37) {
+      const Trajectory traj = set.trajectory(static_cast<int>(c));
+      for (int cut = 1; cut <= 5; ++cut) {
+        Quadrotor q(vehicle);
+        QuadState s = q.hoverState(start.p, start.yaw);
+        s.v = start.v;
+        q.setState(s);
+        const double dt = q.defaultStep();
+        const int n_cut = static_cast<int>((0.05 + 0.03 * cut * traj.duration()) / dt);
+        for (int i = 0; i < n_cut; ++i)
+          q.step(controller.compute(q.state(), traj.sample(i * dt)), dt);
+        const FlatState from = traj.sample(n_cut * dt);
+        if (from.v.norm() > limits.max_speed || from.a.norm() > limits.max_accel) continue;
+        const PolyPiece stop = emergencyStopPiece(from, limits);
+        const Trajectory ref({stop});
+        const int n_stop = static_cast<int>(0.2 / dt);  // one frame of braking
+        double e_stop = 0.0;
+        for (int i = 0; i < n_stop; ++i) {
+          q.step(controller.compute(q.state(), ref.sample(i * dt)), dt);
+          e_stop = std::max(e_stop, (q.state().p - ref.sample((i + 1) * dt).p).norm());
+        }
+        const CandidateSet after = lattice.expand(ref.sample(n_stop * dt));
+        const Trajectory next =
+            after.trajectory(static_cast<int>((c * 7 + cut) % after.candidates.size()));
+        double e_after = 0.0;
+        for (int i = 0; i < static_cast<int>(1.5 / dt); ++i) {
+          q.step(controller.compute(q.state(), next.sample(i * dt)), dt);
+          e_after = std::max(e_after, (q.state().p - next.sample((i + 1) * dt).p).norm());
+        }
+        worst_stop = std::max(worst_stop, e_stop);
+        worst_after = std::max(worst_after, e_after);
+        worst_ratio = std::max(worst_ratio, limitRatio(stop, limits, 256));
+        worst_dist = std::max(worst_dist, (ref.sample(stop.duration).p - from.p).norm());
+        worst_T = std::max(worst_T, stop.duration);
+        const FlatState end = ref.sample(stop.duration);
+        EXPECT_LT(end.v.norm(), 1e-9);
+        EXPECT_LT(end.a.norm(), 1e-9);
+        ++stops;
+      }
+    }
+  }
+  // Global moves: from rest to a cruise at up to the speed limit, climbing, descending or
+  // level, turning at the yaw-rate limit or not, cut while still accelerating and at
+  // cruise. (An emergency at 0.27 m/s turning at 0.99 rad/s was tracked with 106 mm of
+  // error by the stop that turned back to the start yaw; here such stops gave 112-118 mm.)
+  for (const Vec3& dir : {Vec3(1, -1, 1.1), Vec3(1, 1, -1), Vec3(0, 1, 0), Vec3(0.2, 0, 1)}) {
+    for (const double speed : {0.2, 0.5, 0.87, 1.0}) {
+      for (const double yaw_rate : {0.0, 0.95}) {
+        BoundaryConditions bc;
+        bc.start.p = Vec3(0.0, 0.0, 1.5);
+        const double T = 3.0;
+        bc.end.v = speed * dir.normalized();
+        bc.end.p = bc.start.p + 0.5 * T * bc.end.v;
+        bc.end.yaw_rate = yaw_rate;
+        bc.end.yaw = 0.5 * T * yaw_rate;
+        FlatState cruise = bc.end;
+        cruise.p += 2.0 * bc.end.v;
+        cruise.yaw += 2.0 * yaw_rate;
+        const Trajectory traj({solvePiece(bc, T), solvePiece({bc.end, cruise}, 2.0)});
+        for (const double t_cut : {2.0, 2.6, 3.5}) {
+          Quadrotor q(vehicle);
+          q.setState(q.hoverState(bc.start.p, 0.0));
+          const double dt = q.defaultStep();
+          const int n_cut = static_cast<int>(t_cut / dt);
+          for (int i = 0; i < n_cut; ++i)
+            q.step(controller.compute(q.state(), traj.sample(i * dt)), dt);
+          const FlatState from = traj.sample(n_cut * dt);
+          const PolyPiece stop = emergencyStopPiece(from, limits);
+          const Trajectory ref({stop});
+          double e_stop = 0.0;
+          for (int i = 0; i < static_cast<int>((stop.duration + 1.0) / dt); ++i) {
+            q.step(controller.compute(q.state(), ref.sample(i * dt)), dt);
+            e_stop = std::max(e_stop, (q.state().p - ref.sample((i + 1) * dt).p).norm());
+          }
+          worst_stop = std::max(worst_stop, e_stop);
+          worst_ratio = std::max(worst_ratio, limitRatio(stop, limits, 256));
+          worst_dist = std::max(worst_dist, (ref.sample(stop.duration).p - from.p).norm());
+          worst_T = std::max(worst_T, stop.duration);
+          ++stops;
+        }
+      }
+    }
+  }
+  std::printf(
+      "%d emergency stops: max tracking error %.1f mm in the stop, %.1f mm in the plan after it; "
+      "limit ratio %.3f, longest stop %.2f m in %.2f s\n",
+      stops, 1e3 * worst_stop, 1e3 * worst_after, worst_ratio, worst_dist, worst_T);
+  EXPECT_GT(stops, 50);
+  EXPECT_LE(worst_ratio, 1.0 + 1e-6);
+  EXPECT_LT(worst_stop, feasibility.tracking_bound);
+  EXPECT_LT(worst_after, feasibility.tracking_bound);
 }
 
 }  // namespace

@@ -71,7 +71,6 @@ struct PlanOutcome {
   double gain_total = 0.0;
   double duration = 0.0;  // of the whole chosen candidate (s)
   double rate = 0.0;      // gain_total / duration (bits/s)
-  PolyPiece stop_now;     // the hardest stop from the start within the limits (emergency)
   // A global move goes on: keep flying the current reference (`committed` then holds this
   // step's local plan, for the runner to take if the move is blocked).
   bool keep_reference = false;

@@ -219,8 +219,12 @@ class Lattice {
 /// and holds, at least `duration` s, within `limits` (world frame in, world frame out).
 PolyPiece stopAndHoverPiece(const FlatState& start, const MotionLimits& limits, double duration);
 
-/// The hardest stop for an emergency (nothing feasible, the committed motion blocked): the
-/// shortest stop-and-hover piece from `start` within `limits`.
+/// The stop for an emergency (nothing feasible, the committed motion blocked): the shortest
+/// stop to rest from `start` (end position and yaw free to follow from the state, or the end
+/// at p + v T / 2) with speed, acceleration and yaw rate within `limits`, and jerk
+/// (<= 40 m/s^3) and yaw acceleration (<= 4 rad/s^2) that the vehicle tracks within the
+/// feasibility check's tracking_bound; the gentlest stop within `limits` when none is that
+/// short, the one nearest the limits when none is within them.
 PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits);
 
 /// Appends the feasibility samples of one edge piece to `out` (see LatticeEdge): uniform

@@ -40,6 +40,12 @@ struct BoundaryConditions {
 /// yaw acceleration, and zero yaw jerk at both ends). duration > 0.
 PolyPiece solvePiece(const BoundaryConditions& bc, double duration);
 
+/// Stop to rest in `duration` s with the end position and yaw free: the least-snap piece
+/// from `start` (p, v, a, j; yaw, yaw rate, yaw acceleration) to zero velocity,
+/// acceleration and jerk (and zero yaw rate and yaw acceleration). A free end adds the
+/// natural condition that the 7th derivative vanishes there, so the piece is of degree 6.
+PolyPiece solveFreeEndStop(const FlatState& start, double duration);
+
 /// Largest ratio of |v|/max_speed, |a|/max_accel, |yaw rate|/max_yaw_rate over `n` uniform
 /// samples of the piece (endpoints included).
 double limitRatio(const PolyPiece& piece, const MotionLimits& limits, int n);
