@@ -263,5 +263,48 @@ TEST(StopAndHover, FromAStartOnTheLimitsIsShortAndEndsAtRest) {
   EXPECT_LE(limitRatio(stopAndHoverPiece(calm, limits, 1.0), limits, 256), 1.0 + 1e-6);
 }
 
+// The emergency stop from the state of the worst-tracked stop of the reference runs (slow,
+// turning at the yaw-rate limit): within the limits, with jerk and yaw acceleration the
+// vehicle tracks, the turn slowed down rather than reversed, at rest at its end. And from
+// the speed limit it brakes within twice the distance of a constant deceleration at the
+// acceleration limit (one smooth piece cannot brake at the limit all along: 0.64 m).
+TEST(EmergencyStop, SlowsATurnInsteadOfReversingIt) {
+  const MotionLimits limits;
+  FlatState s;
+  s.p = Vec3(1.18, 0.92, 1.35);
+  s.v = Vec3(0.1916, -0.1916, 0.0479);
+  s.a = Vec3(0.0199, -0.0199, 0.0050);
+  s.j = Vec3(-0.221, 0.221, -0.055);
+  s.yaw = 0.16;
+  s.yaw_rate = 0.993;
+  const PolyPiece stop = emergencyStopPiece(s, limits);
+  EXPECT_LE(limitRatio(stop, limits, 512), 1.0);
+  double jerk = 0.0, yaw_acc = 0.0, min_yaw_rate = 1.0;
+  for (int k = 0; k <= 512; ++k) {
+    const FlatState x = stop.sample(stop.duration * k / 512);
+    jerk = std::max(jerk, x.j.norm());
+    yaw_acc = std::max(yaw_acc, std::abs(x.yaw_acc));
+    min_yaw_rate = std::min(min_yaw_rate, x.yaw_rate);
+  }
+  EXPECT_LE(jerk, 40.0 + 1e-9);
+  EXPECT_LE(yaw_acc, 4.0 + 1e-9);
+  EXPECT_GE(min_yaw_rate, -1e-9);
+  const FlatState end = stop.sample(stop.duration);
+  EXPECT_LT(end.v.norm(), 1e-9);
+  EXPECT_LT(std::abs(end.yaw_rate), 1e-9);
+  // The old stop (back to the start yaw) reversed the turn within 0.37 s.
+  EXPECT_LT(stopAndHoverPiece(s, limits, 0.05).sample(0.3).yaw_rate, 0.0);
+
+  FlatState fast;
+  fast.v = Vec3(limits.max_speed, 0.0, 0.0);
+  const PolyPiece brake = emergencyStopPiece(fast, limits);
+  EXPECT_LE(limitRatio(brake, limits, 512), 1.0 + 1e-6);
+  // At constant deceleration a_max from v_max: v^2 / (2 a_max).
+  const double distance = brake.sample(brake.duration).p.x();
+  const double bound = limits.max_speed * limits.max_speed / (2.0 * limits.max_accel);
+  EXPECT_GT(distance, bound);
+  EXPECT_LT(distance, 2.0 * bound);
+}
+
 }  // namespace
 }  // namespace mmx

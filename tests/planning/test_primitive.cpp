@@ -2,6 +2,8 @@
 // dense sampling, minimality of the duration, and the analytic rest-to-rest case.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "mmx/planning/lattice.hpp"
 #include "mmx/planning/primitive.hpp"
 
@@ -52,6 +54,64 @@ TEST(Primitive, SolvedPieceMeetsArbitraryBoundaryConditions) {
       EXPECT_NEAR(s.yaw, ref.yaw, 1e-9);
       EXPECT_NEAR(s.yaw_rate, ref.yaw_rate, 1e-9);
       EXPECT_NEAR(s.yaw_acc, ref.yaw_acc, 1e-9);
+    }
+  }
+}
+
+// The free-end stop: the start state met, at rest at T (v = a = j = 0, yaw rate and yaw
+// acceleration 0), and of least snap among the stops of the same duration: brute force over
+// the fixed-end pieces (solvePiece) ending near it, whose snap integral is never lower and
+// which reproduce it when they end where it does.
+TEST(Primitive, FreeEndStopIsTheLeastSnapStop) {
+  FlatState start;
+  start.p = Vec3(1, 2, 3);
+  start.v = Vec3(0.6, -0.3, 0.2);
+  start.a = Vec3(0.8, 0.4, -0.2);
+  start.j = Vec3(2.0, -1.0, 0.5);
+  start.yaw = 0.3;
+  start.yaw_rate = 0.9;
+  start.yaw_acc = -0.4;
+  auto snap_integral = [](const PolyPiece& p, int axis) {
+    // Snap of sum c_k t^k is sum k(k-1)(k-2)(k-3) c_k t^(k-4); midpoint rule, 4000 steps.
+    const auto& c = p.coeffs[static_cast<size_t>(axis)];
+    double sum = 0.0;
+    const int n = 4000;
+    for (int i = 0; i < n; ++i) {
+      const double t = p.duration * (i + 0.5) / n;
+      double snap = 0.0;
+      for (int k = 4; k < 8; ++k)
+        snap += k * (k - 1) * (k - 2) * (k - 3) * c[k] * std::pow(t, k - 4);
+      sum += snap * snap * p.duration / n;
+    }
+    return sum;
+  };
+  for (double T : {0.3, 1.0, 2.5}) {
+    const PolyPiece stop = solveFreeEndStop(start, T);
+    const FlatState s0 = stop.sample(0.0), s1 = stop.sample(T);
+    EXPECT_LT((s0.p - start.p).norm(), 1e-12);
+    EXPECT_LT((s0.v - start.v).norm(), 1e-12);
+    EXPECT_LT((s0.a - start.a).norm(), 1e-12);
+    EXPECT_LT((s0.j - start.j).norm(), 1e-12);
+    EXPECT_NEAR(s0.yaw_rate, start.yaw_rate, 1e-12);
+    EXPECT_NEAR(s0.yaw_acc, start.yaw_acc, 1e-12);
+    EXPECT_LT(s1.v.norm(), 1e-9);
+    EXPECT_LT(s1.a.norm(), 1e-9);
+    EXPECT_LT(s1.j.norm(), 1e-9);
+    EXPECT_NEAR(s1.yaw_rate, 0.0, 1e-9);
+    EXPECT_NEAR(s1.yaw_acc, 0.0, 1e-9);
+    BoundaryConditions bc;
+    bc.start = start;
+    for (double d : {0.0, 0.01, -0.01, 0.1, -0.1}) {
+      bc.end.p = s1.p + Vec3(d, -d, 0.5 * d);
+      bc.end.yaw = s1.yaw + d;
+      const PolyPiece fixed = solvePiece(bc, T);
+      for (int axis = 0; axis < 4; ++axis) {
+        const double free_snap = snap_integral(stop, axis), fixed_snap = snap_integral(fixed, axis);
+        if (d == 0.0)
+          EXPECT_NEAR(fixed_snap, free_snap, 1e-9 * (1.0 + free_snap)) << T << " " << axis;
+        else
+          EXPECT_GT(fixed_snap, free_snap) << T << " " << d << " " << axis;
+      }
     }
   }
 }
