@@ -17,125 +17,70 @@ std::vector<Vec3> stridedRays(const PinholeModel& m, int stride) {
   return rays;
 }
 
-// traverseCells (grid.hpp) for the gain prediction: the same cells with the same t0, t1, in
-// the same order, handed to fn(block, offset, index, t0, t1) with the cell's block and its
-// offset in it. The cell is followed as (block id, offset) instead of coordinates: a step
-// moves the offset by 1, 8 or 64 and changes block only when it leaves the block's 8 cells
-// on that axis, so the loop carries no block lookup per cell and few live variables (the
-// beams of a plan cross ~10^6 cells). The flat index is kept only if kIndex (count-once).
-template <bool kIndex, class Fn>
-void traverseBlockCells(const GridGeometry& g, const CellBlocks& cells, const Vec3& a,
-                        const Vec3& b, Fn&& fn) {
-  const Vec3 d = b - a;
-  const double length = d.norm();
-  if (!(length > 0.0)) {
-    const Vec3i c = g.cellOf(a);
-    if (g.inside(c))
-      fn(cells.block(cells.blockOf(c.x(), c.y(), c.z())), CellBlock::offset(c.x(), c.y(), c.z()),
-         g.index(c), 0.0, 0.0);
-    return;
-  }
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  // Set-up exactly as in traverseCells.
-  double m_per_unit[3];
-  for (int i = 0; i < 3; ++i) m_per_unit[i] = d[i] == 0.0 ? kInf : length / d[i];
-  const Vec3 lo = g.origin;
-  const Vec3 hi = g.maxCorner();
-  double t_enter = 0.0, t_exit = length;
-  for (int i = 0; i < 3; ++i) {
-    if (d[i] == 0.0) {
-      if (a[i] < lo[i] || a[i] >= hi[i]) return;
-      continue;
-    }
-    double u0 = (lo[i] - a[i]) * m_per_unit[i];
-    double u1 = (hi[i] - a[i]) * m_per_unit[i];
-    if (u0 > u1) std::swap(u0, u1);
-    t_enter = std::max(t_enter, u0);
-    t_exit = std::min(t_exit, u1);
-  }
-  if (t_enter > t_exit) return;
-  const Vec3 p0 = t_enter == 0.0 ? a : Vec3(a + (t_enter / length) * d);
-  const Vec3 p1 = t_exit == length ? b : Vec3(a + (t_exit / length) * d);
-  Vec3i c = g.cellOf(p0);
-  Vec3i c_end = g.cellOf(p1);
-  for (int i = 0; i < 3; ++i) {
-    c[i] = std::clamp(c[i], 0, g.dims[i] - 1);
-    c_end[i] = std::clamp(c_end[i], 0, g.dims[i] - 1);
-  }
-  const Vec3i& bd = cells.blockDims();
-  const std::int64_t axis_stride[3] = {1, g.dims.x(),
-                                       static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
-  const std::int64_t block_axis_stride[3] = {1, bd.x(), static_cast<std::int64_t>(bd.x()) * bd.y()};
-  constexpr int kShift[3] = {0, CellBlock::kShift, 2 * CellBlock::kShift};
-  std::int64_t stride[3], block_stride[3];
-  int off_step[3], off_wrap[3], edge[3];
-  int remaining[3];
-  double t_max[3];
-  double t_delta[3];
-  int steps = 0;
-  for (int i = 0; i < 3; ++i) {
-    const int step = d[i] > 0.0 ? 1 : (d[i] < 0.0 ? -1 : 0);
-    remaining[i] = step == 0 ? 0 : std::max(0, step * (c_end[i] - c[i]));
-    stride[i] = step * axis_stride[i];
-    block_stride[i] = step * block_axis_stride[i];
-    // Within the block the offset moves by off_step; from the last cell of the block on this
-    // axis (local coordinate `edge`) to the first of the next block by off_wrap.
-    off_step[i] = step * (1 << kShift[i]);
-    off_wrap[i] = -step * (CellBlock::kMask << kShift[i]);
-    edge[i] = step > 0 ? CellBlock::kMask : 0;
-    t_delta[i] = step == 0 ? kInf : g.resolution * std::abs(m_per_unit[i]);
-    if (remaining[i] == 0) {
-      t_max[i] = kInf;
-    } else {
-      const double boundary = g.origin[i] + (c[i] + (step > 0 ? 1 : 0)) * g.resolution;
-      t_max[i] = (boundary - a[i]) * m_per_unit[i];
-    }
-    steps += remaining[i];
-  }
+// A cell as the gain prediction follows it through traverseCursor (grid.hpp): its block,
+// its offset in the block, and its flat index only if kIndex (the count-once marks). A step
+// moves the offset by 1, 8 or 64 and changes block only when it leaves the block's 8 cells on
+// that axis, so the loop carries no block lookup per cell and few live variables (the beams
+// of a plan cross ~10^6 cells).
+struct ViewCell {
+  const CellBlock* blk;
+  int off;
+  std::int64_t block_id;
+  std::int64_t index;
+};
 
-  std::int64_t block_id = cells.blockOf(c.x(), c.y(), c.z());
-  const CellBlock* blk = cells.block(block_id);
-  int off = CellBlock::offset(c.x(), c.y(), c.z());
-  std::int64_t index = kIndex ? g.index(c) : 0;
-  double t = t_enter;
-  const double t_last = t_exit;
-  double tx = t_max[0], ty = t_max[1], tz = t_max[2];
-  int rx = remaining[0], ry = remaining[1], rz = remaining[2];
-  // One axis' step: the next offset, or the next block's when the cell is on its far face.
-  auto move = [&](int i) {
-    if (((off >> kShift[i]) & CellBlock::kMask) == edge[i]) {
-      off += off_wrap[i];
-      block_id += block_stride[i];
-      blk = cells.block(block_id);
-    } else {
-      off += off_step[i];
+template <bool kIndex>
+struct ViewStepper {
+  const CellBlocks* cells;
+  ViewCell start;
+  std::int64_t stride[3], block_stride[3];
+  // Within the block the offset moves by off_step; from the last cell of the block on this
+  // axis (local coordinate `edge`) to the first of the next block by off_wrap.
+  int off_step[3], off_wrap[3], edge[3];
+
+  ViewStepper(const GridGeometry& g, const CellBlocks& c, const Vec3i& cell, const int unit[3])
+      : cells(&c) {
+    start.block_id = c.blockOf(cell.x(), cell.y(), cell.z());
+    start.blk = c.block(start.block_id);
+    start.off = CellBlock::offset(cell.x(), cell.y(), cell.z());
+    start.index = kIndex ? g.index(cell) : 0;
+    const Vec3i& bd = c.blockDims();
+    const std::int64_t axis_stride[3] = {1, g.dims.x(),
+                                         static_cast<std::int64_t>(g.dims.x()) * g.dims.y()};
+    const std::int64_t block_axis_stride[3] = {1, bd.x(),
+                                               static_cast<std::int64_t>(bd.x()) * bd.y()};
+    for (int i = 0; i < 3; ++i) {
+      const int shift = i * CellBlock::kShift;
+      stride[i] = unit[i] * axis_stride[i];
+      block_stride[i] = unit[i] * block_axis_stride[i];
+      off_step[i] = unit[i] * (1 << shift);
+      off_wrap[i] = -unit[i] * (CellBlock::kMask << shift);
+      edge[i] = unit[i] > 0 ? CellBlock::kMask : 0;
     }
-    if constexpr (kIndex) index += stride[i];
-  };
-  for (; steps > 0; --steps) {
-    // The smallest crossing; ties go to the lowest axis (as traverseCells).
-    double t_cross;
-    const CellBlock* here_blk = blk;
-    const int here_off = off;
-    const std::int64_t here_index = index;
-    if (tx <= ty && tx <= tz) {
-      t_cross = tx;
-      move(0);
-      tx = --rx == 0 ? kInf : tx + t_delta[0];
-    } else if (ty <= tz) {
-      t_cross = ty;
-      move(1);
-      ty = --ry == 0 ? kInf : ty + t_delta[1];
-    } else {
-      t_cross = tz;
-      move(2);
-      tz = --rz == 0 ? kInf : tz + t_delta[2];
-    }
-    const double t_next = std::min(std::max(t_cross, t), t_last);
-    if (!fn(here_blk, here_off, here_index, t, t_next)) return;
-    t = t_next;
   }
-  fn(blk, off, index, t, t_last);
+  ViewCell first() const { return start; }
+  template <int A>
+  void step(ViewCell& c) const {
+    constexpr int kShiftA = A * CellBlock::kShift;
+    if (((c.off >> kShiftA) & CellBlock::kMask) == edge[A]) {
+      c.off += off_wrap[A];
+      c.block_id += block_stride[A];
+      c.blk = cells->block(c.block_id);
+    } else {
+      c.off += off_step[A];
+    }
+    if constexpr (kIndex) c.index += stride[A];
+  }
+};
+
+// traverseCursor over ViewCells: fn(const ViewCell&, double t0, double t1).
+template <bool kIndex, class Fn>
+void traverseViewCells(const GridGeometry& g, const CellBlocks& cells, const Vec3& a, const Vec3& b,
+                       Fn&& fn) {
+  traverseCursor(
+      g, a, b,
+      [&](const Vec3i& c, const int unit[3]) { return ViewStepper<kIndex>(g, cells, c, unit); },
+      std::forward<Fn>(fn));
 }
 
 }  // namespace
@@ -225,7 +170,7 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   double* sigma_out = s.sigma.data();
   // Gather the cells up to max range, stopping after the first near-certain one (the cells
   // behind it cancel out of the CSQMI ratio, MODEL.md sect. 2). One block lookup per block
-  // crossed (traverseBlockCells); p(o) through the memo (no per-plan pass over the map). The loop
+  // crossed (traverseViewCells); p(o) through the memo (no per-plan pass over the map). The loop
   // is compiled twice, with and without count-once marks, so that the common path (sum) carries no
   // per-cell test of them and keeps its state in registers.
   const CellBlocks& cells = *map.cells;
@@ -234,9 +179,11 @@ double ViewGain::tofBeam(const MapView& map, const Vec3& o, const Vec3& d, ViewS
   const Vec3 a = o + r0 * d, b = o + tof_.max_range * d;
   auto gather = [&](auto with_marks) {
     constexpr bool kMarks = decltype(with_marks)::value;
-    traverseBlockCells<kMarks>(
-        map.geometry, cells, a, b,
-        [&](const CellBlock* blk, int off, std::int64_t index, double t0, double t1) {
+    traverseViewCells<kMarks>(
+        map.geometry, cells, a, b, [&](const ViewCell& c, double t0, double t1) {
+          const CellBlock* blk = c.blk;
+          const int off = c.off;
+          const std::int64_t index = c.index;
           const float l = blk->log_odds[off];
           double p = l <= saturated && (blk->flags[off] & known) ? 0.0 : s.probability(l);
           // Count-once: a cell seen by an earlier view of the candidate is predicted known:
@@ -309,9 +256,11 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d, dou
   // Compiled with and without count-once marks, as in tofBeam.
   auto gather = [&](auto with_marks) {
     constexpr bool kMarks = decltype(with_marks)::value;
-    traverseBlockCells<kMarks>(
-        map.geometry, cells, a, b,
-        [&](const CellBlock* blk, int off, std::int64_t index, double t0, double t1) {
+    traverseViewCells<kMarks>(
+        map.geometry, cells, a, b, [&](const ViewCell& c, double t0, double t1) {
+          const CellBlock* blk = c.blk;
+          const int off = c.off;
+          const std::int64_t index = c.index;
           const float l = blk->log_odds[off];
           const bool is_known = blk->flags[off] & map.known_flag;
           double p = l <= map.saturated_free_log_odds && is_known ? 0.0 : s.probability(l);
