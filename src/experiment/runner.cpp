@@ -1,5 +1,6 @@
 #include "mmx/experiment/runner.hpp"
 
+#include <omp.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include "mmx/experiment/map_recorder.hpp"  // viewers: run.record_map_every
 #include "mmx/experiment/planning_step.hpp"
 #include "mmx/experiment/resources.hpp"
+#include "mmx/experiment/thread_tuner.hpp"
 #include "mmx/map/ground_truth.hpp"
 #include "mmx/map/octomap_export.hpp"  // viewers: run.write_octomap
 #include "mmx/map/ply.hpp"
@@ -305,6 +307,9 @@ class Run {
   double mode_seconds_[5] = {0, 0, 0, 0, 0};  // per FlightMode
   int mode_switches_ = 0;
 
+  // Threads of the planning steps: one or all, whichever is faster on this machine now.
+  ThreadTuner planning_threads_{omp_get_max_threads()};
+
   // Safety and search metrics.
   SafetyStats safety_;
   std::string crash_reason_;
@@ -444,7 +449,9 @@ void Run::plan(double t) {
   StageTimer timer(times_.planning);
   closePlanRow(t);
   const auto w0 = Clock::now();
+  omp_set_num_threads(planning_threads_.next());
   PlanOutcome plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
+  planning_threads_.report(secondsSince(w0));
   const double replan_period = config_.planner.replan_period;
   if (plan.keep_reference && !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
     // The global move got blocked: end it, take this step's local plan (or fall back below),
@@ -696,6 +703,9 @@ void Run::writeSummary() {
   for (int m = 0; m < 5; ++m) modes[flightModeName(static_cast<FlightMode>(m))] = mode_seconds_[m];
   j["mode_seconds"] = modes;
   j["mode_switches"] = mode_switches_;
+  j["planning_threads"] = {{"cap", planning_threads_.cap()},
+                           {"steps_with_cap", planning_threads_.stepsWithCap()},
+                           {"steps_with_one", planning_threads_.stepsWithOne()}};
   const StageTimes& times = times_;
   j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
                         {"map", times.map},           {"metrics", times.metrics},
