@@ -196,13 +196,19 @@ RayHit Scene::intersect(const Vec3& origin, const Vec3& dir, double t_min, doubl
 
 void Scene::intersectMany(const Vec3& origin, const Vec3* dirs, int n, double t_min, double t_max,
                           float* distance, float* temperature) const {
-  // Coherent streams of up to 64 rays: one call into Embree per chunk.
+  // Coherent streams of up to 64 rays: one call into Embree per chunk. Chunks are
+  // independent (each ray's result is its own), so threads take them in any order: the
+  // same values for any thread count; dynamic, so that a thread the OS delays does not hold
+  // up the others.
   constexpr int kChunk = 64;
-  RTCRayHit rays[kChunk];
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  for (int start = 0; start < n; start += kChunk) {
+  const int n_chunks = (n + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(dynamic, 1) if (n_chunks > 1)
+  for (int chunk = 0; chunk < n_chunks; ++chunk) {
+    RTCRayHit rays[kChunk];
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    const int start = chunk * kChunk;
     const int m = std::min(kChunk, n - start);
     for (int k = 0; k < m; ++k) initRay(rays[k], origin, dirs[start + k], t_min, t_max);
     rtcIntersect1M(embree_->scene, &context, rays, static_cast<unsigned>(m), sizeof(RTCRayHit));
