@@ -13,7 +13,9 @@ namespace {
 constexpr float kMaskEps = 1e-4f;
 
 // One pass of a separable min-convolution along `axis`: out(c) = min_d in(c + d e_axis) +
-// kernel[|d|], |d| <= K. Values are normalised squared distances (>= 1 means clear).
+// kernel[|d|], |d| <= K. Values are normalised squared distances (>= 1 means clear). Its
+// planes and the rows below are independent: taken dynamically, so that a thread the OS
+// delays (another process on its core) does not hold up the region with a static share.
 void minConvolve(const Vec3i& dims, int axis, const std::vector<float>& kernel,
                  const std::vector<float>& in, std::vector<float>& out) {
   const int K = static_cast<int>(kernel.size()) - 1;
@@ -22,7 +24,7 @@ void minConvolve(const Vec3i& dims, int axis, const std::vector<float>& kernel,
   const std::int64_t stride = strides[axis];
   const int n = dims[axis];
   const float inf = std::numeric_limits<float>::infinity();
-#pragma omp parallel for
+#pragma omp parallel for schedule(dynamic, 1)
   for (int a = 0; a < dims[o1]; ++a)
     for (int b = 0; b < dims[o2]; ++b) {
       const std::int64_t base = a * strides[o1] + b * strides[o2];
@@ -162,7 +164,7 @@ ClearanceMasks FeasibilityChecker::masks(const LocalBlockedGrid& local, const Ve
   // masks start from it. y, z: min-convolutions of the x result.
   std::vector<int> near_x(n_cells);
   const int cap = K[0] + 1;
-#pragma omp parallel for
+#pragma omp parallel for schedule(dynamic, 1)
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y) {
       const size_t row = static_cast<size_t>(g.index(0, y, z));
