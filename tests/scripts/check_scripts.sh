@@ -8,7 +8,7 @@ status=0
 shells=(scripts/sweep.sh scripts/sweep_slurm.sh scripts/bless_golden.sh scripts/make_results_media.sh
         tests/scripts/check_regression.sh tests/scripts/regression_runs.sh
         tests/scripts/check_scripts.sh tests/scripts/check_robustness.sh scripts/fuzz.sh
-        scripts/test_sanitized.sh scripts/bench.sh)
+        scripts/test_sanitized.sh scripts/bench.sh scripts/publish_results.sh)
 for f in "${shells[@]}"; do
   bash -n "$f" || { echo "syntax error: $f"; status=1; }
 done

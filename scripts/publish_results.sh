@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Copies what results/README.md quotes from a comparison sweep (scripts/comparison_sweep.sh
+# --out SWEEP) into results/: per run summary.json (and entropy.csv for the office and the
+# building, global.csv for the building), each sweep's statistics (compare/), and for the
+# office and the building the figures (plot_entropy.py: Fig. 3a/3b, coverage, people found;
+# plot_trajectories.py: Fig. 4). The old copies are replaced, so runs that are gone go too.
+#   scripts/publish_results.sh [SWEEP] [RESULTS]   (defaults: results/sweeps/comparison, results)
+# The media (report, videos) are made apart: scripts/make_results_media.sh.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+sweep=${1:-results/sweeps/comparison} dst=${2:-results}
+PY=/usr/bin/python3
+for d in office building ablation office_sensor_noise office_per_pixel replica_office0; do
+  [ -d "$sweep/$d/compare" ] || { echo "publish_results.sh: no $sweep/$d/compare (run scripts/comparison_sweep.sh first)" >&2; exit 2; }
+done
+
+# copy_runs SRC OUT FILE...: OUT/runs/<strategy>/<run>/FILE for every finished run of SRC.
+copy_runs() {
+  local src=$1 out=$2
+  shift 2
+  rm -rf "$out/runs"
+  for run in "$src"/*/seed_*; do
+    [ -f "$run/summary.json" ] || continue
+    local rel=${run#"$src"/}
+    mkdir -p "$out/runs/$rel"
+    for f in "$@"; do
+      if [ -f "$run/$f" ]; then cp "$run/$f" "$out/runs/$rel/"; fi
+    done
+  done
+}
+# copy_compare SRC OUT EXCLUDE...: SRC/compare into OUT/compare without the files named.
+copy_compare() {
+  local src=$1 out=$2
+  shift 2
+  rm -rf "$out/compare"
+  mkdir -p "$out/compare"
+  cp -r "$src/compare/." "$out/compare/"
+  for pattern in "$@"; do find "$out/compare" -name "$pattern" -delete; done
+}
+
+copy_runs "$sweep/office" "$dst/paper" summary.json entropy.csv
+copy_compare "$sweep/office" "$dst/paper"
+copy_runs "$sweep/building" "$dst/building" summary.json entropy.csv global.csv
+copy_compare "$sweep/building" "$dst/building" curves_with_bands.csv
+for d in paper:office building:building; do
+  out=$dst/${d%%:*} src=$sweep/${d##*:}
+  "$PY" scripts/plot_entropy.py "$src" --out "$out" >/dev/null
+  "$PY" scripts/plot_trajectories.py "$src" --out "$out" >/dev/null
+done
+copy_runs "$sweep/ablation" "$dst/comparison/ablation" summary.json
+copy_compare "$sweep/ablation" "$dst/comparison/ablation" curves_with_bands.csv ablation.md
+cp "$sweep/ablation/compare/ablation.md" "$dst/comparison/ablation/ablation.md"
+for d in office_sensor_noise office_per_pixel replica_office0; do
+  copy_runs "$sweep/$d" "$dst/comparison/$d" summary.json
+  copy_compare "$sweep/$d" "$dst/comparison/$d" curves_with_bands.csv '*.pdf'
+done
+echo "published $sweep into $dst"
