@@ -10,9 +10,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 sweep=${1:-results/sweeps/comparison} dst=${2:-results}
 PY=/usr/bin/python3
-for d in office building ablation office_sensor_noise office_per_pixel replica_office0; do
-  [ -d "$sweep/$d/compare" ] || { echo "publish_results.sh: no $sweep/$d/compare (run scripts/comparison_sweep.sh first)" >&2; exit 2; }
-done
+# A part of the sweep without statistics (not run, or not finished) is left as it is in
+# RESULTS, with a note.
+have() {
+  if [ -d "$sweep/$1/compare" ]; then return 0; fi
+  echo "publish_results.sh: no $sweep/$1/compare: results for $1 left as they are" >&2
+  return 1
+}
+[ -d "$sweep" ] || { echo "publish_results.sh: no sweep folder $sweep" >&2; exit 2; }
 
 # copy_runs SRC OUT FILE...: OUT/runs/<strategy>/<run>/FILE for every finished run of SRC.
 copy_runs() {
@@ -38,20 +43,27 @@ copy_compare() {
   for pattern in "$@"; do find "$out/compare" -name "$pattern" -delete; done
 }
 
-copy_runs "$sweep/office" "$dst/paper" summary.json entropy.csv
-copy_compare "$sweep/office" "$dst/paper"
-copy_runs "$sweep/building" "$dst/building" summary.json entropy.csv global.csv
-copy_compare "$sweep/building" "$dst/building" curves_with_bands.csv
-for d in paper:office building:building; do
-  out=$dst/${d%%:*} src=$sweep/${d##*:}
-  "$PY" scripts/plot_entropy.py "$src" --out "$out" >/dev/null
-  "$PY" scripts/plot_trajectories.py "$src" --out "$out" >/dev/null
-done
-copy_runs "$sweep/ablation" "$dst/comparison/ablation" summary.json
-copy_compare "$sweep/ablation" "$dst/comparison/ablation" curves_with_bands.csv ablation.md
-cp "$sweep/ablation/compare/ablation.md" "$dst/comparison/ablation/ablation.md"
+if have office; then
+  copy_runs "$sweep/office" "$dst/paper" summary.json entropy.csv
+  copy_compare "$sweep/office" "$dst/paper"
+  "$PY" scripts/plot_entropy.py "$sweep/office" --out "$dst/paper" >/dev/null
+  "$PY" scripts/plot_trajectories.py "$sweep/office" --out "$dst/paper" >/dev/null
+fi
+if have building; then
+  copy_runs "$sweep/building" "$dst/building" summary.json entropy.csv global.csv
+  copy_compare "$sweep/building" "$dst/building" curves_with_bands.csv
+  "$PY" scripts/plot_entropy.py "$sweep/building" --out "$dst/building" >/dev/null
+  "$PY" scripts/plot_trajectories.py "$sweep/building" --out "$dst/building" >/dev/null
+fi
+if have ablation; then
+  copy_runs "$sweep/ablation" "$dst/comparison/ablation" summary.json
+  copy_compare "$sweep/ablation" "$dst/comparison/ablation" curves_with_bands.csv ablation.md
+  cp "$sweep/ablation/compare/ablation.md" "$dst/comparison/ablation/ablation.md"
+fi
 for d in office_sensor_noise office_per_pixel replica_office0; do
-  copy_runs "$sweep/$d" "$dst/comparison/$d" summary.json
-  copy_compare "$sweep/$d" "$dst/comparison/$d" curves_with_bands.csv '*.pdf'
+  if have "$d"; then
+    copy_runs "$sweep/$d" "$dst/comparison/$d" summary.json
+    copy_compare "$sweep/$d" "$dst/comparison/$d" curves_with_bands.csv '*.pdf'
+  fi
 done
 echo "published $sweep into $dst"
