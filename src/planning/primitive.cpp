@@ -21,6 +21,20 @@ const Eigen::Matrix4d& endConditionInverse() {
   return inv;
 }
 
+// Coefficients c[0..3] from the start's value and derivatives, and c[4..4+n) from the
+// normalised d4.. (q(s) = sum d_k s^k, s = tau / T): c_k = d_k / T^k.
+void writeCoefficients(const double start[4], const double* d, int n, double T, double* c) {
+  c[0] = start[0];
+  c[1] = start[1];
+  c[2] = 0.5 * start[2];
+  c[3] = start[3] / 6.0;
+  double Tk = T * T * T * T;
+  for (int k = 4; k < 4 + n; ++k) {
+    c[k] = d[k - 4] / Tk;
+    Tk *= T;
+  }
+}
+
 void solveAxis(const double start[4], const double end[4], double T, double* c) {
   const double T2 = T * T, T3 = T2 * T;
   const double d0 = start[0], d1 = start[1] * T, d2 = 0.5 * start[2] * T2, d3 = start[3] * T3 / 6.0;
@@ -28,15 +42,7 @@ void solveAxis(const double start[4], const double end[4], double T, double* c) 
   r << end[0] - (d0 + d1 + d2 + d3), end[1] * T - (d1 + 2 * d2 + 3 * d3),
       end[2] * T2 - (2 * d2 + 6 * d3), end[3] * T3 - 6 * d3;
   const Eigen::Vector4d d = endConditionInverse() * r;
-  c[0] = start[0];
-  c[1] = start[1];
-  c[2] = 0.5 * start[2];
-  c[3] = start[3] / 6.0;
-  double Tk = T3 * T;
-  for (int k = 4; k < 8; ++k) {
-    c[k] = d[k - 4] / Tk;
-    Tk *= T;
-  }
+  writeCoefficients(start, d.data(), 4, T, c);
 }
 
 // The same end conditions with the end value free: the least-snap piece then meets the
@@ -59,15 +65,7 @@ void solveFreeEndStopAxis(const double start[4], double T, double* c) {
   const double d1 = start[1] * T, d2 = 0.5 * start[2] * T2, d3 = start[3] * T3 / 6.0;
   const Eigen::Vector3d r(-(d1 + 2 * d2 + 3 * d3), -(2 * d2 + 6 * d3), -6 * d3);
   const Eigen::Vector3d d = freeEndConditionInverse() * r;
-  c[0] = start[0];
-  c[1] = start[1];
-  c[2] = 0.5 * start[2];
-  c[3] = start[3] / 6.0;
-  double Tk = T3 * T;
-  for (int k = 4; k < 7; ++k) {
-    c[k] = d[k - 4] / Tk;
-    Tk *= T;
-  }
+  writeCoefficients(start, d.data(), 3, T, c);
   c[7] = 0.0;
 }
 
