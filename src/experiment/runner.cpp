@@ -725,13 +725,15 @@ void Run::writeSummary() {
   for (std::size_t i = 0; i < scene_.sources().size(); ++i) {
     const SourceInfo& s = scene_.sources()[i];
     const double first = i < m.source_first_observed.size() ? m.source_first_observed[i] : NAN;
+    const double fraction = i < m.source_fraction.size() ? m.source_fraction[i] : NAN;
     sources.push_back(
         {{"name", s.name},
          {"kind", s.kind},
          {"position", {s.position.x(), s.position.y(), s.position.z()}},
          {"cells",
           i < tracker_.truth().source_cells.size() ? tracker_.truth().source_cells[i].size() : 0},
-         {"first_found_t", orNull(first)}});
+         {"first_found_t", orNull(first)},
+         {"known_fraction", orNull(fraction)}});
   }
   j["sources"] = sources;
   j["scene"] = {

@@ -13,19 +13,112 @@ namespace {
 
 double wrapAngle(double a) { return std::remainder(a, 2.0 * kPi); }
 
-// A piece within `limits` from rest at (p, yaw0) to rest at (p1, yaw1).
-PolyPiece restPiece(const Vec3& p0, double yaw0, const Vec3& p1, double yaw1,
-                    const MotionLimits& limits) {
-  BoundaryConditions bc;
-  bc.start.p = p0;
-  bc.start.yaw = yaw0;
-  bc.end.p = p1;
-  bc.end.yaw = yaw1;
-  PolyPiece piece;
-  if (!solveMinimumDuration(bc, limits, piece))
-    piece = solvePiece(bc, 2.0 + 4.0 * (p1 - p0).norm() / limits.max_speed +
-                               2.0 * std::abs(yaw1 - yaw0) / limits.max_yaw_rate);
-  return piece;
+// Share of the speed limit a global path cruises at: a margin below the limit, so that an
+// emergency stop from a cruise still has room within the limits (lattice.cpp).
+constexpr double kCruiseShare = 0.9;
+
+// From state a to state b (zero acceleration and jerk at both; positions the ends of a
+// straight segment, velocities along or near it; yaw changing at a constant rate per metre
+// along the path) as fast as `limits` allow: the single piece, or, where it is faster, a
+// speed-up piece to kCruiseShare of the speed limit along the segment, a constant-velocity
+// cruise (its yaw at the same rate per metre) and a slow-down piece. A smooth piece's speed
+// peaks at 35/16 of its mean, so a single rest-to-rest piece averages less than half the
+// limit: on a 10 m path the cruise halves the time. The junctions have zero acceleration and
+// jerk, so the trajectory stays C3. False if no piece is within the limits.
+bool segmentRun(const FlatState& a, const FlatState& b, const MotionLimits& limits,
+                Trajectory& out) {
+  PolyPiece single;
+  if (!solveMinimumDuration({a, b}, limits, single)) return false;
+  out = Trajectory({single});
+  const Vec3 d = b.p - a.p;
+  const double length = d.norm();
+  const double v_c = kCruiseShare * limits.max_speed;
+  if (a.v.norm() > v_c || b.v.norm() > v_c || length < 1e-9) return true;
+  // The distance to change speed from v0 to v_c: mean acceleration (v_c - v0) / T with a peak
+  // of 35/16 of it over T, covering (v0 + v_c) T / 2; 10 % more leaves the search room.
+  auto distance = [&](double v0) {
+    return 1.1 * (35.0 / 32.0) * (v_c * v_c - v0 * v0) / limits.max_accel;
+  };
+  const double d_up = distance(a.v.norm()), d_down = distance(b.v.norm());
+  const double yaw_per_m = (b.yaw - a.yaw) / length;
+  if (length <= d_up + d_down || std::abs(yaw_per_m * v_c) > kCruiseShare * limits.max_yaw_rate)
+    return true;
+  const Vec3 u = d / length;
+  FlatState cruise_start, cruise_end;
+  cruise_start.p = a.p + d_up * u;
+  cruise_start.v = v_c * u;
+  cruise_start.yaw = a.yaw + yaw_per_m * d_up;
+  cruise_start.yaw_rate = yaw_per_m * v_c;
+  cruise_end = cruise_start;
+  cruise_end.p = b.p - d_down * u;
+  cruise_end.yaw = b.yaw - yaw_per_m * d_down;
+  PolyPiece up, down;
+  if (!solveMinimumDuration({a, cruise_start}, limits, up) ||
+      !solveMinimumDuration({cruise_end, b}, limits, down))
+    return true;
+  const PolyPiece cruise = solvePiece({cruise_start, cruise_end}, (length - d_up - d_down) / v_c);
+  if (up.duration + cruise.duration + down.duration < single.duration)
+    out = Trajectory({up, cruise, down});
+  return true;
+}
+
+// The trajectory along the waypoints from rest at way[0] (yaw yaw0) to rest at the last one,
+// turned to view_yaw. The yaw turns by the shorter way, at a constant rate per metre of path,
+// while the vehicle flies (the path lies in known free space, so where the camera looks
+// matters for mapping only, and a turn in place would add its time). `through` > 0: the
+// vehicle passes interior waypoints without stopping, at `through` x kCruiseShare of the speed
+// limit times the cosine of the turn there (none for 90 degrees and more), along the turn's
+// bisector; the
+// speeds are lowered where the segments are too short to reach them at 40 % of the
+// acceleration limit. Such pieces leave the straight segments, so the caller checks the
+// trajectory; otherwise the vehicle stops at every waypoint and keeps to the segments.
+bool pathTrajectory(const std::vector<Vec3>& way, double yaw0, double view_yaw,
+                    const MotionLimits& limits, double through, Trajectory& out) {
+  const size_t n = way.size();
+  std::vector<Vec3> u(n - 1);
+  std::vector<double> length(n - 1), along(n, 0.0);
+  for (size_t i = 0; i + 1 < n; ++i) {
+    const Vec3 d = way[i + 1] - way[i];
+    length[i] = d.norm();
+    u[i] = length[i] > 1e-9 ? Vec3(d / length[i]) : Vec3::Zero();
+    along[i + 1] = along[i] + length[i];
+  }
+  const double total = along[n - 1];
+  const double turn = wrapAngle(view_yaw - yaw0);
+  const double yaw_per_m = total > 1e-9 ? turn / total : 0.0;
+  std::vector<double> speed(n, 0.0);
+  std::vector<Vec3> dir(n, Vec3::Zero());
+  if (through > 0.0) {
+    const double a_eff = 0.4 * limits.max_accel;
+    for (size_t i = 1; i + 1 < n; ++i) {
+      const double c = u[i - 1].dot(u[i]);
+      const Vec3 bisector = u[i - 1] + u[i];
+      if (c <= 0.0 || bisector.norm() < 1e-9) continue;
+      dir[i] = bisector.normalized();
+      speed[i] = through * kCruiseShare * limits.max_speed * c;
+    }
+    for (size_t i = 1; i < n; ++i)
+      speed[i] =
+          std::min(speed[i], std::sqrt(speed[i - 1] * speed[i - 1] + 2 * a_eff * length[i - 1]));
+    for (size_t i = n - 1; i-- > 0;)
+      speed[i] = std::min(speed[i], std::sqrt(speed[i + 1] * speed[i + 1] + 2 * a_eff * length[i]));
+  }
+  out = Trajectory();
+  FlatState at;
+  at.p = way[0];
+  at.yaw = yaw0;
+  for (size_t i = 0; i + 1 < n; ++i) {
+    FlatState next;
+    next.p = way[i + 1];
+    next.v = speed[i + 1] * dir[i + 1];
+    next.yaw = i + 2 == n ? yaw0 + turn : yaw0 + yaw_per_m * along[i + 1];
+    next.yaw_rate = yaw_per_m * speed[i + 1];
+    Trajectory run;
+    if (!segmentRun(at, next, limits, run)) return false;
+    for (const PolyPiece& piece : run.pieces()) out.append(piece);
+    at = next;
+  }
+  return true;
 }
 
 }  // namespace
@@ -270,33 +363,30 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       at = next;
     }
     if (!ok) continue;
-    Trajectory t = traj;
-    Vec3 p = p_rest;
-    double y = yaw;
     double length = 0.0;
-    // Each segment turns the vehicle towards its own heading while it flies, the last one
-    // towards the target (the path lies in known free space, so where the camera looks
-    // matters for mapping only); a turn of more than kTurnFirst is made in place first, so
-    // that the camera sees the way.
-    constexpr double kTurnFirst = 1.2;  // rad
-    for (size_t w = 1; w < way.size(); ++w) {
-      const Vec3 d = way[w] - p;
-      double heading = y;
-      if (d.head<2>().norm() > 0.05) heading = y + wrapAngle(std::atan2(d.y(), d.x()) - y);
-      if (std::abs(heading - y) > kTurnFirst) {
-        t.append(restPiece(p, y, p, heading, limits));
-        y = heading;
-      }
-      const double end_yaw = w + 1 == way.size() ? y + wrapAngle(vp.yaw - y) : heading;
-      t.append(restPiece(p, y, way[w], end_yaw, limits));
-      y = end_yaw;
-      length += d.norm();
-      p = way[w];
+    for (size_t w = 1; w < way.size(); ++w) length += (way[w] - way[w - 1]).norm();
+    // Through the waypoints at full or half speed, or stopping at each (on the checked
+    // straight segments): the fastest of them that is clear. Doors leave the inflated vehicle
+    // a few centimetres of play, so a fast pass is often not.
+    Trajectory t;
+    bool clear = false;
+    for (const double through : {1.0, 0.5, 0.0}) {
+      Trajectory path;
+      if (!pathTrajectory(way, yaw, vp.yaw, limits, through, path)) continue;
+      Trajectory whole = traj;
+      for (const PolyPiece& piece : path.pieces()) whole.append(piece);
+      whole.append(PolyPiece::constant(way.back(), whole.sample(whole.duration()).yaw,
+                                       lattice_.hover_duration));
+      if (clear && whole.duration() >= t.duration()) continue;
+      const std::vector<Vec3> samples =
+          pathSamples(whole, 0.0, lattice_.sample_spacing, lattice_.limits.max_speed);
+      if (!checker_.pathClearLocal(local, samples, at_rest)) continue;
+      t = whole;
+      clear = true;
     }
-    t.append(PolyPiece::constant(p, y, lattice_.hover_duration));
-    const std::vector<Vec3> samples =
-        pathSamples(t, 0.0, lattice_.sample_spacing, lattice_.limits.max_speed);
-    if (!checker_.pathClearLocal(local, samples, at_rest)) continue;
+    if (!clear) continue;
+    const Vec3 p = way.back();
+    const double y = t.sample(t.duration()).yaw;
     const double gain = sel.candidates[static_cast<size_t>(order[k])].gain.total(strategy);
     const double rate = gain / t.duration();
     if (rate <= best_rate) continue;

@@ -86,6 +86,7 @@ TEST(GlobalPlanner, ThroughTheCorridorClearByBruteForceWithinLimits) {
   all.blocked.assign(static_cast<size_t>(m.numCells()), kCellClear);
   FeasibilityChecker::fill(m, all);
   bool corridor = false;
+  double top_speed = 0.0;
   const MotionLimits& lim = f.lattice.limits;
   for (double tau = 0.0; tau <= t.duration(); tau += 0.02) {  // 1.2 cm apart at most
     const FlatState s = t.sample(tau);
@@ -96,8 +97,16 @@ TEST(GlobalPlanner, ThroughTheCorridorClearByBruteForceWithinLimits) {
     EXPECT_LE(s.a.norm(), lim.max_accel * 1.01) << tau;
     EXPECT_LE(std::abs(s.yaw_rate), lim.max_yaw_rate * 1.01) << tau;
     corridor |= s.p.x() > 4.2 && s.p.x() < 5.8;
+    top_speed = std::max(top_speed, s.v.norm());
   }
   EXPECT_TRUE(corridor);
+  // The long straight run through the corridor cruises near the speed limit instead of one
+  // rest-to-rest piece per segment, which would peak at the limit and average 16/35 of it:
+  // at most the cruise time at 0.9 of the limit plus speeding up, slowing down and the hover.
+  EXPECT_GE(top_speed, 0.85 * f.config.max_speed);
+  EXPECT_LE(t.duration(),
+            plan.path_length / (0.9 * f.config.max_speed) + 2.0 + f.lattice.hover_duration);
+  EXPECT_LT(t.duration(), 35.0 / 16.0 * plan.path_length / f.config.max_speed);
 
   // Deterministic.
   const GlobalPlan again = f.global.plan(m, Fixture::farTarget(), {}, start);

@@ -21,11 +21,15 @@
 //     cmi_mi choose differently here as they do locally. Targets below `min_gain` bits are not
 //     worth a move.
 //  6. The six best by that estimate get their paths shortened by line of sight (every segment
-//     checked by dense samples against the masks) and flown as rest-to-rest pieces, turning
-//     towards each segment while flying (in place first for turns over 1.2 rad) and towards
-//     the target on the last one; each trajectory is checked by the strict rule, and the best
-//     by gain per second of the actual trajectory is returned. The runner re-checks it
-//     against every new map.
+//     checked by dense samples against the masks) and turned into trajectories three ways:
+//     through the waypoints without stopping (at 0.9 of the speed limit times the cosine of
+//     the turn there), the same at half that speed, and stopping at every waypoint; straight
+//     runs long enough cruise at 0.9 of the limit between a speed-up and a slow-down piece.
+//     The yaw turns to the target's view while flying, at a constant rate per metre. The
+//     fastest of the three that the strict rule finds clear is kept (passes bend the path at
+//     waypoints, and doors leave the inflated vehicle centimetres of play), and the best by
+//     gain per second of the actual trajectory is returned. The runner re-checks it against
+//     every new map.
 //  Paths and viewpoints keep to `view_z_min` and above (from a lower start they climb).
 //
 // Thread-safety: plan() is const (OpenMP inside the scoring only).
