@@ -123,6 +123,34 @@ bool pathTrajectory(const std::vector<Vec3>& way, double yaw0, double view_yaw,
 
 }  // namespace
 
+std::vector<const TargetCluster*> consideredTargets(const std::vector<TargetCluster>& clusters,
+                                                    const std::set<std::int64_t>& given_up,
+                                                    const Vec3& from, const GlobalConfig& config) {
+  std::vector<const TargetCluster*> targets;
+  for (const TargetCluster& c : clusters)
+    if (!given_up.count(c.key()) &&
+        (c.centroid - from).cwiseAbs().maxCoeff() < config.search_radius - config.view_distance_max)
+      targets.push_back(&c);
+  std::stable_sort(targets.begin(), targets.end(),
+                   [&](const TargetCluster* a, const TargetCluster* b) {
+                     return (a->centroid - from).squaredNorm() < (b->centroid - from).squaredNorm();
+                   });
+  const size_t cap = static_cast<size_t>(config.max_targets);
+  if (targets.size() <= cap) return targets;
+  size_t of_kind[2] = {0, 0};
+  for (const TargetCluster* c : targets) ++of_kind[c->kind];
+  size_t quota[2] = {std::min(of_kind[0], cap / 2), std::min(of_kind[1], cap / 2)};
+  const int spare = quota[0] < cap / 2 ? 1 : 0;  // the kind that takes the spare places
+  quota[spare] = std::min(of_kind[spare], cap - quota[1 - spare]);
+  std::vector<const TargetCluster*> kept;
+  for (const TargetCluster* c : targets)
+    if (quota[c->kind] > 0) {
+      --quota[c->kind];
+      kept.push_back(c);
+    }
+  return kept;
+}
+
 GlobalPlanner::GlobalPlanner(const GlobalConfig& config, const FeasibilityChecker& checker,
                              const LatticeConfig& lattice, const Planner& planner)
     : config_(config), checker_(checker), lattice_(lattice), planner_(planner) {}
@@ -155,18 +183,8 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     yaw = end.yaw;
   }
 
-  // The targets: not given up, the nearest max_targets by straight-line distance.
-  std::vector<const TargetCluster*> targets;
-  for (const TargetCluster& c : clusters)
-    if (!given_up.count(c.key()) && (c.centroid - p_rest).cwiseAbs().maxCoeff() <
-                                        config_.search_radius - config_.view_distance_max)
-      targets.push_back(&c);
-  std::stable_sort(
-      targets.begin(), targets.end(), [&](const TargetCluster* a, const TargetCluster* b) {
-        return (a->centroid - p_rest).squaredNorm() < (b->centroid - p_rest).squaredNorm();
-      });
-  if (targets.size() > static_cast<size_t>(config_.max_targets))
-    targets.resize(static_cast<size_t>(config_.max_targets));
+  std::vector<const TargetCluster*> targets =
+      consideredTargets(clusters, given_up, p_rest, config_);
   if (targets.empty()) return out;
 
   // 2. The box: start and the targets with their viewpoints, in the altitude band; targets

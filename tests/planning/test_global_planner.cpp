@@ -154,5 +154,42 @@ TEST(GlobalPlanner, FromAMovingStateItStopsFirst) {
   EXPECT_LT(stop.sample(stop.duration).v.norm(), 1e-6);
 }
 
+// A room full of thermal targets nearer than the frontiers beyond it: with room for four
+// targets, the nearest four alone would all be thermal ones; half the places are kept for
+// each kind, the spare ones go to the kind that has more, and the order stays nearest first.
+TEST(GlobalPlanner, NearThermalTargetsDoNotHideFarFrontiers) {
+  GlobalConfig c;
+  c.max_targets = 4;
+  std::vector<TargetCluster> clusters;
+  auto add = [&](TargetCluster::Kind kind, int bin, double x) {
+    TargetCluster t;
+    t.kind = kind;
+    t.bin = bin;
+    t.centroid = Vec3(x, 0.0, 1.0);
+    t.cells = 50;
+    clusters.push_back(t);
+  };
+  for (int k = 0; k < 10; ++k) add(TargetCluster::kThermal, 100 + k, 1.0 + 0.1 * k);
+  add(TargetCluster::kFrontier, 1, 9.0);
+  add(TargetCluster::kFrontier, 2, 8.0);
+  add(TargetCluster::kFrontier, 3, 7.0);
+  auto bins = [](const std::vector<const TargetCluster*>& t) {
+    std::vector<std::int64_t> b;
+    for (const TargetCluster* c : t) b.push_back(c->bin);
+    return b;
+  };
+  const Vec3 from = Vec3::Zero();
+  EXPECT_EQ(bins(consideredTargets(clusters, {}, from, c)),
+            (std::vector<std::int64_t>{100, 101, 3, 2}));
+  // One frontier left (two given up): it and three thermal targets.
+  const std::set<std::int64_t> given_up = {clusters[11].key(), clusters[12].key()};
+  EXPECT_EQ(bins(consideredTargets(clusters, given_up, from, c)),
+            (std::vector<std::int64_t>{100, 101, 102, 1}));
+  // Room for all: all, nearest first.
+  c.max_targets = 64;
+  EXPECT_EQ(consideredTargets(clusters, {}, from, c).size(), clusters.size());
+  EXPECT_EQ(consideredTargets(clusters, {}, from, c).back()->bin, 1);
+}
+
 }  // namespace
 }  // namespace mmx

@@ -97,7 +97,8 @@ struct GlobalConfig {
             "they climb): low flight among furniture is left to the local planner");
     v.field("viewpoints_per_target", viewpoints_per_target, "viewpoints scored per target",
             Range::closed(1, 64));
-    v.field("max_targets", max_targets, "targets considered per global plan (the nearest)",
+    v.field("max_targets", max_targets,
+            "targets considered per global plan (the nearest, half of each kind)",
             Range::closed(1, 4096));
     v.field("search_radius", search_radius, "half-size of the box searched for paths (m)",
             Range::positive());
@@ -121,6 +122,14 @@ struct GlobalPlan {
   int targets = 0;           // clusters considered
   int reachable = 0;         // of them, with a scored viewpoint
 };
+
+/// The clusters one global plan considers: those not in `given_up` within search_radius -
+/// view_distance_max of `from` (per axis), nearest first by straight-line distance, at most
+/// max_targets of them, half of the places for each kind (the rest to the other kind where a
+/// kind has fewer): a room full of small thermal targets must not hide the frontiers beyond it.
+std::vector<const TargetCluster*> consideredTargets(const std::vector<TargetCluster>& clusters,
+                                                    const std::set<std::int64_t>& given_up,
+                                                    const Vec3& from, const GlobalConfig& config);
 
 class GlobalPlanner {
  public:
