@@ -326,6 +326,15 @@ void ViewGain::thermalBeam(const MapView& map, const Vec3& o, const Vec3& d, dou
   }
 }
 
+bool ViewGain::inView(const Isometry3& T_world_body, const Vec3& point, bool thermal) const {
+  const CameraConfig& c = thermal ? thermal_ : tof_;
+  const Vec3 p = (T_world_body * (thermal ? T_body_thermal_ : T_body_tof_)).inverse() * point;
+  int u, v;
+  const double r = p.norm();
+  return (thermal ? thermal_model_ : tof_model_).project(p, u, v) && r >= c.min_range &&
+         r <= c.max_range;
+}
+
 GainTerms ViewGain::score(const MapView& map, const Isometry3& T_world_body, ViewScratch& s,
                           ViewMarks* marks) const {
   GainTerms g;

@@ -321,7 +321,14 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       });
       if (!sight) continue;
       const Vec3 to = c - p;
-      viewpoints.push_back({static_cast<int>(t), i, std::atan2(to.y(), to.x()), d});
+      const double view_yaw = std::atan2(to.y(), to.x());
+      // The camera the target is for (thermal targets: the thermal camera, frontiers: the ToF
+      // camera) must have its centroid in the image, facing it: a level camera sees a person
+      // on the floor only from low or far.
+      if (!planner_.viewGain().inView(poseFromXyzYaw(p, view_yaw), c,
+                                      targets[t]->kind == TargetCluster::kThermal))
+        continue;
+      viewpoints.push_back({static_cast<int>(t), i, view_yaw, d});
       ++taken;
     }
   }

@@ -468,8 +468,14 @@ PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits)
   // of position error. Speed, acceleration and yaw rate must stay within the limits; jerk
   // and yaw acceleration within what the vehicle tracks well, unless no stop does that.
   // Taken: the shortest stop meeting both (free end first), else the stop within the limits
-  // that is gentlest, else the one nearest the limits (a start already past them).
-  constexpr double kOk = 1.0 - 2e-3;
+  // that is gentlest, else the one nearest the limits (a start already past them). A start on
+  // a limit (a minimum-duration primitive runs at its limits) cannot get strictly inside
+  // them, so there a stop is within the limits when it never exceeds the start's own ratio,
+  // and the tracking bounds still choose among such stops.
+  const double start_ratio =
+      std::max({start.v.norm() / limits.max_speed, start.a.norm() / limits.max_accel,
+                std::abs(start.yaw_rate) / limits.max_yaw_rate});
+  const double kOk = std::max(1.0 - 2e-3, start_ratio + 1e-9);
   PolyPiece best_hard, best_soft;
   StopRatios hard_of_best, soft_of_best;
   for (int family = 0; family < 2; ++family) {

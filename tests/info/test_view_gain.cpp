@@ -152,6 +152,28 @@ TEST(ViewGain, NoInformationInAKnownWorldAndSomeInAnUnknownOne) {
   EXPECT_EQ(known.m_z_given_o, 0.0);
 }
 
+// inView against the cameras' geometry (level mounts, Table II): straight ahead within range
+// is seen by both, beyond 2.5 m only by the ToF camera, beyond 5 m by neither; behind, never;
+// 20 degrees below the axis only by the ToF camera (half fields of view 26.5 and 17.3 deg).
+TEST(ViewGain, InViewFollowsEachCamerasFieldOfViewAndRange) {
+  const ViewGain gain(ViewGainConfig{}, CameraConfig::tofDefaults(),
+                      CameraConfig::thermalDefaults());
+  const Isometry3 pose = poseFromXyzYaw(Vec3(1, 2, 1.2), 0.5);
+  const Vec3 ahead(std::cos(0.5), std::sin(0.5), 0.0);
+  for (const bool thermal : {false, true}) {
+    EXPECT_TRUE(gain.inView(pose, Vec3(1, 2, 1.2) + 2.0 * ahead, thermal));
+    EXPECT_FALSE(gain.inView(pose, Vec3(1, 2, 1.2) - 2.0 * ahead, thermal));
+    EXPECT_FALSE(gain.inView(pose, Vec3(1, 2, 1.2) + 5.5 * ahead, thermal));
+  }
+  EXPECT_TRUE(gain.inView(pose, Vec3(1, 2, 1.2) + 4.0 * ahead, false));
+  EXPECT_FALSE(gain.inView(pose, Vec3(1, 2, 1.2) + 4.0 * ahead, true));
+  const double down = 20.0 * kPi / 180.0;
+  const Vec3 low =
+      Vec3(1, 2, 1.2) + 2.0 * (std::cos(down) * ahead - std::sin(down) * Vec3::UnitZ());
+  EXPECT_TRUE(gain.inView(pose, low, false));
+  EXPECT_FALSE(gain.inView(pose, low, true));
+}
+
 TEST(ViewGain, CountOnceCreditsARepeatedViewNothing) {
   SyntheticMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 30));
   map.fill(Vec3(2.0, -9, -9), Vec3(9, 9, 9), 0.97, 1.0);  // a wall at x = 2 never seen warm

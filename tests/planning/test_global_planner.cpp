@@ -79,6 +79,9 @@ TEST(GlobalPlanner, ThroughTheCorridorClearByBruteForceWithinLimits) {
   const Vec3 to = Fixture::farTarget()[0].centroid - end.p;
   EXPECT_NEAR(std::remainder(end.yaw - std::atan2(to.y(), to.x()), 2 * kPi), 0.0, 1e-6);
   EXPECT_GE(plan.path_length, 4.0);
+  // The frontier's camera (ToF) has the target in its image from the viewpoint.
+  EXPECT_TRUE(f.planner.viewGain().inView(poseFromXyzYaw(end.p, end.yaw),
+                                          Fixture::farTarget()[0].centroid, false));
 
   // The whole map as a local grid: the brute-force reference of the clearance.
   LocalBlockedGrid all;

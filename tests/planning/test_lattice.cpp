@@ -306,5 +306,40 @@ TEST(EmergencyStop, SlowsATurnInsteadOfReversingIt) {
   EXPECT_LT(distance, 2.0 * bound);
 }
 
+// From a start on a limit no stop gets strictly inside the limits (the stop starts at the
+// start's own ratio); such a stop is accepted when it never exceeds that ratio, and the jerk
+// and yaw-acceleration bounds the vehicle tracks still choose among them (before, any stop
+// from there counted as past the limits and the bounds were not applied). Starts: cruising
+// at max_speed while turning at max_yaw_rate; accelerating at max_accel with the yaw
+// accelerating.
+TEST(EmergencyStop, FromAStartOnTheLimitsKeepsTheTrackingBounds) {
+  const MotionLimits limits;
+  FlatState cruise;
+  cruise.p = Vec3(2.0, 1.0, 1.2);
+  cruise.v = Vec3(0.0, limits.max_speed, 0.0);
+  cruise.yaw = 1.0;
+  cruise.yaw_rate = limits.max_yaw_rate;
+  FlatState speeding_up = cruise;
+  speeding_up.v = Vec3(0.3, 0.3, 0.0);
+  speeding_up.a = Vec3(limits.max_accel, 0.0, 0.0);
+  speeding_up.yaw_rate = 0.5;
+  speeding_up.yaw_acc = 1.5;
+  for (const FlatState& s : {cruise, speeding_up}) {
+    const PolyPiece stop = emergencyStopPiece(s, limits);
+    EXPECT_LE(limitRatio(stop, limits, 512), 1.0 + 1e-6);
+    double jerk = 0.0, yaw_acc = 0.0;
+    for (int k = 0; k <= 512; ++k) {
+      const FlatState x = stop.sample(stop.duration * k / 512);
+      jerk = std::max(jerk, x.j.norm());
+      yaw_acc = std::max(yaw_acc, std::abs(x.yaw_acc));
+    }
+    EXPECT_LE(jerk, 40.0 + 1e-9);
+    EXPECT_LE(yaw_acc, 4.0 + 1e-9);
+    const FlatState end = stop.sample(stop.duration);
+    EXPECT_LT(end.v.norm(), 1e-9);
+    EXPECT_LT(std::abs(end.yaw_rate), 1e-9);
+  }
+}
+
 }  // namespace
 }  // namespace mmx

@@ -182,6 +182,10 @@ class ViewGain {
   GainTerms score(const MapView& map, const Isometry3& T_world_body, ViewScratch& scratch,
                   ViewMarks* marks = nullptr) const;
 
+  /// Whether `point` (world) is in the image of the thermal camera (else the ToF camera) of a
+  /// body pose and within that camera's range.
+  bool inView(const Isometry3& T_world_body, const Vec3& point, bool thermal) const;
+
   const ViewGainConfig& config() const { return config_; }
   int numTofBeams() const { return static_cast<int>(tof_rays_.size()); }
   int numThermalBeams() const { return static_cast<int>(thermal_rays_.size()); }
