@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "mmx/experiment/io.hpp"
+#include "mmx/info/view_gain.hpp"
 #include "mmx/map/grid.hpp"
 #include "mmx/map/ground_truth.hpp"
 #include "mmx/scene/scene.hpp"
@@ -368,8 +369,9 @@ void judgeUnits(double height, double& factor, std::string& units) {
 
 struct Occupancy {
   GridGeometry g;
-  std::vector<std::uint8_t> occ;  // surface cells
-  std::vector<std::uint8_t> src;  // cells of heat sources
+  std::vector<std::uint8_t> occ;                        // surface cells
+  std::vector<std::uint8_t> src;                        // cells of heat sources
+  std::vector<std::vector<std::int64_t>> source_cells;  // per labelled source
   bool at(int x, int y, int z) const {
     return g.inside(Vec3i(x, y, z)) && occ[static_cast<std::size_t>(g.index(x, y, z))];
   }
@@ -393,6 +395,7 @@ Occupancy voxelize(const Scene& scene, double cell) {
   for (std::int64_t i : gt.cells) o.occ[static_cast<std::size_t>(i)] = 1;
   for (const auto& cells : gt.source_cells)
     for (std::int64_t i : cells) o.src[static_cast<std::size_t>(i)] = 1;
+  o.source_cells = gt.source_cells;
   return o;
 }
 
@@ -954,6 +957,80 @@ void suggestPoses(const Scene& scene, const Occupancy& occ, const ExperimentConf
   r.lying_spots = floorSpots(scene, occ, Posture::kLying, opt);
 }
 
+// How much of each labelled source the thermal camera can see from anywhere the vehicle may
+// fly: the share of the source's surface cells that the camera sees from some pose of a
+// 0.25 m lattice in the altitude band (feasibility.z_min..z_max), inside the scene and at
+// least the vehicle's collision radius plus safety margin from every surface, facing the
+// cell (level body, the thermal camera's mount), within its range and field of view, with
+// the first hit of the ray to the cell's centre inside that cell. A run's known share of a
+// source (summary.json sources[].known_fraction) cannot exceed it, so a source whose share
+// is below metrics.source_confidence_fraction can never be "found".
+void measureSourceVisibility(const Scene& scene, const Occupancy& occ,
+                             const ExperimentConfig& config, SceneReport& r) {
+  const std::vector<SourceInfo>& sources = scene.sources();
+  if (sources.empty()) return;
+  const double spacing = 0.25;
+  const double clearance = config.vehicle.collision_radius + config.feasibility.safety_margin;
+  const double z_lo = std::max(config.feasibility.z_min, r.fixed_min.z());
+  const double z_hi = std::min(config.feasibility.z_max, r.fixed_max.z());
+  std::vector<Vec3> poses;
+  for (double z = z_lo; z <= z_hi + 1e-9; z += spacing)
+    for (double y = r.fixed_min.y(); y <= r.fixed_max.y(); y += spacing)
+      for (double x = r.fixed_min.x(); x <= r.fixed_max.x(); x += spacing) {
+        const Vec3 p(x, y, z);
+        if (scene.distanceToSurface(p, 2.0 * clearance) >= clearance && inside(scene, p))
+          poses.push_back(p);
+      }
+  const ViewGain camera(ViewGainConfig{}, config.sensors.tof, config.sensors.thermal);
+  const Isometry3 body_to_thermal = bodyToCamera(config.sensors.thermal);
+  const double range = config.sensors.thermal.max_range;
+  const double half = 0.5 * occ.g.resolution + 1e-6;
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    SourceVisibility v;
+    v.name = sources[s].name;
+    v.kind = sources[s].kind;
+    const std::vector<std::int64_t>& cells =
+        s < occ.source_cells.size() ? occ.source_cells[s] : std::vector<std::int64_t>{};
+    v.cells = static_cast<int>(cells.size());
+    int seen = 0;
+    // Rays to the cell's centre and to 8 points near its corners: a cell the surface only
+    // crosses near an edge is seen by some pixel although the ray to its centre is blocked.
+    const double q = 0.35 * occ.g.resolution;
+    std::vector<Vec3> aims = {Vec3::Zero()};
+    for (int k = 0; k < 8; ++k) aims.emplace_back(k & 1 ? q : -q, k & 2 ? q : -q, k & 4 ? q : -q);
+    for (const std::int64_t i : cells) {
+      const Vec3 c = occ.g.center(occ.g.coords(i));
+      bool visible = false;
+      for (const Vec3& p : poses) {
+        const Vec3 to = c - p;
+        if (to.squaredNorm() > (range + 0.3) * (range + 0.3)) continue;
+        const Isometry3 body = poseFromXyzYaw(p, std::atan2(to.y(), to.x()));
+        if (!camera.inView(body, c, true)) continue;
+        const Vec3 o = (body * body_to_thermal).translation();
+        for (const Vec3& aim : aims) {
+          const Vec3 target = c + aim;
+          const double d = (target - o).norm();
+          const RayHit h = scene.intersect(o, (target - o) / d, 0.0, d + 2.0 * half);
+          if (h.hit && ((h.point - c).cwiseAbs().array() <= half).all()) {
+            visible = true;
+            break;
+          }
+        }
+        if (visible) break;
+      }
+      seen += visible;
+    }
+    v.visible_fraction = cells.empty() ? 0.0 : static_cast<double>(seen) / cells.size();
+    r.sources.push_back(v);
+    if (!cells.empty() && v.visible_fraction < config.metrics.source_confidence_fraction)
+      r.notes.push_back(
+          v.name + ": the thermal camera can see " + num(100.0 * v.visible_fraction, 0) +
+          " % of its cells from the flight band (" + num(z_lo, 2) + ".." + num(z_hi, 2) +
+          " m), less than "
+          "metrics.source_confidence_fraction: no run can find it");
+  }
+}
+
 }  // namespace
 
 SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOptions& opt,
@@ -980,6 +1057,7 @@ SceneReport analyseScene(const ExperimentConfig& config, const SceneReportOption
   const Occupancy occ = voxelize(fixed_scene, opt.cell);
 
   suggestPoses(fixed_scene, occ, config, opt, r);
+  measureSourceVisibility(fixed_scene, occ, config, r);
 
   std::error_code ec;
   fs::create_directories(out_dir, ec);
@@ -1027,6 +1105,13 @@ std::string sceneReportJson(const SceneReport& r) {
   j["start_poses"] = spotsJson(r.start_poses);
   j["standing_person_spots"] = spotsJson(r.standing_spots);
   j["lying_person_spots"] = spotsJson(r.lying_spots);
+  nlohmann::json sources = nlohmann::json::array();
+  for (const SourceVisibility& v : r.sources)
+    sources.push_back({{"name", v.name},
+                       {"kind", v.kind},
+                       {"cells", v.cells},
+                       {"visible_fraction", v.visible_fraction}});
+  j["sources"] = sources;
   j["warnings"] = r.warnings;
   j["notes"] = r.notes;
   j["files"] = r.images;
@@ -1081,6 +1166,12 @@ std::string formatSceneReport(const SceneReport& r) {
   for (const SceneSpot& p : r.lying_spots)
     s << "  " << vec(p.position) << " yaw " << num(p.yaw_deg, 0);
   s << (r.lying_spots.empty() ? "  none\n" : "\n");
+  if (!r.sources.empty()) {
+    s << "  sources       share of the cells the thermal camera can see from the flight band:\n";
+    for (const SourceVisibility& v : r.sources)
+      s << "                  " << v.name << " (" << v.kind << ", " << v.cells
+        << " cells): " << num(100.0 * v.visible_fraction, 0) << " %\n";
+  }
   for (const std::string& w : r.warnings) s << "  warning: " << w << "\n";
   for (const std::string& n : r.notes) s << "  note: " << n << "\n";
   s << "  wrote        ";

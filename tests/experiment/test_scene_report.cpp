@@ -180,5 +180,38 @@ TEST(SceneReport, ARightMeshKeepsItsTransform) {
   EXPECT_EQ(r.colour_source, "vertex colours");
 }
 
+// The share of each labelled source the thermal camera can see from the flight band: a
+// standing person in the open is seen nearly all round (its soles on the floor are not); a
+// warm box sealed inside the cabinet is never seen, and the report says it cannot be found.
+TEST(SceneReport, SourceVisibilityFromTheFlightBand) {
+  const fs::path dir = test::tempDir("scene_report_sources", true);
+  const std::string mesh = (dir / "room.ply").string();
+  writeMeshPly(mesh, room());
+  ExperimentConfig c = configFor(mesh);
+  HeatSourceConfig person;
+  person.name = "person_in_the_open";
+  person.position = Vec3(5.0, 3.0, 0.0);
+  HeatSourceConfig sealed;
+  sealed.name = "box_in_the_cabinet";
+  sealed.kind = "machine";
+  sealed.shape = HeatSourceConfig::Shape::kBox;
+  sealed.position = Vec3(7.0, 4.75, 1.0);
+  sealed.size = Vec3(0.3, 0.3, 0.3);
+  c.scene.heat_sources = {person, sealed};
+  const SceneReport r = analyseScene(c, SceneReportOptions(), (dir / "out").string());
+  ASSERT_EQ(r.sources.size(), 2u);
+  EXPECT_EQ(r.sources[0].name, "person_in_the_open");
+  EXPECT_GT(r.sources[0].cells, 100);
+  EXPECT_GT(r.sources[0].visible_fraction, 0.8);
+  EXPECT_LT(r.sources[0].visible_fraction, 1.0);
+  EXPECT_GT(r.sources[1].cells, 10);
+  EXPECT_EQ(r.sources[1].visible_fraction, 0.0);
+  bool noted = false;
+  for (const std::string& n : r.notes) noted |= n.rfind("box_in_the_cabinet:", 0) == 0;
+  EXPECT_TRUE(noted);
+  const nlohmann::json j = nlohmann::json::parse(sceneReportJson(r));
+  EXPECT_EQ(j["sources"][1]["visible_fraction"], 0.0);
+}
+
 }  // namespace
 }  // namespace mmx

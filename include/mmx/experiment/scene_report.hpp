@@ -35,6 +35,13 @@ struct PlaneAxis {
   double area_share = 0.0;      // share of the mesh area within 15 deg of it (either facing)
 };
 
+/// How much of a labelled source the thermal camera can see from the flight band.
+struct SourceVisibility {
+  std::string name, kind;
+  int cells = 0;                  // its surface cells (the report's 0.1 m grid)
+  double visible_fraction = 0.0;  // of them, seen from some allowed pose
+};
+
 struct SceneReport {
   // As loaded with the config (the frame a run would use).
   std::string mesh;
@@ -63,7 +70,8 @@ struct SceneReport {
   Vec3 configured_start = Vec3::Zero();     // run.start_position (taken in the corrected frame)
   double configured_start_clearance = 0.0;  // its distance to the nearest surface (m)
   std::vector<SceneSpot> start_poses, standing_spots, lying_spots;
-  std::vector<std::string> images;  // written files
+  std::vector<SourceVisibility> sources;  // labelled sources (scene.heat_sources*)
+  std::vector<std::string> images;        // written files
 };
 
 /// Loads and measures the scene of `config`, writes top.png, side.png and scene.json into
