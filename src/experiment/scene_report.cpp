@@ -962,9 +962,10 @@ void suggestPoses(const Scene& scene, const Occupancy& occ, const ExperimentConf
 // 0.25 m lattice in the altitude band (feasibility.z_min..z_max), inside the scene and at
 // least the vehicle's collision radius plus safety margin from every surface, facing the
 // cell (level body, the thermal camera's mount), within its range and field of view, with
-// the first hit of the ray to the cell's centre inside that cell. A run's known share of a
-// source (summary.json sources[].known_fraction) cannot exceed it, so a source whose share
-// is below metrics.source_confidence_fraction can never be "found".
+// the first hit of a ray to the cell inside that cell. An estimate of the most a run's known
+// share of the source (summary.json sources[].known_fraction) can reach (a finer lattice of
+// poses could see a little more): a source below metrics.source_confidence_fraction cannot
+// be "found".
 void measureSourceVisibility(const Scene& scene, const Occupancy& occ,
                              const ExperimentConfig& config, SceneReport& r) {
   const std::vector<SourceInfo>& sources = scene.sources();
