@@ -68,9 +68,8 @@ bool segmentRun(const FlatState& a, const FlatState& b, const MotionLimits& limi
 // matters for mapping only, and a turn in place would add its time). `through` > 0: the
 // vehicle passes interior waypoints without stopping, at `through` x kCruiseShare of the speed
 // limit times the cosine of the turn there (none for 90 degrees and more), along the turn's
-// bisector; the
-// speeds are lowered where the segments are too short to reach them at 40 % of the
-// acceleration limit. Such pieces leave the straight segments, so the caller checks the
+// bisector; the speeds are lowered where the segments are too short to reach them at 40 % of
+// the acceleration limit. Such pieces leave the straight segments, so the caller checks the
 // trajectory; otherwise the vehicle stops at every waypoint and keeps to the segments.
 bool pathTrajectory(const std::vector<Vec3>& way, double yaw0, double view_yaw,
                     const MotionLimits& limits, double through, Trajectory& out) {
