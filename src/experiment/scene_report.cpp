@@ -986,19 +986,20 @@ void measureSourceVisibility(const Scene& scene, const Occupancy& occ,
   const Isometry3 body_to_thermal = bodyToCamera(config.sensors.thermal);
   const double range = config.sensors.thermal.max_range;
   const double half = 0.5 * occ.g.resolution + 1e-6;
+  // Rays to the cell's centre and to 8 points near its corners: a cell the surface only
+  // crosses near an edge is seen by some pixel although the ray to its centre is blocked.
+  const double q = 0.35 * occ.g.resolution;
+  std::vector<Vec3> aims = {Vec3::Zero()};
+  for (int k = 0; k < 8; ++k) aims.emplace_back(k & 1 ? q : -q, k & 2 ? q : -q, k & 4 ? q : -q);
   for (std::size_t s = 0; s < sources.size(); ++s) {
     SourceVisibility v;
     v.name = sources[s].name;
     v.kind = sources[s].kind;
+    static const std::vector<std::int64_t> kNone;  // a source without triangles
     const std::vector<std::int64_t>& cells =
-        s < occ.source_cells.size() ? occ.source_cells[s] : std::vector<std::int64_t>{};
+        s < occ.source_cells.size() ? occ.source_cells[s] : kNone;
     v.cells = static_cast<int>(cells.size());
     int seen = 0;
-    // Rays to the cell's centre and to 8 points near its corners: a cell the surface only
-    // crosses near an edge is seen by some pixel although the ray to its centre is blocked.
-    const double q = 0.35 * occ.g.resolution;
-    std::vector<Vec3> aims = {Vec3::Zero()};
-    for (int k = 0; k < 8; ++k) aims.emplace_back(k & 1 ? q : -q, k & 2 ? q : -q, k & 4 ? q : -q);
     for (const std::int64_t i : cells) {
       const Vec3 c = occ.g.center(occ.g.coords(i));
       bool visible = false;

@@ -395,6 +395,8 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     Trajectory t;
     bool clear = false;
     for (const double through : {1.0, 0.5, 0.0}) {
+      // Without an interior waypoint the three are the same trajectory: build and check it once.
+      if (through < 1.0 && way.size() <= 2) break;
       Trajectory path;
       if (!pathTrajectory(way, yaw, vp.yaw, limits, through, path)) continue;
       Trajectory whole = traj;

@@ -475,7 +475,7 @@ PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits)
   const double start_ratio =
       std::max({start.v.norm() / limits.max_speed, start.a.norm() / limits.max_accel,
                 std::abs(start.yaw_rate) / limits.max_yaw_rate});
-  const double kOk = std::max(1.0 - 2e-3, start_ratio + 1e-9);
+  const double ok_ratio = std::max(1.0 - 2e-3, start_ratio + 1e-9);
   PolyPiece best_hard, best_soft;
   StopRatios hard_of_best, soft_of_best;
   for (int family = 0; family < 2; ++family) {
@@ -490,8 +490,8 @@ PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits)
         piece.coeffs[3] = yaw;
       }
       const StopRatios r = stopRatios(piece, limits);
-      if (r.hard <= kOk && r.soft <= 1.0) return piece;
-      if (r.hard <= kOk && r.soft < soft_of_best.soft) {
+      if (r.hard <= ok_ratio && r.soft <= 1.0) return piece;
+      if (r.hard <= ok_ratio && r.soft < soft_of_best.soft) {
         soft_of_best = r;
         best_soft = piece;
       }
@@ -501,7 +501,7 @@ PolyPiece emergencyStopPiece(const FlatState& start, const MotionLimits& limits)
       }
     }
   }
-  return soft_of_best.hard <= kOk ? best_soft : best_hard;
+  return soft_of_best.hard <= ok_ratio ? best_soft : best_hard;
 }
 
 void appendEdgeSamples(const PolyPiece& piece, double max_speed, double spacing, bool include_start,
