@@ -726,6 +726,7 @@ void Run::writeSummary() {
     const SourceInfo& s = scene_.sources()[i];
     const double first = i < m.source_first_observed.size() ? m.source_first_observed[i] : NAN;
     const double fraction = i < m.source_fraction.size() ? m.source_fraction[i] : NAN;
+    const double seen = i < m.source_seen_fraction.size() ? m.source_seen_fraction[i] : NAN;
     sources.push_back(
         {{"name", s.name},
          {"kind", s.kind},
@@ -733,7 +734,8 @@ void Run::writeSummary() {
          {"cells",
           i < tracker_.truth().source_cells.size() ? tracker_.truth().source_cells[i].size() : 0},
          {"first_found_t", orNull(first)},
-         {"known_fraction", orNull(fraction)}});
+         {"known_fraction", orNull(fraction)},
+         {"seen_fraction", orNull(seen)}});
   }
   j["sources"] = sources;
   j["scene"] = {

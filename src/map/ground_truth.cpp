@@ -162,6 +162,7 @@ GroundTruth voxelizeSurface(const GridGeometry& g, const std::vector<Vec3f>& ver
 GroundTruthTracker::GroundTruthTracker(GroundTruth truth, const MetricsConfig& config)
     : truth_(std::move(truth)), config_(config) {
   metrics_.source_fraction.assign(truth_.source_cells.size(), 0.0);
+  metrics_.source_seen_fraction.assign(truth_.source_cells.size(), 0.0);
   metrics_.source_first_observed.assign(truth_.source_cells.size(),
                                         std::numeric_limits<double>::quiet_NaN());
 }
@@ -234,15 +235,17 @@ const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
 
   for (std::size_t s = 0; s < truth_.source_cells.size(); ++s) {
     const std::vector<std::int64_t>& cells = source_cell_at_[s];
-    std::int64_t known = 0;
+    std::int64_t known = 0, seen = 0;
     for (const std::int64_t at : cells) {
       int o;
       const CellBlock& b = cellAt(at, o);
       known += temperatureKnown(b, o);
+      seen += (b.flags[o] & VoxelMap::kTemperature) != 0;
     }
-    const double fraction =
-        cells.empty() ? 0.0 : static_cast<double>(known) / static_cast<double>(cells.size());
+    const double n_cells = static_cast<double>(std::max<std::size_t>(cells.size(), 1));
+    const double fraction = static_cast<double>(known) / n_cells;
     metrics_.source_fraction[s] = fraction;
+    metrics_.source_seen_fraction[s] = static_cast<double>(seen) / n_cells;
     if (std::isnan(metrics_.source_first_observed[s]) && !cells.empty() &&
         fraction >= config_.source_confidence_fraction)
       metrics_.source_first_observed[s] = t;

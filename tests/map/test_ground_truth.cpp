@@ -193,7 +193,7 @@ TEST(Metrics, KnownAnswersOnTheHotWall) {
     const MapMetrics& mk = tracker.update(map, t);
 
     // Brute-force counts from the definitions.
-    std::int64_t occ = 0, known = 0, est = 0, src_known = 0;
+    std::int64_t occ = 0, known = 0, est = 0, src_known = 0, src_seen = 0;
     double se = 0;
     for (std::size_t q = 0; q < gt.cells.size(); ++q) {
       const std::int64_t i = gt.cells[q];
@@ -205,8 +205,10 @@ TEST(Metrics, KnownAnswersOnTheHotWall) {
         se += std::pow(static_cast<double>(map.thermalMean(i)) - gt.temperature[q], 2);
       }
     }
-    for (const std::int64_t i : gt.source_cells[0])
+    for (const std::int64_t i : gt.source_cells[0]) {
       src_known += map.hasTemperature(i) && map.thermalVariance(i) < 0.1f;
+      src_seen += map.hasTemperature(i);
+    }
     const double n = static_cast<double>(gt.cells.size());
     EXPECT_DOUBLE_EQ(mk.surface_coverage, occ / n);
     EXPECT_DOUBLE_EQ(mk.thermal_coverage, known / n);
@@ -214,6 +216,10 @@ TEST(Metrics, KnownAnswersOnTheHotWall) {
     EXPECT_NEAR(mk.thermal_rmse, std::sqrt(se / est), 1e-9);
     const double fraction = static_cast<double>(src_known) / gt.source_cells[0].size();
     EXPECT_DOUBLE_EQ(mk.source_fraction[0], fraction);
+    EXPECT_DOUBLE_EQ(mk.source_seen_fraction[0],
+                     static_cast<double>(src_seen) / gt.source_cells[0].size());
+    EXPECT_GE(mk.source_seen_fraction[0], mk.source_fraction[0]);
+    EXPECT_EQ(mk.source_seen_fraction[1], 0.0);  // never in view
     if (std::isnan(first) && fraction >= 0.8) first = t;
     EXPECT_TRUE(std::isnan(mk.source_first_observed[1]));  // never in view
   }

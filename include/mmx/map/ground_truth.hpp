@@ -76,6 +76,9 @@ struct MapMetrics {
   double thermal_nees = std::numeric_limits<double>::quiet_NaN();
   std::int64_t estimated_cells = 0;     // surface cells with a temperature estimate
   std::vector<double> source_fraction;  // per source: share of its cells with known temperature
+  // per source: share of its cells with a temperature estimate (seen by the thermal camera at
+  // least once, known or not)
+  std::vector<double> source_seen_fraction;
   std::vector<double> source_first_observed;  // per source: time first observed with
                                               // confidence (s), NaN until then
 };
