@@ -406,12 +406,15 @@ void Run::sense(double t) {
 void Run::integrate(double t) {
   {
     StageTimer timer(times_.map);
+    // Incremental consumers take in each update's changed cells.
     map_.integrate(depth_, &heat_);
     if (global_) frontiers_.update(map_);
+    tracker_.absorb(map_);
     // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
     if (config_.run.mark_vehicle_free) {
       map_.markFree(quad_.state().p, contact_axes_);
       if (global_) frontiers_.update(map_);
+      tracker_.absorb(map_);
     }
     map_recorder_->sample(map_, t);
   }

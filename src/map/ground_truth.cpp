@@ -159,12 +159,64 @@ GroundTruth voxelizeSurface(const GridGeometry& g, const std::vector<Vec3f>& ver
   return gt;
 }
 
+namespace {
+
+// Fibonacci hashing of a cell index to one of 2^(64 - shift) slots.
+std::size_t slotOf(std::int64_t i, int shift) {
+  return static_cast<std::size_t>((static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull) >> shift);
+}
+
+}  // namespace
+
 GroundTruthTracker::GroundTruthTracker(GroundTruth truth, const MetricsConfig& config)
     : truth_(std::move(truth)), config_(config) {
-  metrics_.source_fraction.assign(truth_.source_cells.size(), 0.0);
-  metrics_.source_seen_fraction.assign(truth_.source_cells.size(), 0.0);
-  metrics_.source_first_observed.assign(truth_.source_cells.size(),
-                                        std::numeric_limits<double>::quiet_NaN());
+  const std::size_t n_sources = truth_.source_cells.size();
+  metrics_.source_fraction.assign(n_sources, 0.0);
+  metrics_.source_seen_fraction.assign(n_sources, 0.0);
+  metrics_.source_first_observed.assign(n_sources, std::numeric_limits<double>::quiet_NaN());
+  source_known_.assign(n_sources, 0);
+  source_seen_.assign(n_sources, 0);
+  // Which sources each truth cell belongs to (a cell where two sources touch is in both).
+  const std::size_t n = truth_.cells.size();
+  std::vector<std::int32_t> count(n + 1, 0);
+  std::vector<std::pair<std::size_t, std::int32_t>> pairs;
+  for (std::size_t s = 0; s < n_sources; ++s)
+    for (const std::int64_t i : truth_.source_cells[s]) {
+      const auto it = std::lower_bound(truth_.cells.begin(), truth_.cells.end(), i);
+      if (it == truth_.cells.end() || *it != i)
+        throw std::invalid_argument("GroundTruthTracker: a source cell is no surface cell");
+      pairs.push_back(
+          {static_cast<std::size_t>(it - truth_.cells.begin()), static_cast<std::int32_t>(s)});
+    }
+  std::sort(pairs.begin(), pairs.end());
+  source_begin_.assign(n + 1, 0);
+  for (const auto& ks : pairs) ++source_begin_[ks.first + 1];
+  for (std::size_t k = 0; k < n; ++k) source_begin_[k + 1] += source_begin_[k];
+  for (const auto& ks : pairs) source_of_.push_back(ks.second);
+  state_.assign(n, 0);
+  error2_.assign(n, 0.0);
+  nees_.assign(n, 0.0);
+  // A table at most half full: a changed cell is found (or not) in about one probe.
+  std::size_t cap = 16;
+  while (cap < 2 * n) cap *= 2;
+  slot_shift_ = 64;
+  for (std::size_t c = cap; c > 1; c >>= 1) --slot_shift_;
+  slot_key_.assign(cap, -1);
+  slot_cell_.assign(cap, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::size_t h = slotOf(truth_.cells[k], slot_shift_);
+    while (slot_key_[h] != -1) h = (h + 1) & (cap - 1);
+    slot_key_[h] = truth_.cells[k];
+    slot_cell_[h] = static_cast<std::int32_t>(k);
+  }
+}
+
+std::int64_t GroundTruthTracker::truthCellOf(std::int64_t i) const {
+  const std::size_t mask = slot_key_.size() - 1;
+  for (std::size_t h = slotOf(i, slot_shift_);; h = (h + 1) & mask) {
+    if (slot_key_[h] == i) return slot_cell_[h];
+    if (slot_key_[h] == -1) return -1;
+  }
 }
 
 namespace {
@@ -172,81 +224,107 @@ namespace {
 constexpr int kOffsetBits = 3 * CellBlock::kShift;
 constexpr std::int64_t kOffsetMask = CellBlock::kCells - 1;
 
+// A non-negative error term in integer units of 2^-32: the same value always gives the same
+// integer, so totals kept by adding and subtracting these are exact and order-free. Terms
+// beyond 2^90 (a variance near zero with a large error) are capped there.
+__int128 quanta(double x) {
+  if (!(x >= 0.0)) return 0;  // NaN: no estimate to speak of
+  return static_cast<__int128>(std::nearbyint(std::ldexp(std::min(x, 0x1p90), 32)));
+}
+
+double fromQuanta(__int128 q) { return std::ldexp(static_cast<double>(q), -32); }
+
 }  // namespace
 
 void GroundTruthTracker::locate(const VoxelMap& map) {
   const std::int64_t n_cells = map.numCells();
   const CellBlocks& blocks = map.blocks();
-  const auto at = [&](std::int64_t i) {
+  cell_at_.clear();
+  for (const std::int64_t i : truth_.cells) {
     if (i < 0 || i >= n_cells)
       throw std::invalid_argument("GroundTruthTracker: truth made on another grid");
     const Vec3i c = blocks.coords(i);
-    return blocks.blockOf(c.x(), c.y(), c.z()) << kOffsetBits |
-           CellBlock::offset(c.x(), c.y(), c.z());
-  };
-  cell_at_.clear();
-  for (const std::int64_t i : truth_.cells) cell_at_.push_back(at(i));
-  source_cell_at_.assign(truth_.source_cells.size(), {});
-  for (std::size_t s = 0; s < truth_.source_cells.size(); ++s)
-    for (const std::int64_t i : truth_.source_cells[s]) source_cell_at_[s].push_back(at(i));
+    cell_at_.push_back(blocks.blockOf(c.x(), c.y(), c.z()) << kOffsetBits |
+                       CellBlock::offset(c.x(), c.y(), c.z()));
+  }
   located_dims_ = map.geometry().dims;
 }
 
-const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
-  if (map.geometry().dims != located_dims_ || cell_at_.size() != truth_.cells.size()) locate(map);
-  const std::atomic<CellBlock*>* const table = map.blocks().table();
-  const float threshold = static_cast<float>(config_.thermal_variance_threshold);
-  const float occupied_log_odds = map.occupiedLogOdds();
-  // The cell stored at `at` (an unallocated block reads as the prior: unknown, no estimate).
-  const auto cellAt = [table](std::int64_t at, int& o) -> const CellBlock& {
-    o = static_cast<int>(at & kOffsetMask);
-    return *table[at >> kOffsetBits].load(std::memory_order_acquire);
-  };
-  auto temperatureKnown = [&](const CellBlock& b, int o) {
-    return (b.flags[o] & VoxelMap::kTemperature) && b.thermal_var[o] < threshold;
-  };
+void GroundTruthTracker::refresh(const VoxelMap& map, std::size_t k) {
+  // The cell as stored (an unallocated block reads as the prior: unknown, no estimate).
+  const std::int64_t at = cell_at_[k];
+  const int o = static_cast<int>(at & kOffsetMask);
+  const CellBlock& b = *map.blocks().table()[at >> kOffsetBits].load(std::memory_order_acquire);
+  std::uint8_t st = 0;
+  double error2 = 0.0, nees = 0.0;
+  if ((b.flags[o] & VoxelMap::kKnown) && b.log_odds[o] > map.occupiedLogOdds()) st |= kOccupied;
+  if (b.flags[o] & VoxelMap::kTemperature) {
+    const float var = b.thermal_var[o];  // > 0: sigma_r^2 is floored
+    const double e = static_cast<double>(b.thermal_mean[o]) - truth_.temperature[k];
+    st |= kEstimated;
+    if (var < static_cast<float>(config_.thermal_variance_threshold)) st |= kKnownTemperature;
+    if (std::abs(e) <= 2.0 * std::sqrt(static_cast<double>(var))) st |= kWithin2Sigma;
+    error2 = e * e;
+    nees = e * e / var;
+  }
+  const std::uint8_t old = state_[k];
+  auto bit = [](std::uint8_t s, std::uint8_t b) { return static_cast<std::int64_t>((s & b) != 0); };
+  occupied_ += bit(st, kOccupied) - bit(old, kOccupied);
+  known_temperature_ += bit(st, kKnownTemperature) - bit(old, kKnownTemperature);
+  estimated_ += bit(st, kEstimated) - bit(old, kEstimated);
+  within_2sigma_ += bit(st, kWithin2Sigma) - bit(old, kWithin2Sigma);
+  error2_q_ += quanta(error2) - quanta(error2_[k]);
+  nees_q_ += quanta(nees) - quanta(nees_[k]);
+  for (std::int32_t j = source_begin_[k]; j < source_begin_[k + 1]; ++j) {
+    const auto s = static_cast<std::size_t>(source_of_[static_cast<std::size_t>(j)]);
+    source_known_[s] += bit(st, kKnownTemperature) - bit(old, kKnownTemperature);
+    source_seen_[s] += bit(st, kEstimated) - bit(old, kEstimated);
+  }
+  state_[k] = st;
+  error2_[k] = error2;
+  nees_[k] = nees;
+}
 
-  std::int64_t occupied = 0, known_temperature = 0, estimated = 0, within_2sigma = 0;
-  double squared_error = 0.0, normalised_squared_error = 0.0;
-  for (std::size_t k = 0; k < truth_.cells.size(); ++k) {
-    int o;
-    const CellBlock& b = cellAt(cell_at_[k], o);
-    occupied += (b.flags[o] & VoxelMap::kKnown) && b.log_odds[o] > occupied_log_odds;
-    known_temperature += temperatureKnown(b, o);
-    if (b.flags[o] & VoxelMap::kTemperature) {
-      const double e = static_cast<double>(b.thermal_mean[o]) - truth_.temperature[k];
-      const double var = b.thermal_var[o];  // > 0: sigma_r^2 is floored
-      squared_error += e * e;
-      normalised_squared_error += e * e / var;
-      within_2sigma += std::abs(e) <= 2.0 * std::sqrt(var);
-      ++estimated;
+void GroundTruthTracker::rebuild(const VoxelMap& map) {
+  if (map.geometry().dims != located_dims_ || cell_at_.size() != truth_.cells.size()) locate(map);
+  for (std::size_t k = 0; k < truth_.cells.size(); ++k) refresh(map, k);
+}
+
+void GroundTruthTracker::absorb(const VoxelMap& map) {
+  const std::int64_t sets = map.changeSets();
+  if (&map == absorbed_map_ && sets == absorbed_sets_) return;
+  if (&map != absorbed_map_ || sets != absorbed_sets_ + 1 || map.geometry().dims != located_dims_) {
+    rebuild(map);
+  } else {
+    for (const std::int64_t i : map.changedCells()) {
+      const std::int64_t k = truthCellOf(i);
+      if (k >= 0) refresh(map, static_cast<std::size_t>(k));
     }
   }
+  absorbed_map_ = &map;
+  absorbed_sets_ = sets;
+}
+
+const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
+  absorb(map);
   const double n = static_cast<double>(std::max<std::size_t>(truth_.cells.size(), 1));
-  metrics_.surface_coverage = static_cast<double>(occupied) / n;
-  metrics_.thermal_coverage = static_cast<double>(known_temperature) / n;
-  metrics_.estimated_cells = estimated;
+  metrics_.surface_coverage = static_cast<double>(occupied_) / n;
+  metrics_.thermal_coverage = static_cast<double>(known_temperature_) / n;
+  metrics_.estimated_cells = estimated_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double n_estimated = static_cast<double>(estimated);
-  metrics_.thermal_rmse = estimated > 0 ? std::sqrt(squared_error / n_estimated) : nan;
+  const double n_estimated = static_cast<double>(estimated_);
+  metrics_.thermal_rmse = estimated_ > 0 ? std::sqrt(fromQuanta(error2_q_) / n_estimated) : nan;
   metrics_.thermal_within_2sigma =
-      estimated > 0 ? static_cast<double>(within_2sigma) / n_estimated : nan;
-  metrics_.thermal_nees = estimated > 0 ? normalised_squared_error / n_estimated : nan;
+      estimated_ > 0 ? static_cast<double>(within_2sigma_) / n_estimated : nan;
+  metrics_.thermal_nees = estimated_ > 0 ? fromQuanta(nees_q_) / n_estimated : nan;
 
   for (std::size_t s = 0; s < truth_.source_cells.size(); ++s) {
-    const std::vector<std::int64_t>& cells = source_cell_at_[s];
-    std::int64_t known = 0, seen = 0;
-    for (const std::int64_t at : cells) {
-      int o;
-      const CellBlock& b = cellAt(at, o);
-      known += temperatureKnown(b, o);
-      seen += (b.flags[o] & VoxelMap::kTemperature) != 0;
-    }
-    const double n_cells = static_cast<double>(std::max<std::size_t>(cells.size(), 1));
-    const double fraction = static_cast<double>(known) / n_cells;
+    const double n_cells =
+        static_cast<double>(std::max<std::size_t>(truth_.source_cells[s].size(), 1));
+    const double fraction = static_cast<double>(source_known_[s]) / n_cells;
     metrics_.source_fraction[s] = fraction;
-    metrics_.source_seen_fraction[s] = static_cast<double>(seen) / n_cells;
-    if (std::isnan(metrics_.source_first_observed[s]) && !cells.empty() &&
+    metrics_.source_seen_fraction[s] = static_cast<double>(source_seen_[s]) / n_cells;
+    if (std::isnan(metrics_.source_first_observed[s]) && !truth_.source_cells[s].empty() &&
         fraction >= config_.source_confidence_fraction)
       metrics_.source_first_observed[s] = t;
   }

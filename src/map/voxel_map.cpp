@@ -289,6 +289,7 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   tof_hit_offset_.resize(static_cast<std::size_t>(n_tof));
   hit_changed_.assign(static_cast<std::size_t>(n_tof), 0);
   changed_.clear();
+  ++change_sets_;
 
   const Mat3 R_world_cam = tof.T_world_cam.linear();
   const Vec3 o_world = tof.T_world_cam.translation();
@@ -569,6 +570,7 @@ std::int64_t VoxelMap::markFree(const Vec3& center, const Vec3& semi_axes, FreeC
   const double half = 0.5 * geometry_.resolution;
   std::int64_t marked = 0, spatial_delta = 0;
   changed_.clear();
+  ++change_sets_;
   for (int z = lo.z(); z <= hi.z(); ++z) {
     for (int y = lo.y(); y <= hi.y(); ++y) {
       for (int x = lo.x(); x <= hi.x(); ++x) {

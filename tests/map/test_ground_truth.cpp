@@ -311,6 +311,82 @@ TEST(Metrics, ThermalCalibrationAgainstBruteForce) {
   EXPECT_LT(tracker.metrics().thermal_within_2sigma, 1.0);
 }
 
+TEST(Metrics, IncrementalEqualsAFullPassWhateverTheCalls) {
+  // A flight past the hot wall with noisy readings, the vehicle's volume marked free after
+  // each frame (a second change set per frame). Three trackers: one that absorbs every change
+  // set, one that only calls update() (it misses the frame's set, which the free marking
+  // replaces, and falls back to a full pass), and a fresh one per frame (a full pass each
+  // time). All three must agree exactly, error sums included (integer totals, order-free),
+  // and match the definitions from a brute-force pass.
+  MapConfig c;
+  VoxelMap map(c, Vec3::Zero(), Vec3(4, 4, 3));
+  const Soup s = hotWallSoup();
+  const GroundTruth gt =
+      voxelizeSurface(map.geometry(), s.vertices, s.indices, s.temperature, s.source);
+  MetricsConfig mc;
+  mc.source_confidence_fraction = 0.3;
+  GroundTruthTracker absorbing(gt, mc), updating(gt, mc);
+  testing_world::World w;
+  w.room = {Vec3(0, 0, 0), Vec3(4, 4, 3)};
+  w.temperature = [](const Vec3& p) {
+    const bool patch =
+        p.x() > 3.999 && p.y() >= 1.5 && p.y() <= 2.5 && p.z() >= 1.0 && p.z() <= 2.0;
+    return patch ? 37.0f : (p.x() > 3.999 ? 25.0f : 20.0f);
+  };
+  const Camera tof(CameraConfig::tofDefaults()), th(CameraConfig::thermalDefaults());
+  Rng rng(streamSeed(5, 2, 3));
+  for (int k = 0; k < 12; ++k) {
+    const double a = 0.5 * k;
+    const Vec3 p(2.0 + 0.4 * std::cos(a), 2.0 + 0.6 * std::sin(a), 1.2 + 0.05 * k);
+    const Isometry3 T = lookAlong(p, Vec3(std::cos(0.3 * a), std::sin(0.3 * a), 0.0));
+    const CameraFrame f_th = render(w, th, T, true, &rng, 0.5);
+    map.integrate(render(w, tof, T, false), &f_th);
+    absorbing.absorb(map);
+    map.markFree(p, Vec3(0.3, 0.3, 0.1));
+    const double t = 0.2 * (k + 1);
+    const MapMetrics& m = absorbing.update(map, t);
+    const MapMetrics& u = updating.update(map, t);
+    GroundTruthTracker fresh(gt, mc);
+    const MapMetrics& f = fresh.update(map, t);
+    for (const MapMetrics* o : {&u, &f}) {
+      EXPECT_EQ(m.surface_coverage, o->surface_coverage);
+      EXPECT_EQ(m.thermal_coverage, o->thermal_coverage);
+      EXPECT_EQ(m.estimated_cells, o->estimated_cells);
+      EXPECT_EQ(m.thermal_within_2sigma, o->thermal_within_2sigma);
+      // NaN before any estimate: compare as bit patterns.
+      EXPECT_EQ(std::isnan(m.thermal_rmse), std::isnan(o->thermal_rmse));
+      if (!std::isnan(m.thermal_rmse)) {
+        EXPECT_EQ(m.thermal_rmse, o->thermal_rmse);
+        EXPECT_EQ(m.thermal_nees, o->thermal_nees);
+      }
+      EXPECT_EQ(m.source_fraction, o->source_fraction);
+      EXPECT_EQ(m.source_seen_fraction, o->source_seen_fraction);
+    }
+    // The definitions.
+    std::int64_t occ = 0, known = 0;
+    double se = 0.0;
+    for (std::size_t q = 0; q < gt.cells.size(); ++q) {
+      const std::int64_t i = gt.cells[q];
+      occ += map.occupied(i);
+      known += map.hasTemperature(i) && map.thermalVariance(i) < 0.1f;
+      if (map.hasTemperature(i))
+        se += std::pow(static_cast<double>(map.thermalMean(i)) - gt.temperature[q], 2);
+    }
+    const Calibration want = bruteForceCalibration(map, gt);
+    const double n = static_cast<double>(gt.cells.size());
+    EXPECT_DOUBLE_EQ(m.surface_coverage, occ / n);
+    EXPECT_DOUBLE_EQ(m.thermal_coverage, known / n);
+    EXPECT_EQ(m.estimated_cells, want.estimated);
+    if (want.estimated > 0) {
+      EXPECT_NEAR(m.thermal_rmse, std::sqrt(se / want.estimated), 1e-9);
+      EXPECT_DOUBLE_EQ(m.thermal_within_2sigma, want.within_2sigma);
+      EXPECT_NEAR(m.thermal_nees, want.nees, 1e-9 * want.nees);
+    }
+  }
+  EXPECT_GT(absorbing.metrics().estimated_cells, 500);
+  EXPECT_FALSE(std::isnan(absorbing.metrics().source_first_observed[0]));
+}
+
 TEST(Metrics, ThermalCalibrationKnownAnswers) {
   // A room at one temperature, read with a constant bias b and no noise: every estimate is
   // off by exactly b. One look leaves sigma^2 < 1 (prior 1, sigma_r^2 <= 1), so b = 5 is

@@ -84,29 +84,61 @@ struct MapMetrics {
 };
 
 /// Per-frame metrics of a map against the ground truth, remembering the first time each
-/// source was observed with confidence. Cost per update: O(surface cells), a block-table load
-/// and the cell's channels per cell (where each cell is stored is worked out at the first
-/// update on a grid of new dimensions).
+/// source was observed with confidence. Kept incrementally: each surface cell's contribution
+/// is stored, and only the cells a map update changed (VoxelMap::changedCells) are looked at
+/// again, so an update costs O(changed cells), not O(surface cells) (a large scan has millions).
+/// Counts are exact; the error sums are kept as integers in units of 2^-32 (degC^2 and
+/// normalised), so they do not depend on the order in which cells changed. A map update not
+/// absorbed, or another map, is detected by the map's change-set count and answered with a full
+/// pass: a missed call costs time, never a wrong metric.
 /// Thread-safety: none (one tracker per run).
 class GroundTruthTracker {
  public:
   GroundTruthTracker(GroundTruth truth, const MetricsConfig& config);
-  /// Metrics of the map at time t (s). The map must have the grid the truth was made on.
+  /// Takes in the cells the map's last integrate() or markFree() changed; call after each of
+  /// them (update() does it for the last one). The map must have the grid the truth was made on.
+  void absorb(const VoxelMap& map);
+  /// Metrics of the map at time t (s).
   const MapMetrics& update(const VoxelMap& map, double t);
   const MapMetrics& metrics() const { return metrics_; }
   const GroundTruth& truth() const { return truth_; }
 
  private:
   // Where the truth's cells are stored in the blocks of a grid of dimensions located_dims_:
-  // block id << (3 * CellBlock::kShift) | offset in the block, per cell and per source cell.
+  // block id << (3 * CellBlock::kShift) | offset in the block, per cell.
   void locate(const VoxelMap& map);
+  // Every cell from the map again.
+  void rebuild(const VoxelMap& map);
+  // Truth cell k from the map: its contribution replaces the stored one in the totals.
+  void refresh(const VoxelMap& map, std::size_t k);
+
+  // State bits of a truth cell.
+  static constexpr std::uint8_t kOccupied = 1, kKnownTemperature = 2, kEstimated = 4,
+                                kWithin2Sigma = 8;
 
   GroundTruth truth_;
   MetricsConfig config_;
   MapMetrics metrics_;
   Vec3i located_dims_ = Vec3i::Zero();
   std::vector<std::int64_t> cell_at_;
-  std::vector<std::vector<std::int64_t>> source_cell_at_;
+  // Truth cell of a map index: open addressing over (index, k) pairs, key -1 = empty slot.
+  std::vector<std::int64_t> slot_key_;
+  std::vector<std::int32_t> slot_cell_;
+  int slot_shift_ = 64;
+  std::int64_t truthCellOf(std::int64_t i) const;  // -1: not a surface cell
+  // The sources each truth cell belongs to: source_of_[source_begin_[k] .. source_begin_[k+1]).
+  std::vector<std::int32_t> source_begin_, source_of_;
+  // Per truth cell: state bits, squared error and normalised squared error (0 without an
+  // estimate).
+  std::vector<std::uint8_t> state_;
+  std::vector<double> error2_, nees_;
+  // Totals over the truth cells, and per source the cells with a known temperature / any.
+  std::int64_t occupied_ = 0, known_temperature_ = 0, estimated_ = 0, within_2sigma_ = 0;
+  __int128 error2_q_ = 0, nees_q_ = 0;
+  std::vector<std::int64_t> source_known_, source_seen_;
+  // The map and change set absorbed last (nullptr: none yet).
+  const VoxelMap* absorbed_map_ = nullptr;
+  std::int64_t absorbed_sets_ = -1;
 };
 
 }  // namespace mmx

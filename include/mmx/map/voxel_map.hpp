@@ -386,6 +386,9 @@ class VoxelMap {
 
   /// Number of integrate() calls so far.
   std::int64_t framesIntegrated() const { return frames_; }
+  /// Number of integrate() and markFree() calls so far: each replaces changedCells(), so a
+  /// consumer that saw every change set has seen this many.
+  std::int64_t changeSets() const { return change_sets_; }
 
   /// The cells whose class changed in the last integrate() or markFree() call (became known,
   /// crossed the free or the occupied threshold) or whose temperature estimate was updated,
@@ -447,6 +450,7 @@ class VoxelMap {
   std::int64_t spatial_entropy_q_ = 0;
   std::int64_t thermal_entropy_q_ = 0;
   std::int64_t frames_ = 0;
+  std::int64_t change_sets_ = 0;
 
   // Per-frame scratch, kept to avoid allocating per frame.
   PinholeModel tof_model_, thermal_model_;
