@@ -12,30 +12,35 @@ namespace {
 // the exact test, so float rounding of the masks can never change a decision.
 constexpr float kMaskEps = 1e-4f;
 
-// One pass of a separable min-convolution along `axis`: out(c) = min_d in(c + d e_axis) +
-// kernel[|d|], |d| <= K. Values are normalised squared distances (>= 1 means clear). Its
-// planes and the rows below are independent: taken dynamically, so that a thread the OS
-// delays (another process on its core) does not hold up the region with a static share.
+// One pass of a separable min-convolution along `axis` (1 = y or 2 = z): out(c) =
+// min_d in(c + d e_axis) + kernel[|d|], |d| <= K. Values are normalised squared distances
+// (>= 1 means clear; inf: no blocked cell near). Row by row along x, each output row the
+// minimum of the 2K + 1 input rows shifted along the axis: contiguous, branch-free and
+// vectorised, the same minima as cell by cell. Its planes are independent: taken
+// dynamically, so that a thread the OS delays (another process on its core) does not hold up
+// the region with a static share.
 void minConvolve(const Vec3i& dims, int axis, const std::vector<float>& kernel,
                  const std::vector<float>& in, std::vector<float>& out) {
   const int K = static_cast<int>(kernel.size()) - 1;
-  const std::int64_t strides[3] = {1, dims.x(), static_cast<std::int64_t>(dims.x()) * dims.y()};
-  const int o1 = (axis + 1) % 3, o2 = (axis + 2) % 3;
-  const std::int64_t stride = strides[axis];
+  const std::int64_t row_stride = dims.x();
+  const std::int64_t plane_stride = static_cast<std::int64_t>(dims.x()) * dims.y();
+  const std::int64_t stride = axis == 1 ? row_stride : plane_stride;
   const int n = dims[axis];
-  const float inf = std::numeric_limits<float>::infinity();
+  const int nx = dims.x();
 #pragma omp parallel for schedule(dynamic, 1)
-  for (int a = 0; a < dims[o1]; ++a)
-    for (int b = 0; b < dims[o2]; ++b) {
-      const std::int64_t base = a * strides[o1] + b * strides[o2];
-      for (int i = 0; i < n; ++i) {
-        float best = inf;
-        const int lo = std::max(0, i - K), hi = std::min(n - 1, i + K);
-        for (int j = lo; j <= hi; ++j) {
-          const float v = in[static_cast<size_t>(base + j * stride)];
-          if (v != inf) best = std::min(best, v + kernel[static_cast<size_t>(std::abs(i - j))]);
-        }
-        out[static_cast<size_t>(base + i * stride)] = best;
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y) {
+      const std::int64_t base = z * plane_stride + y * row_stride;
+      const int i = axis == 1 ? y : z;
+      const int lo = std::max(0, i - K), hi = std::min(n - 1, i + K);
+      float* o = out.data() + base;
+      const float* first = in.data() + base + (lo - i) * stride;
+      const float k_first = kernel[static_cast<size_t>(i - lo)];
+      for (int x = 0; x < nx; ++x) o[x] = first[x] + k_first;
+      for (int j = lo + 1; j <= hi; ++j) {
+        const float* r = in.data() + base + (j - i) * stride;
+        const float k = kernel[static_cast<size_t>(std::abs(i - j))];
+        for (int x = 0; x < nx; ++x) o[x] = std::min(o[x], r[x] + k);
       }
     }
 }
