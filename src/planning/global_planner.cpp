@@ -239,15 +239,35 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     return true;
   };
 
-  // 3. Dijkstra over traversable cell centres from the rest point.
+  // 3. Dijkstra over traversable cell centres from the rest point. A cell is classified when
+  // the search first reaches it (most of a large box is never reached: unknown space, rooms
+  // behind closed doors).
   const std::int64_t n_cells = g.numCells();
-  std::vector<std::uint8_t> trav(static_cast<size_t>(n_cells));
-  for (std::int64_t i = 0; i < n_cells; ++i)
-    trav[static_cast<size_t>(i)] = clearAt(g.center(g.coords(i)));
+  constexpr std::uint8_t kUnclassified = 2;
+  std::vector<std::uint8_t> trav(static_cast<size_t>(n_cells), kUnclassified);
+  auto traversable = [&](std::int64_t i) {
+    std::uint8_t& t = trav[static_cast<size_t>(i)];
+    if (t == kUnclassified) t = clearAt(g.center(g.coords(i)));
+    return t == 1;
+  };
   const Vec3i s_c = g.cellOf(p_rest);
   if (!g.inside(s_c)) return out;
   const std::int64_t s = g.index(s_c);
-  if (!trav[static_cast<size_t>(s)] || !segmentClear(p_rest, g.center(s_c))) return out;
+  if (!traversable(s) || !segmentClear(p_rest, g.center(s_c))) return out;
+  // The 26 neighbours: flat offset and step length, in (dz, dy, dx) order.
+  struct Step {
+    int dx, dy, dz;
+    std::int64_t offset;
+    float length;
+  };
+  std::vector<Step> steps;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (dx || dy || dz)
+          steps.push_back(
+              {dx, dy, dz, (static_cast<std::int64_t>(dz) * g.dims.y() + dy) * g.dims.x() + dx,
+               static_cast<float>(res * std::sqrt(double(dx * dx + dy * dy + dz * dz)))});
   const float inf = std::numeric_limits<float>::infinity();
   std::vector<float> dist(static_cast<size_t>(n_cells), inf);
   std::vector<std::int64_t> parent(static_cast<size_t>(n_cells), -1);
@@ -260,22 +280,19 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     queue.pop();
     if (d > dist[static_cast<size_t>(i)]) continue;
     const Vec3i c = g.coords(i);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          if (!dx && !dy && !dz) continue;
-          const Vec3i n = c + Vec3i(dx, dy, dz);
-          if (!g.inside(n)) continue;
-          const std::int64_t j = g.index(n);
-          if (!trav[static_cast<size_t>(j)]) continue;
-          const float nd =
-              d + static_cast<float>(res * std::sqrt(double(dx * dx + dy * dy + dz * dz)));
-          if (nd < dist[static_cast<size_t>(j)]) {
-            dist[static_cast<size_t>(j)] = nd;
-            parent[static_cast<size_t>(j)] = i;
-            queue.push({nd, j});
-          }
-        }
+    // Away from the box's faces every neighbour is inside: no test per neighbour.
+    const bool interior = (c.array() > 0).all() && (c.array() < g.dims.array() - 1).all();
+    for (const Step& st : steps) {
+      if (!interior && !g.inside(c + Vec3i(st.dx, st.dy, st.dz))) continue;
+      const std::int64_t j = i + st.offset;
+      if (!traversable(j)) continue;
+      const float nd = d + st.length;
+      if (nd < dist[static_cast<size_t>(j)]) {
+        dist[static_cast<size_t>(j)] = nd;
+        parent[static_cast<size_t>(j)] = i;
+        queue.push({nd, j});
+      }
+    }
   }
 
   // 4. Viewpoints: reachable cells around each target with a line of sight to it.

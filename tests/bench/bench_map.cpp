@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -336,23 +337,56 @@ void BM_GroundTruthVoxelize(benchmark::State& state) {
 }
 BENCHMARK(BM_GroundTruthVoxelize)->Unit(benchmark::kMillisecond);
 
-void BM_GroundTruthMetrics(benchmark::State& state) {
+// The metrics by a full pass over the surface cells (a tracker meeting a map for the first
+// time), on the map after the whole recording.
+void BM_GroundTruthMetricsFullPass(benchmark::State& state) {
   const Recording& rec = recording();
   VoxelMap map(mapConfig(0.1), rec.bounds_min, rec.bounds_max);
   for (std::size_t k = 0; k < rec.tof.size(); ++k) map.integrate(rec.tof[k], &rec.thermal[k]);
-  GroundTruthTracker tracker(voxelizeSurface(map.geometry(), rec.mesh.vertices, rec.mesh.indices,
-                                             rec.mesh.temperature, rec.mesh.source),
-                             MetricsConfig{});
+  const GroundTruth gt = voxelizeSurface(map.geometry(), rec.mesh.vertices, rec.mesh.indices,
+                                         rec.mesh.temperature, rec.mesh.source);
   double coverage = 0.0;
   for (auto _ : state) {
+    state.PauseTiming();
+    GroundTruthTracker tracker(gt, MetricsConfig{});
+    state.ResumeTiming();
     coverage = tracker.update(map, 0.0).surface_coverage;
     benchmark::DoNotOptimize(static_cast<const double&>(coverage));
   }
+  state.counters["surface_cells"] = static_cast<double>(gt.cells.size());
   state.counters["surface_coverage"] = coverage;
-  state.counters["thermal_coverage"] = tracker.metrics().thermal_coverage;
-  state.counters["thermal_rmse_degC"] = tracker.metrics().thermal_rmse;
 }
-BENCHMARK(BM_GroundTruthMetrics)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_GroundTruthMetricsFullPass)->Unit(benchmark::kMicrosecond);
+
+// The metrics as a run keeps them: after each frame of the recording, the frame's changed
+// cells taken in and the metrics updated (the time per frame; integration not timed).
+void BM_GroundTruthMetricsPerFrame(benchmark::State& state) {
+  const Recording& rec = recording();
+  const VoxelMap geometry_only(mapConfig(0.1), rec.bounds_min, rec.bounds_max);
+  const GroundTruth gt = voxelizeSurface(geometry_only.geometry(), rec.mesh.vertices,
+                                         rec.mesh.indices, rec.mesh.temperature, rec.mesh.source);
+  double coverage = 0.0;
+  for (auto _ : state) {
+    VoxelMap map(mapConfig(0.1), rec.bounds_min, rec.bounds_max);
+    GroundTruthTracker tracker(gt, MetricsConfig{});
+    tracker.update(map, 0.0);
+    double seconds = 0.0;
+    for (std::size_t k = 0; k < rec.tof.size(); ++k) {
+      map.integrate(rec.tof[k], &rec.thermal[k]);
+      const auto t0 = std::chrono::steady_clock::now();
+      coverage = tracker.update(map, 0.2 * static_cast<double>(k)).surface_coverage;
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      benchmark::DoNotOptimize(static_cast<const double&>(coverage));
+    }
+    state.SetIterationTime(seconds / static_cast<double>(rec.tof.size()));
+  }
+  state.counters["surface_cells"] = static_cast<double>(gt.cells.size());
+  state.counters["surface_coverage"] = coverage;
+}
+BENCHMARK(BM_GroundTruthMetricsPerFrame)
+    ->UseManualTime()
+    ->Iterations(3)
+    ->Unit(benchmark::kMicrosecond);
 
 #ifdef MMX_HAVE_OCTOMAP
 // The same frames as world-frame point clouds (converted once, not timed: OctoMap's input).
