@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <queue>
 
@@ -320,11 +321,24 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
           if (r < config_.view_distance_min || r > config_.view_distance_max) continue;
           near.push_back({dist[static_cast<size_t>(i)], i});
         }
-    std::sort(near.begin(), near.end());
+    // Nearest first (by path length, then index: a total order); most targets take their
+    // viewpoints among the first few, so a heap, not a full sort.
+    std::make_heap(near.begin(), near.end(), std::greater<>());
     int taken = 0;
-    for (const auto& [d, i] : near) {
-      if (taken >= config_.viewpoints_per_target) break;
+    while (!near.empty() && taken < config_.viewpoints_per_target) {
+      std::pop_heap(near.begin(), near.end(), std::greater<>());
+      const auto [d, i] = near.back();
+      near.pop_back();
       const Vec3 p = g.center(g.coords(i));
+      const Vec3 to = c - p;
+      const double view_yaw = std::atan2(to.y(), to.x());
+      // The camera the target is for (thermal targets: the thermal camera, frontiers: the ToF
+      // camera) must have its centroid in the image, facing it: a level camera sees a person
+      // on the floor only from low or far. Tested first: a projection costs less than the
+      // line of sight.
+      if (!planner_.viewGain().inView(poseFromXyzYaw(p, view_yaw), c,
+                                      targets[t]->kind == TargetCluster::kThermal))
+        continue;
       // Line of sight: no occupied cell between, the target's own cells excepted.
       bool sight = true;
       traverseSegment(g, p, c, [&](std::int64_t k, double, double) {
@@ -336,14 +350,6 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
         return true;
       });
       if (!sight) continue;
-      const Vec3 to = c - p;
-      const double view_yaw = std::atan2(to.y(), to.x());
-      // The camera the target is for (thermal targets: the thermal camera, frontiers: the ToF
-      // camera) must have its centroid in the image, facing it: a level camera sees a person
-      // on the floor only from low or far.
-      if (!planner_.viewGain().inView(poseFromXyzYaw(p, view_yaw), c,
-                                      targets[t]->kind == TargetCluster::kThermal))
-        continue;
       viewpoints.push_back({static_cast<int>(t), i, view_yaw, d});
       ++taken;
     }
