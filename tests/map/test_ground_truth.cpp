@@ -57,6 +57,19 @@ Soup hotWallSoup() {
   return s;
 }
 
+// The room of hotWallSoup as the analytic renderer sees it, `offset` degC warmer everywhere
+// (a camera reading too warm by that much).
+testing_world::World hotWallWorld(float offset) {
+  testing_world::World w;
+  w.room = {Vec3(0, 0, 0), Vec3(4, 4, 3)};
+  w.temperature = [offset](const Vec3& p) {
+    const bool patch =
+        p.x() > 3.999 && p.y() >= 1.5 && p.y() <= 2.5 && p.z() >= 1.0 && p.z() <= 2.0;
+    return (patch ? 37.0f : (p.x() > 3.999 ? 25.0f : 20.0f)) + offset;
+  };
+  return w;
+}
+
 TEST(Voxelize, TriangleBoxOverlapAgainstSampling) {
   // Random triangles against boxes: every box that contains a sampled triangle point
   // overlaps; boxes reported overlapping but not sampled must be close to the triangle.
@@ -175,13 +188,7 @@ TEST(Metrics, KnownAnswersOnTheHotWall) {
 
   // Stare at the patch from 2 m with a thermal camera reading 1 degC too warm: the RMSE on
   // the cells fully inside a uniform area is exactly 1.
-  testing_world::World w;
-  w.room = {Vec3(0, 0, 0), Vec3(4, 4, 3)};
-  w.temperature = [](const Vec3& p) {
-    const bool patch =
-        p.x() > 3.999 && p.y() >= 1.5 && p.y() <= 2.5 && p.z() >= 1.0 && p.z() <= 2.0;
-    return patch ? 38.0f : (p.x() > 3.999 ? 26.0f : 21.0f);
-  };
+  const testing_world::World w = hotWallWorld(1.0f);
   const Camera tof(CameraConfig::tofDefaults()), th(CameraConfig::thermalDefaults());
   VoxelMap map(c, w.room.lo, w.room.hi);
   const Isometry3 T = lookAlong(Vec3(2.0, 2.0, 1.5), Vec3::UnitX());
@@ -285,13 +292,7 @@ TEST(Metrics, ThermalCalibrationAgainstBruteForce) {
   EXPECT_TRUE(std::isnan(tracker.update(map, 0.0).thermal_within_2sigma));
   EXPECT_TRUE(std::isnan(tracker.metrics().thermal_nees));
 
-  testing_world::World w;
-  w.room = {Vec3(0, 0, 0), Vec3(4, 4, 3)};
-  w.temperature = [](const Vec3& p) {
-    const bool patch =
-        p.x() > 3.999 && p.y() >= 1.5 && p.y() <= 2.5 && p.z() >= 1.0 && p.z() <= 2.0;
-    return patch ? 37.0f : (p.x() > 3.999 ? 25.0f : 20.0f);
-  };
+  const testing_world::World w = hotWallWorld(0.0f);
   const Camera tof(CameraConfig::tofDefaults()), th(CameraConfig::thermalDefaults());
   Rng rng(streamSeed(11, 2, 3));
   const Isometry3 poses[] = {lookAlong(Vec3(2.0, 2.0, 1.5), Vec3::UnitX()),
@@ -326,13 +327,7 @@ TEST(Metrics, IncrementalEqualsAFullPassWhateverTheCalls) {
   MetricsConfig mc;
   mc.source_confidence_fraction = 0.3;
   GroundTruthTracker absorbing(gt, mc), updating(gt, mc);
-  testing_world::World w;
-  w.room = {Vec3(0, 0, 0), Vec3(4, 4, 3)};
-  w.temperature = [](const Vec3& p) {
-    const bool patch =
-        p.x() > 3.999 && p.y() >= 1.5 && p.y() <= 2.5 && p.z() >= 1.0 && p.z() <= 2.0;
-    return patch ? 37.0f : (p.x() > 3.999 ? 25.0f : 20.0f);
-  };
+  const testing_world::World w = hotWallWorld(0.0f);
   const Camera tof(CameraConfig::tofDefaults()), th(CameraConfig::thermalDefaults());
   Rng rng(streamSeed(5, 2, 3));
   for (int k = 0; k < 12; ++k) {
