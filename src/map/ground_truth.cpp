@@ -178,7 +178,6 @@ GroundTruthTracker::GroundTruthTracker(GroundTruth truth, const MetricsConfig& c
   source_seen_.assign(n_sources, 0);
   // Which sources each truth cell belongs to (a cell where two sources touch is in both).
   const std::size_t n = truth_.cells.size();
-  std::vector<std::int32_t> count(n + 1, 0);
   std::vector<std::pair<std::size_t, std::int32_t>> pairs;
   for (std::size_t s = 0; s < n_sources; ++s)
     for (const std::int64_t i : truth_.source_cells[s]) {
