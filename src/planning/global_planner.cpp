@@ -18,6 +18,33 @@ double wrapAngle(double a) { return std::remainder(a, 2.0 * kPi); }
 // emergency stop from a cruise still has room within the limits (lattice.cpp).
 constexpr double kCruiseShare = 0.9;
 
+// Largest yaw acceleration a global piece may have (rad/s^2): the lattice's primitives stay
+// within 2.0, which the controller tracks within the tracking bound. The duration search
+// bounds the yaw rate only, and a short turn at its limit (0.1 rad in 0.3 s: ~10 rad/s^2)
+// takes rotor-speed differences that cost thrust: the vehicle rose 0.11 m off its reference.
+constexpr double kMaxYawAcc = 2.0;
+
+// The shortest piece meeting `bc` within `limits` whose yaw acceleration is at most
+// kMaxYawAcc: the duration search's piece, lengthened by 5 % steps while the yaw acceleration
+// (or, with the longer duration, another limit) is exceeded.
+bool solveTracked(const BoundaryConditions& bc, const MotionLimits& limits, PolyPiece& piece) {
+  if (!solveMinimumDuration(bc, limits, piece)) return false;
+  constexpr int kSamples = 256;
+  auto yawAccOk = [&](const PolyPiece& q) {
+    for (int k = 0; k <= kSamples; ++k) {
+      double o[4];
+      q.evalAxis(3, q.duration * k / kSamples, o);
+      if (std::abs(o[2]) > kMaxYawAcc) return false;
+    }
+    return true;
+  };
+  for (int step = 0; step < 200; ++step) {
+    if (yawAccOk(piece) && (step == 0 || limitRatio(piece, limits, kSamples) <= 1.0)) return true;
+    piece = solvePiece(bc, piece.duration * 1.05);
+  }
+  return false;
+}
+
 // From state a to state b (zero acceleration and jerk at both; positions the ends of a
 // straight segment, velocities along or near it; yaw changing at a constant rate per metre
 // along the path) as fast as `limits` allow: the single piece, or, where it is faster, a
@@ -29,7 +56,7 @@ constexpr double kCruiseShare = 0.9;
 bool segmentRun(const FlatState& a, const FlatState& b, const MotionLimits& limits,
                 Trajectory& out) {
   PolyPiece single;
-  if (!solveMinimumDuration({a, b}, limits, single)) return false;
+  if (!solveTracked({a, b}, limits, single)) return false;
   out = Trajectory({single});
   const Vec3 d = b.p - a.p;
   const double length = d.norm();
@@ -54,8 +81,7 @@ bool segmentRun(const FlatState& a, const FlatState& b, const MotionLimits& limi
   cruise_end.p = b.p - d_down * u;
   cruise_end.yaw = b.yaw - yaw_per_m * d_down;
   PolyPiece up, down;
-  if (!solveMinimumDuration({a, cruise_start}, limits, up) ||
-      !solveMinimumDuration({cruise_end, b}, limits, down))
+  if (!solveTracked({a, cruise_start}, limits, up) || !solveTracked({cruise_end, b}, limits, down))
     return true;
   const PolyPiece cruise = solvePiece({cruise_start, cruise_end}, (length - d_up - d_down) / v_c);
   if (up.duration + cruise.duration + down.duration < single.duration)
@@ -63,29 +89,91 @@ bool segmentRun(const FlatState& a, const FlatState& b, const MotionLimits& limi
   return true;
 }
 
+// A turn at rest from yaw a to yaw b (continuous values) at p, as fast as the yaw-rate limit
+// and kMaxYawAcc allow: the single piece, or, where it is faster (turns beyond ~50 deg), a
+// speed-up to kCruiseShare of the yaw-rate limit, a constant rate and a slow-down. A single
+// rest-to-rest piece peaks at 35/16 of its mean rate: a half turn takes 6.9 s, with the
+// cruise 4.5 s. Nothing when a = b.
+bool turnInPlace(const Vec3& p, double a, double b, const MotionLimits& limits, Trajectory& out) {
+  if (std::abs(b - a) < 1e-9) return true;
+  auto at = [&](double yaw, double rate) {
+    FlatState s;
+    s.p = p;
+    s.yaw = yaw;
+    s.yaw_rate = rate;
+    return s;
+  };
+  PolyPiece single;
+  if (!solveTracked({at(a, 0.0), at(b, 0.0)}, limits, single)) return false;
+  // A speed-up piece from rest to rate w is a smoothstep of the rate: its yaw acceleration
+  // peaks at 35/16 w / T and it turns by w T / 2 (2 % of the bound to spare).
+  const double w = std::copysign(kCruiseShare * limits.max_yaw_rate, b - a);
+  const double t_ramp = 1.02 * (35.0 / 16.0) * std::abs(w) / kMaxYawAcc;
+  const double ramp = 0.5 * w * t_ramp;
+  const double t_cruise = (std::abs(b - a) - 2.0 * std::abs(ramp)) / std::abs(w);
+  if (t_cruise > 0.0 && 2.0 * t_ramp + t_cruise < single.duration) {
+    out.append(solvePiece({at(a, 0.0), at(a + ramp, w)}, t_ramp));
+    out.append(solvePiece({at(a + ramp, w), at(b - ramp, w)}, t_cruise));
+    out.append(solvePiece({at(b - ramp, w), at(b, 0.0)}, t_ramp));
+  } else {
+    out.append(single);
+  }
+  return true;
+}
+
 // The trajectory along the waypoints from rest at way[0] (yaw yaw0) to rest at the last one,
-// turned to view_yaw. The yaw turns by the shorter way, at a constant rate per metre of path,
-// while the vehicle flies (the path lies in known free space, so where the camera looks
-// matters for mapping only, and a turn in place would add its time). `through` > 0: the
-// vehicle passes interior waypoints without stopping, at `through` x kCruiseShare of the speed
-// limit times the cosine of the turn there (none for 90 degrees and more), along the turn's
-// bisector; the speeds are lowered where the segments are too short to reach them at 40 % of
-// the acceleration limit. Such pieces leave the straight segments, so the caller checks the
-// trajectory; otherwise the vehicle stops at every waypoint and keeps to the segments.
+// turned to view_yaw, flown so that the ToF camera sees where the vehicle goes (FUEL and
+// GBPlanner also look along the path): on every segment the heading stays within
+// `tolerance` of the segment's horizontal direction, turning by at most that much while it
+// flies; a larger change of heading (at the start, at a waypoint, to the view at the end) is
+// made at rest. A segment the ToF camera does not see from that heading (`seen`: steep
+// climbs and descents) is flown at `blind_speed` at most. `through` > 0: the vehicle passes
+// interior waypoints whose turn is at most 2 x tolerance (the heading there is the turn's
+// bisector, the direction of travel) without stopping, at `through` x kCruiseShare of the
+// speed limit times the cosine of the turn, along the bisector; the speeds are lowered where
+// the segments are too short to reach them at 40 % of the acceleration limit. Such pieces
+// leave the straight segments, so the caller checks the trajectory; otherwise the vehicle
+// stops at every waypoint and keeps to the segments.
 bool pathTrajectory(const std::vector<Vec3>& way, double yaw0, double view_yaw,
-                    const MotionLimits& limits, double through, Trajectory& out) {
+                    const MotionLimits& limits, double tolerance, double blind_speed,
+                    const std::function<bool(const Vec3&, double, const Vec3&)>& seen,
+                    double through, Trajectory& out) {
   const size_t n = way.size();
   std::vector<Vec3> u(n - 1);
-  std::vector<double> length(n - 1), along(n, 0.0);
+  std::vector<double> length(n - 1), heading(n - 1);
+  std::vector<MotionLimits> seg_limits(n - 1, limits);
   for (size_t i = 0; i + 1 < n; ++i) {
     const Vec3 d = way[i + 1] - way[i];
     length[i] = d.norm();
     u[i] = length[i] > 1e-9 ? Vec3(d / length[i]) : Vec3::Zero();
-    along[i + 1] = along[i] + length[i];
+    // A (near) vertical segment has no direction to look along: it keeps the heading before.
+    const double prev = i == 0 ? yaw0 : heading[i - 1];
+    heading[i] = std::hypot(u[i].x(), u[i].y()) > 1e-3
+                     ? prev + wrapAngle(std::atan2(u[i].y(), u[i].x()) - prev)
+                     : prev;
+    if (!seen(way[i], heading[i], u[i]))
+      seg_limits[i].max_speed = std::min(limits.max_speed, blind_speed);
   }
-  const double total = along[n - 1];
-  const double turn = wrapAngle(view_yaw - yaw0);
-  const double yaw_per_m = total > 1e-9 ? turn / total : 0.0;
+  // The heading where each segment starts and ends (continuous values), within `tolerance`
+  // of the segment's own: at a waypoint whose change of heading is at most 2 x tolerance the
+  // segments meet halfway, at a larger one each turns by `tolerance` towards the other and
+  // the rest is turned at rest; the first segment starts from yaw0 and the last ends at
+  // view_yaw the same way.
+  auto toward = [&](double from, double to) {
+    return from + std::clamp(to - from, -tolerance, tolerance);
+  };
+  std::vector<double> depart(n - 1), arrive(n - 1);
+  depart[0] = toward(heading[0], yaw0);
+  for (size_t i = 1; i + 1 < n; ++i) {
+    const double change = heading[i] - heading[i - 1];
+    if (std::abs(change) <= 2.0 * tolerance) {
+      arrive[i - 1] = depart[i] = heading[i - 1] + 0.5 * change;
+    } else {
+      arrive[i - 1] = toward(heading[i - 1], heading[i]);
+      depart[i] = toward(heading[i], heading[i - 1]);
+    }
+  }
+  arrive[n - 2] = toward(heading[n - 2], heading[n - 2] + wrapAngle(view_yaw - heading[n - 2]));
   std::vector<double> speed(n, 0.0);
   std::vector<Vec3> dir(n, Vec3::Zero());
   if (through > 0.0) {
@@ -93,9 +181,13 @@ bool pathTrajectory(const std::vector<Vec3>& way, double yaw0, double view_yaw,
     for (size_t i = 1; i + 1 < n; ++i) {
       const double c = u[i - 1].dot(u[i]);
       const Vec3 bisector = u[i - 1] + u[i];
-      if (c <= 0.0 || bisector.norm() < 1e-9) continue;
+      // Passed without a stop only where the heading needs no turn at rest: the segments
+      // meet at the bisector's heading.
+      if (c <= 0.0 || bisector.norm() < 1e-9 || std::abs(arrive[i - 1] - depart[i]) > 1e-9)
+        continue;
       dir[i] = bisector.normalized();
-      speed[i] = through * kCruiseShare * limits.max_speed * c;
+      speed[i] = through * kCruiseShare * c *
+                 std::min(seg_limits[i - 1].max_speed, seg_limits[i].max_speed);
     }
     for (size_t i = 1; i < n; ++i)
       speed[i] =
@@ -108,17 +200,24 @@ bool pathTrajectory(const std::vector<Vec3>& way, double yaw0, double view_yaw,
   at.p = way[0];
   at.yaw = yaw0;
   for (size_t i = 0; i + 1 < n; ++i) {
+    if (speed[i] == 0.0) {
+      if (!turnInPlace(at.p, at.yaw, depart[i], limits, out)) return false;
+      at.yaw = depart[i];
+    }
+    const double yaw_per_m = length[i] > 1e-9 ? (arrive[i] - depart[i]) / length[i] : 0.0;
+    const double yaw_per_m_next =
+        i + 2 < n && length[i + 1] > 1e-9 ? (arrive[i + 1] - depart[i + 1]) / length[i + 1] : 0.0;
     FlatState next;
     next.p = way[i + 1];
     next.v = speed[i + 1] * dir[i + 1];
-    next.yaw = i + 2 == n ? yaw0 + turn : yaw0 + yaw_per_m * along[i + 1];
-    next.yaw_rate = yaw_per_m * speed[i + 1];
+    next.yaw = arrive[i];
+    next.yaw_rate = 0.5 * (yaw_per_m + yaw_per_m_next) * speed[i + 1];
     Trajectory run;
-    if (!segmentRun(at, next, limits, run)) return false;
+    if (!segmentRun(at, next, seg_limits[i], run)) return false;
     for (const PolyPiece& piece : run.pieces()) out.append(piece);
     at = next;
   }
-  return true;
+  return turnInPlace(at.p, at.yaw, at.yaw + wrapAngle(view_yaw - at.yaw), limits, out);
 }
 
 }  // namespace
@@ -383,6 +482,13 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   });
   out.reachable = static_cast<int>(order.size());
 
+  // The ToF camera sees a segment flown at a heading when a point 1 m along it is in its
+  // image (within its range).
+  const double tolerance = config_.heading_tolerance_deg * kPi / 180.0;
+  auto seen = [&](const Vec3& p, double heading, const Vec3& u) {
+    return planner_.viewGain().inView(poseFromXyzYaw(p, heading), p + u, false);
+  };
+
   // 6. The paths to the best few viewpoints by that estimate, each shortened, turned into a
   // trajectory and checked by the strict rule; the best by gain per second of the actual
   // trajectory wins (the estimate only preselects).
@@ -421,7 +527,9 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       // Without an interior waypoint the three are the same trajectory: build and check it once.
       if (through < 1.0 && way.size() <= 2) break;
       Trajectory path;
-      if (!pathTrajectory(way, yaw, vp.yaw, limits, through, path)) continue;
+      if (!pathTrajectory(way, yaw, vp.yaw, limits, tolerance, config_.blind_speed, seen, through,
+                          path))
+        continue;
       Trajectory whole = traj;
       for (const PolyPiece& piece : path.pieces()) whole.append(piece);
       whole.append(PolyPiece::constant(way.back(), whole.sample(whole.duration()).yaw,

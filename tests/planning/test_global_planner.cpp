@@ -157,6 +157,68 @@ TEST(GlobalPlanner, FromAMovingStateItStopsFirst) {
   EXPECT_LT(stop.sample(stop.duration).v.norm(), 1e-6);
 }
 
+// Where the vehicle moves, the ToF camera sees where it goes: the horizontal direction of
+// travel within heading_tolerance_deg of the heading, and faster than blind_speed only in a
+// direction inside the camera's image.
+void expectLooksWhereItGoes(const Fixture& f, const Trajectory& t) {
+  const double tolerance = f.config.heading_tolerance_deg * kPi / 180.0;
+  for (double tau = 0.0; tau <= t.duration(); tau += 0.01) {
+    const FlatState s = t.sample(tau);
+    // Turns at rest and along the path within the lattice's yaw acceleration (2 rad/s^2):
+    // a turn as short as the yaw-rate limit allows lifts the vehicle off its reference.
+    EXPECT_LE(std::abs(s.yaw_acc), 2.0 + 1e-9) << "t " << tau;
+    if (std::hypot(s.v.x(), s.v.y()) > 0.02) {
+      const double off = std::abs(std::remainder(std::atan2(s.v.y(), s.v.x()) - s.yaw, 2 * kPi));
+      EXPECT_LE(off, tolerance + 1e-3) << "t " << tau << " v " << s.v.transpose();
+    }
+    if (s.v.norm() > f.config.blind_speed * 1.001) {
+      EXPECT_TRUE(
+          f.planner.viewGain().inView(poseFromXyzYaw(s.p, s.yaw), s.p + s.v.normalized(), false))
+          << "t " << tau << " v " << s.v.transpose();
+    }
+  }
+}
+
+// The emergency stops of the reference sweeps came from global moves flown sideways or
+// backwards (the yaw turned at a constant rate per metre from the start heading to the
+// view's) and from a fast descent: the camera did not see where the vehicle went. From any
+// start heading, around a corner, and up a steep climb, it now does.
+TEST(GlobalPlanner, LooksWhereItGoes) {
+  const Fixture f;
+  const VoxelMap m = f.map(true);
+  const Vec3 starts[] = {Vec3(2.0, 2.0, 1.2), Vec3(1.0, 0.7, 1.2), Vec3(1.0, 3.3, 1.6)};
+  for (const Vec3& p : starts)
+    for (const double yaw0 : {0.0, 0.3, 1.6, kPi, -2.5}) {
+      SCOPED_TRACE(::testing::Message() << "start " << p.transpose() << " yaw " << yaw0);
+      const GlobalPlan plan = f.global.plan(m, Fixture::farTarget(), {}, restAt(p, yaw0));
+      ASSERT_TRUE(plan.found);
+      expectLooksWhereItGoes(f, plan.trajectory);
+      const FlatState end = plan.trajectory.sample(plan.trajectory.duration());
+      EXPECT_NEAR(std::remainder(end.yaw - plan.view_yaw, 2 * kPi), 0.0, 1e-9);
+    }
+
+  // A corridor known free only near the ceiling, entered from the floor of room A right
+  // below its mouth: the climb is steeper than the camera's half field of view, so it is
+  // flown at blind_speed at most (and the test above checks the direction wherever faster).
+  MapConfig c = f.map_config;
+  c.margin = 0.0;
+  VoxelMap high(c, Vec3::Zero(), Vec3(10, 4, 2.6));
+  paintFree(high, Vec3(2.8, 1.4, 0.2), Vec3(3.8, 2.6, 2.4));
+  paintFree(high, Vec3(3.8, 1.4, 1.7), Vec3(6.2, 2.6, 2.4));
+  paintFree(high, Vec3(6.2, 0.2, 0.2), Vec3(9.8, 3.8, 2.4));
+  const GlobalPlan climb =
+      f.global.plan(high, Fixture::farTarget(), {}, restAt(Vec3(3.2, 2.0, 0.5), 0.0));
+  ASSERT_TRUE(climb.found);
+  expectLooksWhereItGoes(f, climb.trajectory);
+  double steep_speed = 0.0;
+  for (double tau = 0.0; tau <= climb.trajectory.duration(); tau += 0.01) {
+    const FlatState s = climb.trajectory.sample(tau);
+    if (std::abs(s.v.z()) > 0.9 * s.v.norm()) steep_speed = std::max(steep_speed, s.v.norm());
+  }
+  EXPECT_GT(steep_speed, 0.05);                          // it does climb steeply ...
+  EXPECT_LE(steep_speed, f.config.blind_speed * 1.001);  // ... slowly
+}
+
 // A room full of thermal targets nearer than the frontiers beyond it: with room for four
 // targets, the nearest four alone would all be thermal ones; half the places are kept for
 // each kind, the spare ones go to the kind that has more, and the order stays nearest first.

@@ -63,6 +63,8 @@ struct GlobalConfig {
   double search_radius = 40.0;  // m: half-size of the searched box around the vehicle
   double max_speed = 1.0;       // m/s along a global path (at most the lattice's limit)
   int visit_limit = 2;          // a cluster bin chosen this often is given up
+  double heading_tolerance_deg = 20.0;  // heading within this of the direction of travel
+  double blind_speed = 0.25;            // m/s on segments the ToF camera does not see
 
   template <class V>
   void visit(V& v) {
@@ -105,6 +107,15 @@ struct GlobalConfig {
     v.field("max_speed", max_speed, "speed limit along a global path (m/s)", Range::positive());
     v.field("visit_limit", visit_limit, "times a target may be chosen before it is given up",
             Range::atLeast(1));
+    v.field("heading_tolerance_deg", heading_tolerance_deg,
+            "along a global path the heading stays within this angle of the horizontal "
+            "direction of travel, so that the ToF camera sees where the vehicle goes; larger "
+            "changes of heading are turned at rest (deg)",
+            Range::closed(0, 90));
+    v.field("blind_speed", blind_speed,
+            "speed limit on a global path's segments the ToF camera does not see from the "
+            "heading flown (steep climbs and descents; m/s)",
+            Range::positive());
     v.check(view_distance_max > view_distance_min, "view_distance_max",
             "must be greater than view_distance_min");
   }
