@@ -111,7 +111,9 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   // Recovery: after `after_plans` plans without a feasible translation, at rest: turn in
   // place by the lattice's largest yaw for `turns` plans (a full turn with the default
   // lattice) unless a translation becomes feasible meanwhile; when no turn is feasible or the
-  // turns are done, escape to the nearest clear pose. Then wait as long again.
+  // turns are done, escape to the nearest clear pose. Then wait as long again. A start in
+  // contact (the inflated vehicle touches an occupied cell) escapes at once: turning shows
+  // the flanks but does not move the vehicle off the cell (a turn and its waits take 4 s).
   if (out.moves > 0) {
     pilot.stuck_plans = 0;
     pilot.turns_left = 0;
@@ -119,8 +121,9 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   } else {
     ++pilot.stuck_plans;
     if (pilot.turns_left == 0 && pilot.stuck_plans >= pilot.next_recovery_at && set.start_at_rest) {
-      pilot.turns_left = recovery_.turns + 1;  // the turns, then the escape
-      pilot.next_recovery_at = pilot.stuck_plans + recovery_.turns + 1 + recovery_.after_plans;
+      const int turns = out.start_depth < 1.0 ? 0 : recovery_.turns;
+      pilot.turns_left = turns + 1;  // the turns, then the escape
+      pilot.next_recovery_at = pilot.stuck_plans + turns + 1 + recovery_.after_plans;
       ++pilot.recoveries;
     }
   }

@@ -18,28 +18,36 @@ double wrapAngle(double a) { return std::remainder(a, 2.0 * kPi); }
 // emergency stop from a cruise still has room within the limits (lattice.cpp).
 constexpr double kCruiseShare = 0.9;
 
-// Largest yaw acceleration a global piece may have (rad/s^2): the lattice's primitives stay
-// within 2.0, which the controller tracks within the tracking bound. The duration search
-// bounds the yaw rate only, and a short turn at its limit (0.1 rad in 0.3 s: ~10 rad/s^2)
-// takes rotor-speed differences that cost thrust: the vehicle rose 0.11 m off its reference.
+// Largest yaw acceleration (rad/s^2) and jerk (m/s^3) a global piece may have: the lattice's
+// primitives stay within 2.0 and 9.4, which the controller tracks within the tracking bound.
+// The duration search bounds speed, acceleration and yaw rate only: a short turn at its
+// yaw-rate limit (0.1 rad in 0.3 s: ~10 rad/s^2) takes rotor-speed differences that cost
+// thrust (the vehicle rose 0.11 m off its reference), and a short segment at its acceleration
+// limit jerks the attitude.
 constexpr double kMaxYawAcc = 2.0;
+constexpr double kMaxJerk = 10.0;
 
-// The shortest piece meeting `bc` within `limits` whose yaw acceleration is at most
-// kMaxYawAcc: the duration search's piece, lengthened by 5 % steps while the yaw acceleration
-// (or, with the longer duration, another limit) is exceeded.
+// The shortest piece meeting `bc` within `limits` whose yaw acceleration and jerk are at
+// most kMaxYawAcc and kMaxJerk: the duration search's piece, lengthened by 5 % steps while
+// they (or, with the longer duration, another limit) are exceeded.
 bool solveTracked(const BoundaryConditions& bc, const MotionLimits& limits, PolyPiece& piece) {
   if (!solveMinimumDuration(bc, limits, piece)) return false;
   constexpr int kSamples = 256;
-  auto yawAccOk = [&](const PolyPiece& q) {
+  auto smooth = [&](const PolyPiece& q) {
     for (int k = 0; k <= kSamples; ++k) {
-      double o[4];
-      q.evalAxis(3, q.duration * k / kSamples, o);
-      if (std::abs(o[2]) > kMaxYawAcc) return false;
+      const double tau = q.duration * k / kSamples;
+      double o[4], jerk2 = 0.0;
+      for (int axis = 0; axis < 3; ++axis) {
+        q.evalAxis(axis, tau, o);
+        jerk2 += o[3] * o[3];
+      }
+      q.evalAxis(3, tau, o);
+      if (std::abs(o[2]) > kMaxYawAcc || jerk2 > kMaxJerk * kMaxJerk) return false;
     }
     return true;
   };
   for (int step = 0; step < 200; ++step) {
-    if (yawAccOk(piece) && (step == 0 || limitRatio(piece, limits, kSamples) <= 1.0)) return true;
+    if (smooth(piece) && (step == 0 || limitRatio(piece, limits, kSamples) <= 1.0)) return true;
     piece = solvePiece(bc, piece.duration * 1.05);
   }
   return false;

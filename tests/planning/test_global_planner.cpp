@@ -164,9 +164,11 @@ void expectLooksWhereItGoes(const Fixture& f, const Trajectory& t) {
   const double tolerance = f.config.heading_tolerance_deg * kPi / 180.0;
   for (double tau = 0.0; tau <= t.duration(); tau += 0.01) {
     const FlatState s = t.sample(tau);
-    // Turns at rest and along the path within the lattice's yaw acceleration (2 rad/s^2):
-    // a turn as short as the yaw-rate limit allows lifts the vehicle off its reference.
+    // Within the lattice's yaw acceleration and jerk (2 rad/s^2, 10 m/s^3): a turn or a
+    // short segment as fast as the speed, acceleration and yaw-rate limits allow lifts the
+    // vehicle off its reference.
     EXPECT_LE(std::abs(s.yaw_acc), 2.0 + 1e-9) << "t " << tau;
+    EXPECT_LE(s.j.norm(), 10.0 + 1e-9) << "t " << tau;
     if (std::hypot(s.v.x(), s.v.y()) > 0.02) {
       const double off = std::abs(std::remainder(std::atan2(s.v.y(), s.v.x()) - s.yaw, 2 * kPi));
       EXPECT_LE(off, tolerance + 1e-3) << "t " << tau << " v " << s.v.transpose();

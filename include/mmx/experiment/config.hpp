@@ -85,7 +85,7 @@ struct RecoveryConfig {
             Range::atLeast(1));
     v.field("turns", turns,
             "turns in place, each by the lattice's largest yaw, of one recovery (4 x 90 deg: a "
-            "full turn)",
+            "full turn); none from a start in contact, which escapes at once",
             Range::atLeast(1));
     v.field("escape_radius", escape_radius,
             "after the turns, how far the escape searches for the nearest clear pose through "

@@ -1,0 +1,85 @@
+// The pilot's recovery (experiment/planning_step.hpp) on a real map: ToF frames of a wall
+// integrated into a VoxelMap. A vehicle at rest whose inflated volume touches the wall (in
+// contact by the strict rule, clear by the relaxed one) has no feasible translation; after
+// `after_plans` such plans its recovery escapes at once, along a path the relaxed rule
+// accepts, to a pose clear by the strict rule. Turning in place first (the recovery of a
+// vehicle that is merely boxed in) would not move it off the wall: in the reference sweeps
+// such turns kept a vehicle pinned for 16-20 s.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mmx/experiment/config.hpp"
+#include "mmx/experiment/planning_step.hpp"
+#include "mmx/sensors/camera.hpp"
+
+namespace mmx {
+namespace {
+
+// Eight frames 45 deg apart from `p` of a wall at x = wall_x (beams that miss it clear free
+// space up to the maximum range), then the take-off volume marked free as the runner does
+// (unknown cells only: the wall stays).
+VoxelMap wallMap(const Vec3& p, double wall_x) {
+  MapConfig mc;
+  VoxelMap map(mc, Vec3(-3.0, -3.0, 0.0), Vec3(3.0, 3.0, 3.0));
+  const CameraConfig cam = CameraConfig::tofDefaults();
+  for (int k = 0; k < 8; ++k) {
+    CameraFrame frame;
+    frame.index = k;
+    frame.T_world_cam = poseFromXyzYaw(p, k * kPi / 4) * bodyToCamera(cam);
+    frame.model = pinholeFromConfig(cam);
+    frame.min_range = cam.min_range;
+    frame.max_range = cam.max_range;
+    for (const Vec3& ray : pixelRays(frame.model)) {
+      const Vec3 dir = frame.T_world_cam.linear() * ray;
+      const double r = (wall_x - frame.T_world_cam.translation().x()) / dir.x();
+      frame.values.push_back(dir.x() > 0 && r <= cam.max_range ? static_cast<float>(r) : NAN);
+    }
+    // Three passes: the free cells well below the free threshold, the wall well above.
+    for (int pass = 0; pass < 3; ++pass) map.integrate(frame, nullptr);
+  }
+  map.markFree(p, Vec3(0.6, 0.6, 0.35), VoxelMap::FreeCells::kOverlapping);
+  return map;
+}
+
+TEST(Recovery, FromAStartInContactItEscapesAtOnce) {
+  ExperimentConfig config;
+  const ExplorationPlanner planner(config);
+  const Vec3 p(-0.03, 0.0, 1.55);
+  // The wall's cells span x in [0.35, 0.45], 0.38 m ahead: the inflated vehicle (semi-axis
+  // 0.34 + 0.05 + 0.03) reaches into them, the true one plus the tracking bound (0.37) does
+  // not (a turn in place is feasible).
+  const VoxelMap map = wallMap(p, 0.42);
+  FlatState start;
+  start.p = p;
+  PilotState pilot;
+  pilot.next_recovery_at = config.recovery.after_plans;  // as after a plan that moved
+  for (int k = 0; k + 1 < config.recovery.after_plans; ++k) {
+    const PlanOutcome out = planner.plan(map, start, pilot);
+    ASSERT_LT(out.start_depth, 1.0) << "the start must be in contact";
+    ASSERT_EQ(out.moves, 0) << "no translation may be feasible from contact";
+    ASSERT_GT(out.feasible, 0) << "a turn in place must be (the old recovery turned)";
+    EXPECT_NE(out.mode, FlightMode::kRecovery) << k;
+  }
+  // The plan that reaches after_plans starts the recovery: an escape, not a turn.
+  const PlanOutcome out = planner.plan(map, start, pilot);
+  EXPECT_EQ(pilot.recoveries, 1);
+  EXPECT_EQ(out.mode, FlightMode::kRecovery);
+  ASSERT_TRUE(out.escape);
+  ASSERT_FALSE(out.committed.empty());
+  const FlatState end = out.committed.sample(out.committed.duration());
+  EXPECT_LT(end.p.x(), p.x());  // away from the wall
+  EXPECT_LT(end.v.norm(), 1e-9);
+  EXPECT_TRUE(planner.committedClear(map, out.committed, 0.0, true));
+  // The escape's goal is clear by the strict rule: from there a plan has translations again.
+  FlatState there;
+  there.p = end.p;
+  there.yaw = end.yaw;
+  PilotState after;
+  const PlanOutcome next = planner.plan(map, there, after);
+  EXPECT_GE(next.start_depth, 1.0);
+  EXPECT_GT(next.moves, 0);
+}
+
+}  // namespace
+}  // namespace mmx
