@@ -129,6 +129,19 @@ bool turnInPlace(const Vec3& p, double a, double b, const MotionLimits& limits, 
   return true;
 }
 
+// Seconds turnInPlace takes for a turn by `angle` (the cruise exactly, the single piece to a
+// few per cent): for the estimate that preselects global targets.
+double turnSeconds(double angle, const MotionLimits& limits) {
+  angle = std::abs(angle);
+  if (angle < 1e-9) return 0.0;
+  const double w = kCruiseShare * limits.max_yaw_rate;
+  const double t_ramp = 1.02 * (35.0 / 16.0) * w / kMaxYawAcc;
+  if (angle > w * t_ramp) return 2.0 * t_ramp + (angle - w * t_ramp) / w;
+  // A rest-to-rest piece: its rate peaks at 35/16 of the mean, its acceleration at ~7.5
+  // angle / T^2.
+  return std::max(35.0 / 16.0 * angle / limits.max_yaw_rate, std::sqrt(7.5 * angle / kMaxYawAcc));
+}
+
 // The trajectory along the waypoints from rest at way[0] (yaw yaw0) to rest at the last one,
 // turned to view_yaw, flown so that the ToF camera sees where the vehicle goes (FUEL and
 // GBPlanner also look along the path): on every segment the heading stays within
@@ -463,6 +476,13 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   }
   if (viewpoints.empty()) return out;
 
+  // The ToF camera sees a segment flown at a heading when a point 1 m along it is in its
+  // image (within its range).
+  const double tolerance = config_.heading_tolerance_deg * kPi / 180.0;
+  auto seen = [&](const Vec3& p, double heading, const Vec3& u) {
+    return planner_.viewGain().inView(poseFromXyzYaw(p, heading), p + u, false);
+  };
+
   // 5. Score: three views per viewpoint by the strategy's own terms, per second of travel.
   CandidateViews cv;
   for (size_t v = 0; v < viewpoints.size(); ++v) {
@@ -472,9 +492,15 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     const Vec3 p = g.center(g.coords(vp.cell));
     for (const double dyaw : {-0.5, 0.0, 0.5}) cv.views.push_back(poseFromXyzYaw(p, vp.yaw + dyaw));
     cv.candidate_end_edge.push_back(static_cast<int>(v));
-    const double turn = 2.0 * kPi / limits.max_yaw_rate / 4.0;  // a quarter turn per path, typical
-    cv.candidate_duration.push_back(1.5 * vp.travel / limits.max_speed + turn +
-                                    lattice_.hover_duration);
+    // The turns at rest as if the path were straight: from the heading to the bearing of the
+    // viewpoint, from there to the view (each less the tolerance flown).
+    const Vec3 to = p - p_rest;
+    const double bearing = std::hypot(to.x(), to.y()) > 1e-3 ? std::atan2(to.y(), to.x()) : yaw;
+    auto atRest = [&](double from, double to_yaw) {
+      return turnSeconds(std::max(0.0, std::abs(wrapAngle(to_yaw - from)) - tolerance), limits);
+    };
+    cv.candidate_duration.push_back(1.5 * vp.travel / limits.max_speed + atRest(yaw, bearing) +
+                                    atRest(bearing, vp.yaw) + lattice_.hover_duration);
     cv.feasible.push_back(1);
   }
   cv.view_begin.push_back(static_cast<int>(cv.views.size()));
@@ -489,13 +515,6 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
            sel.candidates[static_cast<size_t>(b)].rate;
   });
   out.reachable = static_cast<int>(order.size());
-
-  // The ToF camera sees a segment flown at a heading when a point 1 m along it is in its
-  // image (within its range).
-  const double tolerance = config_.heading_tolerance_deg * kPi / 180.0;
-  auto seen = [&](const Vec3& p, double heading, const Vec3& u) {
-    return planner_.viewGain().inView(poseFromXyzYaw(p, heading), p + u, false);
-  };
 
   // 6. The paths to the best few viewpoints by that estimate, each shortened, turned into a
   // trajectory and checked by the strict rule; the best by gain per second of the actual
@@ -529,13 +548,31 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     // Through the waypoints at full or half speed, or stopping at each (on the checked
     // straight segments): the fastest of them that is clear. Doors leave the inflated vehicle
     // a few centimetres of play, so a fast pass is often not.
+    // The heading to stop at: the view's, or up to kViewSlack short of it towards the
+    // arrival heading (the scored views span +-0.5 rad) where the target would still be in
+    // its camera's image at twice the difference, so in the middle of it: a shorter turn.
+    double view_yaw = vp.yaw;
+    const Vec3 last = way.back() - way[way.size() - 2];
+    if (std::hypot(last.x(), last.y()) > 1e-3) {
+      constexpr double kViewSlack = 0.5;
+      double offset =
+          std::clamp(wrapAngle(std::atan2(last.y(), last.x()) - vp.yaw), -kViewSlack, kViewSlack);
+      const TargetCluster& target = *targets[static_cast<size_t>(vp.target)];
+      auto inMiddle = [&](double off) {
+        return planner_.viewGain().inView(poseFromXyzYaw(way.back(), vp.yaw + 2.0 * off),
+                                          target.centroid, target.kind == TargetCluster::kThermal);
+      };
+      int halvings = 0;
+      while (offset != 0.0 && !inMiddle(offset)) offset = ++halvings < 4 ? 0.5 * offset : 0.0;
+      view_yaw = vp.yaw + offset;
+    }
     Trajectory t;
     bool clear = false;
     for (const double through : {1.0, 0.5, 0.0}) {
       // Without an interior waypoint the three are the same trajectory: build and check it once.
       if (through < 1.0 && way.size() <= 2) break;
       Trajectory path;
-      if (!pathTrajectory(way, yaw, vp.yaw, limits, tolerance, config_.blind_speed, seen, through,
+      if (!pathTrajectory(way, yaw, view_yaw, limits, tolerance, config_.blind_speed, seen, through,
                           path))
         continue;
       Trajectory whole = traj;

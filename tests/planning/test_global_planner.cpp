@@ -197,6 +197,13 @@ TEST(GlobalPlanner, LooksWhereItGoes) {
       expectLooksWhereItGoes(f, plan.trajectory);
       const FlatState end = plan.trajectory.sample(plan.trajectory.duration());
       EXPECT_NEAR(std::remainder(end.yaw - plan.view_yaw, 2 * kPi), 0.0, 1e-9);
+      // It stops facing the target, up to 0.5 rad short of it towards where it came from,
+      // with the target in the camera's image.
+      const Vec3 to = Fixture::farTarget()[0].centroid - end.p;
+      EXPECT_LE(std::abs(std::remainder(end.yaw - std::atan2(to.y(), to.x()), 2 * kPi)),
+                0.5 + 1e-9);
+      EXPECT_TRUE(f.planner.viewGain().inView(poseFromXyzYaw(end.p, end.yaw),
+                                              Fixture::farTarget()[0].centroid, false));
     }
 
   // A corridor known free only near the ceiling, entered from the floor of room A right
