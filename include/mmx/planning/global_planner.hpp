@@ -17,7 +17,8 @@
 //     through cells not known occupied, the `viewpoints_per_target` nearest by travel.
 //  5. Each viewpoint is scored by the strategy's own information terms (Planner::select) over
 //     three views yawed towards the centroid (-0.5, 0, +0.5 rad), divided by an estimated
-//     travel time (1.5 x path length / max_speed + a quarter turn + a hover): mi, mi_mi and
+//     travel time (1.5 x path length / max_speed + the turns at rest to the viewpoint's
+//     bearing and from it to the view, as for a straight path + a hover): mi, mi_mi and
 //     cmi_mi choose differently here as they do locally. Targets below `min_gain` bits are not
 //     worth a move.
 //  6. The six best by that estimate get their paths shortened by line of sight (every segment
@@ -25,11 +26,16 @@
 //     through the waypoints without stopping (at 0.9 of the speed limit times the cosine of
 //     the turn there), the same at half that speed, and stopping at every waypoint; straight
 //     runs long enough cruise at 0.9 of the limit between a speed-up and a slow-down piece.
-//     The yaw turns to the target's view while flying, at a constant rate per metre. The
-//     fastest of the three that the strict rule finds clear is kept (passes bend the path at
-//     waypoints, and doors leave the inflated vehicle centimetres of play), and the best by
-//     gain per second of the actual trajectory is returned. The runner re-checks it against
-//     every new map.
+//     The ToF camera sees where the vehicle goes: the heading stays within
+//     heading_tolerance_deg of the horizontal direction of travel, larger changes of heading
+//     are turned at rest, segments the camera does not see from their heading (steep climbs
+//     and descents) are flown at blind_speed at most, and every piece keeps within the
+//     lattice's yaw acceleration and jerk. The vehicle stops facing the target, or up to
+//     0.5 rad short of it towards its arrival where the target stays in the middle of its
+//     camera's image. The fastest of the three that the strict rule finds clear is kept (passes
+//     bend the path at waypoints, and doors leave the inflated vehicle centimetres of play), and
+//     the best by gain per second of the actual trajectory is returned. The runner re-checks it
+//     against every new map.
 //  Paths and viewpoints keep to `view_z_min` and above (from a lower start they climb).
 //
 // Thread-safety: plan() is const (OpenMP inside the scoring only).
