@@ -83,7 +83,7 @@ struct GlobalConfig {
             Range::atLeast(1));
     v.field("handback_fraction", handback_fraction,
             "during a global move, a local plan with at least this share of the reference rate "
-            "takes over",
+            "takes over (at the lattice's speeds only, lattice.speed_values)",
             Range::open(0, 1));
     v.field("min_gain", min_gain, "bits a target's views must promise to be worth a move",
             Range::nonNegative());

@@ -1,16 +1,21 @@
-// The pilot's recovery (experiment/planning_step.hpp) on a real map: ToF frames of a wall
-// integrated into a VoxelMap. A vehicle at rest whose inflated volume touches the wall (in
-// contact by the strict rule, clear by the relaxed one) has no feasible translation; after
-// `after_plans` such plans its recovery escapes at once, along a path the relaxed rule
-// accepts, to a pose clear by the strict rule. Turning in place first (the recovery of a
-// vehicle that is merely boxed in) would not move it off the wall: in the reference sweeps
-// such turns kept a vehicle pinned for 16-20 s.
+// The pilot (experiment/planning_step.hpp) on real maps.
+//
+// Recovery: ToF frames of a wall integrated into a VoxelMap. A vehicle at rest whose
+// inflated volume touches the wall (in contact by the strict rule, clear by the relaxed one)
+// has no feasible translation; after `after_plans` such plans its recovery escapes at once,
+// along a path the relaxed rule accepts, to a pose clear by the strict rule. Turning in place
+// first (the recovery of a vehicle that is merely boxed in) would not move it off the wall:
+// in the reference sweeps such turns kept a vehicle pinned for 16-20 s.
+//
+// Handback: during a global move a good local plan takes over only at the lattice's own
+// speeds; from a cruise, the move goes on.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/planning_step.hpp"
+#include "mmx/planning/frontiers.hpp"
 #include "mmx/sensors/camera.hpp"
 
 namespace mmx {
@@ -79,6 +84,34 @@ TEST(Recovery, FromAStartInContactItEscapesAtOnce) {
   const PlanOutcome next = planner.plan(map, there, after);
   EXPECT_GE(next.start_depth, 1.0);
   EXPECT_GT(next.moves, 0);
+}
+
+TEST(Handback, OnlyAtTheLatticesSpeeds) {
+  ExperimentConfig config;
+  const ExplorationPlanner planner(config);
+  // Known free 4 x 4 x 1.6 m around the vehicle, unknown beyond: local gain everywhere.
+  MapConfig mc;
+  VoxelMap map(mc, Vec3(-4.0, -4.0, 0.0), Vec3(4.0, 4.0, 3.0));
+  map.markFree(Vec3(0.0, 0.0, 1.5), Vec3(2.0, 2.0, 0.8), VoxelMap::FreeCells::kContained);
+  const FrontierTracker frontiers(config.global.target_variance);
+  for (const double speed : {0.9, 0.25, 0.0}) {
+    SCOPED_TRACE(::testing::Message() << "speed " << speed);
+    FlatState start;
+    start.p = Vec3(0.0, 0.0, 1.5);
+    start.v = Vec3(speed, 0.0, 0.0);
+    PilotState pilot;
+    pilot.global_active = true;
+    pilot.global_end_t = 100.0;
+    pilot.reference_rate = 1e-9;  // any local plan would be good enough
+    const PlanOutcome out = planner.plan(map, &frontiers, start, 10.0, pilot);
+    ASSERT_GT(out.moves, 0);
+    ASSERT_GE(out.chosen, 0);
+    const bool handed_back = speed <= 0.25;
+    EXPECT_EQ(pilot.global_active, !handed_back);
+    EXPECT_EQ(out.mode, handed_back ? FlightMode::kLocal : FlightMode::kGlobal);
+    EXPECT_EQ(out.keep_reference, !handed_back);
+    EXPECT_EQ(pilot.global_handbacks, handed_back ? 1 : 0);
+  }
 }
 
 }  // namespace
