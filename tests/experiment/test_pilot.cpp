@@ -13,6 +13,7 @@
 
 #include <cmath>
 
+#include "common/wall_frame.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/planning_step.hpp"
 #include "mmx/planning/frontiers.hpp"
@@ -29,17 +30,7 @@ VoxelMap wallMap(const Vec3& p, double wall_x) {
   VoxelMap map(mc, Vec3(-3.0, -3.0, 0.0), Vec3(3.0, 3.0, 3.0));
   const CameraConfig cam = CameraConfig::tofDefaults();
   for (int k = 0; k < 8; ++k) {
-    CameraFrame frame;
-    frame.index = k;
-    frame.T_world_cam = poseFromXyzYaw(p, k * kPi / 4) * bodyToCamera(cam);
-    frame.model = pinholeFromConfig(cam);
-    frame.min_range = cam.min_range;
-    frame.max_range = cam.max_range;
-    for (const Vec3& ray : pixelRays(frame.model)) {
-      const Vec3 dir = frame.T_world_cam.linear() * ray;
-      const double r = (wall_x - frame.T_world_cam.translation().x()) / dir.x();
-      frame.values.push_back(dir.x() > 0 && r <= cam.max_range ? static_cast<float>(r) : NAN);
-    }
+    const CameraFrame frame = test::wallFrame(cam, poseFromXyzYaw(p, k * kPi / 4), wall_x, k);
     // Three passes: the free cells well below the free threshold, the wall well above.
     for (int pass = 0; pass < 3; ++pass) map.integrate(frame, nullptr);
   }

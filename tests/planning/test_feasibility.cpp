@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <omp.h>
+#include "common/wall_frame.hpp"
 #include "state_map.hpp"
 
 #include "mmx/common/random.hpp"
@@ -470,18 +471,8 @@ TEST(Feasibility, VoxelMapWallSeenByTheToFCamera) {
   // A turn on the spot: eight frames 45 deg apart; beams that miss the wall clear free space
   // up to the maximum range (NoReturn::kClear).
   for (int k = 0; k < 8; ++k) {
-    const Isometry3 T_world_body = poseFromXyzYaw(Vec3(0.0, 0.0, 1.5), k * kPi / 4);
-    CameraFrame frame;
-    frame.index = k;
-    frame.T_world_cam = T_world_body * bodyToCamera(cam);
-    frame.model = pinholeFromConfig(cam);
-    frame.min_range = cam.min_range;
-    frame.max_range = cam.max_range;
-    for (const Vec3& ray : pixelRays(frame.model)) {
-      const Vec3 dir = frame.T_world_cam.linear() * ray;
-      const double r = (wall_x - frame.T_world_cam.translation().x()) / dir.x();
-      frame.values.push_back(dir.x() > 0 && r <= cam.max_range ? static_cast<float>(r) : NAN);
-    }
+    const CameraFrame frame =
+        test::wallFrame(cam, poseFromXyzYaw(Vec3(0.0, 0.0, 1.5), k * kPi / 4), wall_x, k);
     map.integrate(frame, nullptr);
   }
 
