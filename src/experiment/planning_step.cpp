@@ -49,16 +49,9 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   const double ref = pilot.reference_rate;
 
   if (pilot.global_active) {
-    // A local plan takes over a global move only at the lattice's own speeds (Table I): from
-    // a cruise at 0.9 m/s its primitives, which turn the heading by up to 90 deg while the
-    // vehicle still flies on, sent it sideways past what its camera had seen (emergency
-    // stops in the sweeps).
-    const std::vector<double>& speeds = lattice_.config().speed_values;
-    const bool lattice_speed =
-        start.v.norm() <= *std::max_element(speeds.begin(), speeds.end()) + 1e-6;
     if (t >= pilot.global_end_t - 1e-9) {
       pilot.global_active = false;  // arrived: the local planner takes over
-    } else if (local && out.moves > 0 && ref > 0.0 && lattice_speed &&
+    } else if (local && out.moves > 0 && ref > 0.0 && handbackPossible(start) &&
                out.rate >= gc.handback_fraction * ref) {
       pilot.global_active = false;  // local gain is back
       ++pilot.global_handbacks;
@@ -102,6 +95,15 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   out.duration = g.trajectory.duration();
   out.rate = g.travel_time > 0.0 ? g.gain / g.travel_time : 0.0;
   return out;
+}
+
+bool ExplorationPlanner::handbackPossible(const FlatState& start) const {
+  // A local plan takes over a global move only at the lattice's own speeds (Table I): from a
+  // cruise at 0.9 m/s its primitives, which turn the heading by up to 90 deg while the
+  // vehicle still flies on, sent it sideways past what its camera had seen (emergency stops
+  // in the sweeps).
+  const std::vector<double>& speeds = lattice_.config().speed_values;
+  return start.v.norm() <= *std::max_element(speeds.begin(), speeds.end()) + 1e-6;
 }
 
 PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& start,

@@ -453,10 +453,22 @@ void Run::plan(double t) {
   closePlanRow(t);
   const auto w0 = Clock::now();
   omp_set_num_threads(planning_threads_.next());
-  PlanOutcome plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
-  planning_threads_.report(secondsSince(w0));
+  // A global move at cruise and clear on this map goes on without a local plan: none could
+  // take over (ExplorationPlanner::handbackPossible) and none is needed as a fallback.
+  const bool cruising = global_ && pilot_.global_active && t < pilot_.global_end_t - 1e-9 &&
+                        !planner_.handbackPossible(plan_start) &&
+                        planner_.committedClear(map_, reference_, t - t_ref0_, escaping_);
+  PlanOutcome plan;
+  if (cruising) {
+    plan.mode = FlightMode::kGlobal;
+    plan.keep_reference = true;
+  } else {
+    plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
+    planning_threads_.report(secondsSince(w0));
+  }
   const double replan_period = config_.planner.replan_period;
-  if (plan.keep_reference && !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
+  if (plan.keep_reference && !cruising &&
+      !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
     // The global move got blocked: end it, take this step's local plan (or fall back below),
     // and look for a global move again at the next plan.
     plan.keep_reference = false;

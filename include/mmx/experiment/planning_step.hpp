@@ -93,6 +93,10 @@ class ExplorationPlanner {
   PlanOutcome plan(const VoxelMap& map, const FlatState& start, PilotState& pilot) const {
     return plan(map, nullptr, start, 0.0, pilot);
   }
+  /// Whether a local plan may take over a global move at `start`: at the lattice's speeds
+  /// only (lattice.speed_values). Faster, while the move is clear, no local plan is needed
+  /// (the runner makes none: it could neither take over nor is it a fallback).
+  bool handbackPossible(const FlatState& start) const;
   /// Whether the rest of `reference` from local time tau may still be flown on `map` (by the
   /// relaxed rule of escape.hpp for an escape path).
   bool committedClear(const VoxelMap& map, const Trajectory& reference, double tau,
