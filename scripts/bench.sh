@@ -11,7 +11,8 @@
 #   realtime_factor_cmi_mi_2t_loaded         two threads while a busy loop occupies one core
 #   ratio_cmi_mi_2t, ratio_cmi_mi_2t_loaded  the two above over the one-thread run of the
 #                                            same repetition
-#   plan_ms_median                           median planning step (plans.csv wall_ms), 1 thread
+#   plan_ms_median                           median planning step (plans.csv wall_ms of the
+#                                            steps that planned, candidates > 0), 1 thread
 #   peak_rss_mb                              peak resident memory of the 1-thread cmi_mi run
 # Micro-benchmarks (build/tests/bench_*, one thread):
 #   tof_rays_per_s        bench_sensors BM_ToFFrames/1 (80 x 64 rays a frame, noise included)
@@ -83,7 +84,9 @@ def run(strategy, threads, busy, rep):
         sys.exit(f"bench.sh: {strategy} run with {threads} thread(s) failed ({status})")
     summary = json.load(open(os.path.join(out, "summary.json")))
     with open(os.path.join(out, "plans.csv")) as f:
-        plan_ms = statistics.median(float(r["wall_ms"]) for r in csv.DictReader(f))
+        # Steps that planned: a global move at cruise makes no local plan (candidates 0).
+        plan_ms = statistics.median(float(r["wall_ms"]) for r in csv.DictReader(f)
+                                    if int(r["candidates"]) > 0)
     return summary["realtime_factor"], plan_ms, usage.ru_maxrss / 1024.0
 
 
