@@ -169,6 +169,10 @@ void expectLooksWhereItGoes(const Fixture& f, const Trajectory& t) {
     // vehicle off its reference.
     EXPECT_LE(std::abs(s.yaw_acc), 2.0 + 1e-9) << "t " << tau;
     EXPECT_LE(s.j.norm(), 10.0 + 1e-9) << "t " << tau;
+    const MotionLimits& lim = f.lattice.limits;
+    EXPECT_LE(s.v.norm(), f.config.max_speed * 1.01) << "t " << tau;
+    EXPECT_LE(s.a.norm(), lim.max_accel * 1.01) << "t " << tau;
+    EXPECT_LE(std::abs(s.yaw_rate), lim.max_yaw_rate * 1.01) << "t " << tau;
     if (std::hypot(s.v.x(), s.v.y()) > 0.02) {
       const double off = std::abs(std::remainder(std::atan2(s.v.y(), s.v.x()) - s.yaw, 2 * kPi));
       EXPECT_LE(off, tolerance + 1e-3) << "t " << tau << " v " << s.v.transpose();
