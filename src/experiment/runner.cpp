@@ -455,9 +455,10 @@ void Run::plan(double t) {
   omp_set_num_threads(planning_threads_.next());
   // A global move at cruise and clear on this map goes on without a local plan: none could
   // take over (ExplorationPlanner::handbackPossible) and none is needed as a fallback.
-  const bool cruising = global_ && pilot_.global_active && t < pilot_.global_end_t - 1e-9 &&
-                        !planner_.handbackPossible(plan_start) &&
-                        planner_.committedClear(map_, reference_, t - t_ref0_, escaping_);
+  const bool fast_global = global_ && pilot_.global_active && t < pilot_.global_end_t - 1e-9 &&
+                           !planner_.handbackPossible(plan_start);
+  const bool cruising =
+      fast_global && planner_.committedClear(map_, reference_, t - t_ref0_, escaping_);
   PlanOutcome plan;
   if (cruising) {
     plan.mode = FlightMode::kGlobal;
@@ -467,8 +468,9 @@ void Run::plan(double t) {
     planning_threads_.report(secondsSince(w0));
   }
   const double replan_period = config_.planner.replan_period;
+  // (Checked above for a fast global move: not cruising, it is blocked.)
   if (plan.keep_reference && !cruising &&
-      !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
+      (fast_global || !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_))) {
     // The global move got blocked: end it, take this step's local plan (or fall back below),
     // and look for a global move again at the next plan.
     plan.keep_reference = false;

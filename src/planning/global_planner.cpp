@@ -47,7 +47,7 @@ bool solveTracked(const BoundaryConditions& bc, const MotionLimits& limits, Poly
     return true;
   };
   for (int step = 0; step < 200; ++step) {
-    if (smooth(piece) && (step == 0 || limitRatio(piece, limits, kSamples) <= 1.0)) return true;
+    if (smooth(piece) && (step == 0 || withinLimits(piece, limits, kSamples, 1.0))) return true;
     piece = solvePiece(bc, piece.duration * 1.05);
   }
   return false;
@@ -102,6 +102,16 @@ bool segmentRun(const FlatState& a, const FlatState& b, const MotionLimits& limi
 // speed-up to kCruiseShare of the yaw-rate limit, a constant rate and a slow-down. A single
 // rest-to-rest piece peaks at 35/16 of its mean rate: a half turn takes 6.9 s, with the
 // cruise 4.5 s. Nothing when a = b.
+// The yaw cruise of a turn at rest: its rate (kCruiseShare of the yaw-rate limit) and the
+// duration of each ramp to it from rest. A ramp is a smoothstep of the rate: its yaw
+// acceleration peaks at 35/16 rate / T and it turns by rate T / 2 (2 % of kMaxYawAcc to spare).
+struct YawCruise {
+  double rate, t_ramp;
+  explicit YawCruise(const MotionLimits& limits)
+      : rate(kCruiseShare * limits.max_yaw_rate),
+        t_ramp(1.02 * (35.0 / 16.0) * rate / kMaxYawAcc) {}
+};
+
 bool turnInPlace(const Vec3& p, double a, double b, const MotionLimits& limits, Trajectory& out) {
   if (std::abs(b - a) < 1e-9) return true;
   auto at = [&](double yaw, double rate) {
@@ -113,10 +123,8 @@ bool turnInPlace(const Vec3& p, double a, double b, const MotionLimits& limits, 
   };
   PolyPiece single;
   if (!solveTracked({at(a, 0.0), at(b, 0.0)}, limits, single)) return false;
-  // A speed-up piece from rest to rate w is a smoothstep of the rate: its yaw acceleration
-  // peaks at 35/16 w / T and it turns by w T / 2 (2 % of the bound to spare).
-  const double w = std::copysign(kCruiseShare * limits.max_yaw_rate, b - a);
-  const double t_ramp = 1.02 * (35.0 / 16.0) * std::abs(w) / kMaxYawAcc;
+  const YawCruise cruise(limits);
+  const double w = std::copysign(cruise.rate, b - a), t_ramp = cruise.t_ramp;
   const double ramp = 0.5 * w * t_ramp;
   const double t_cruise = (std::abs(b - a) - 2.0 * std::abs(ramp)) / std::abs(w);
   if (t_cruise > 0.0 && 2.0 * t_ramp + t_cruise < single.duration) {
@@ -134,8 +142,8 @@ bool turnInPlace(const Vec3& p, double a, double b, const MotionLimits& limits, 
 double turnSeconds(double angle, const MotionLimits& limits) {
   angle = std::abs(angle);
   if (angle < 1e-9) return 0.0;
-  const double w = kCruiseShare * limits.max_yaw_rate;
-  const double t_ramp = 1.02 * (35.0 / 16.0) * w / kMaxYawAcc;
+  const YawCruise cruise(limits);
+  const double w = cruise.rate, t_ramp = cruise.t_ramp;
   if (angle > w * t_ramp) return 2.0 * t_ramp + (angle - w * t_ramp) / w;
   // A rest-to-rest piece: its rate peaks at 35/16 of the mean, its acceleration at ~7.5
   // angle / T^2.
@@ -545,9 +553,6 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     if (!ok) continue;
     double length = 0.0;
     for (size_t w = 1; w < way.size(); ++w) length += (way[w] - way[w - 1]).norm();
-    // Through the waypoints at full or half speed, or stopping at each (on the checked
-    // straight segments): the fastest of them that is clear. Doors leave the inflated vehicle
-    // a few centimetres of play, so a fast pass is often not.
     // The heading to stop at: the view's, or up to kViewSlack short of it towards the
     // arrival heading (the scored views span +-0.5 rad) where the target would still be in
     // its camera's image at twice the difference, so in the middle of it: a shorter turn.
@@ -566,6 +571,9 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       while (offset != 0.0 && !inMiddle(offset)) offset = ++halvings < 4 ? 0.5 * offset : 0.0;
       view_yaw = vp.yaw + offset;
     }
+    // Through the waypoints at full or half speed, or stopping at each (on the checked
+    // straight segments): the fastest of them that is clear. Doors leave the inflated vehicle
+    // a few centimetres of play, so a fast pass is often not.
     Trajectory t;
     bool clear = false;
     for (const double through : {1.0, 0.5, 0.0}) {
