@@ -196,31 +196,57 @@ RayHit Scene::intersect(const Vec3& origin, const Vec3& dir, double t_min, doubl
 
 void Scene::intersectMany(const Vec3& origin, const Vec3* dirs, int n, double t_min, double t_max,
                           float* distance, float* temperature) const {
-  // Coherent streams of up to 64 rays: one call into Embree per chunk. Chunks are
-  // independent (each ray's result is its own), so threads take them in any order: the
-  // same values for any thread count; dynamic, so that a thread the OS delays does not hold
-  // up the others.
-  constexpr int kChunk = 64;
+  // Coherent packets of 16 rays (a camera row's neighbours: one traversal of the BVH for
+  // all of them, 16-wide where the CPU has AVX-512, two 8-wide otherwise), 4 packets a
+  // chunk. Chunks are independent (each ray's result is its own), so threads take them in
+  // any order: the same values for any thread count; dynamic, so that a thread the OS delays
+  // does not hold up the others.
+  constexpr int kPacket = 16;
+  constexpr int kChunk = 4 * kPacket;
   const int n_chunks = (n + kChunk - 1) / kChunk;
+  const float org[3] = {static_cast<float>(origin.x()), static_cast<float>(origin.y()),
+                        static_cast<float>(origin.z())};
 #pragma omp parallel for schedule(dynamic, 1) if (n_chunks > 1)
   for (int chunk = 0; chunk < n_chunks; ++chunk) {
-    RTCRayHit rays[kChunk];
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    const int start = chunk * kChunk;
-    const int m = std::min(kChunk, n - start);
-    for (int k = 0; k < m; ++k) initRay(rays[k], origin, dirs[start + k], t_min, t_max);
-    rtcIntersect1M(embree_->scene, &context, rays, static_cast<unsigned>(m), sizeof(RTCRayHit));
-    for (int k = 0; k < m; ++k) {
-      const RTCRayHit& rh = rays[k];
-      if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) {
-        distance[start + k] = std::numeric_limits<float>::quiet_NaN();
-        if (temperature) temperature[start + k] = std::numeric_limits<float>::quiet_NaN();
-      } else {
-        distance[start + k] = rh.ray.tfar;
-        if (temperature)
-          temperature[start + k] = interpolateTemperature(mesh_, rh.hit.primID, rh.hit.u, rh.hit.v);
+    const int chunk_end = std::min(n, (chunk + 1) * kChunk);
+    for (int start = chunk * kChunk; start < chunk_end; start += kPacket) {
+      const int m = std::min(kPacket, chunk_end - start);
+      alignas(64) RTCRayHit16 rh;
+      alignas(64) int valid[kPacket];
+      for (int k = 0; k < kPacket; ++k) {
+        const bool on = k < m;
+        valid[k] = on ? -1 : 0;
+        const Vec3& d = dirs[start + (on ? k : 0)];
+        rh.ray.org_x[k] = org[0];
+        rh.ray.org_y[k] = org[1];
+        rh.ray.org_z[k] = org[2];
+        rh.ray.dir_x[k] = static_cast<float>(d.x());
+        rh.ray.dir_y[k] = static_cast<float>(d.y());
+        rh.ray.dir_z[k] = static_cast<float>(d.z());
+        rh.ray.tnear[k] = static_cast<float>(t_min);
+        rh.ray.tfar[k] = static_cast<float>(t_max);
+        rh.ray.time[k] = 0.0f;
+        rh.ray.mask[k] = 0xFFFFFFFFu;
+        rh.ray.id[k] = 0;
+        rh.ray.flags[k] = 0;
+        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, embree_->scene, &context, &rh);
+      for (int k = 0; k < m; ++k) {
+        if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) {
+          distance[start + k] = std::numeric_limits<float>::quiet_NaN();
+          if (temperature) temperature[start + k] = std::numeric_limits<float>::quiet_NaN();
+        } else {
+          distance[start + k] = rh.ray.tfar[k];
+          if (temperature)
+            temperature[start + k] =
+                interpolateTemperature(mesh_, rh.hit.primID[k], rh.hit.u[k], rh.hit.v[k]);
+        }
       }
     }
   }

@@ -1,11 +1,14 @@
 // Scene loading and ray queries against analytic answers.
 #include <gtest/gtest.h>
 
+#include <omp.h>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <vector>
 
 #include "common/temp_dir.hpp"
+#include "mmx/common/random.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/scene_files.hpp"
 #include "mmx/scene/office.hpp"
@@ -277,6 +280,41 @@ TEST(HeatSources, InsertedPersonAndPaintedPatch) {
   const RayHit wall = s.intersect(Vec3(2.0, 1.0, 1.0), Vec3(0, -1, 0), 0, 10);
   EXPECT_NEAR(wall.temperature, 10.0 + 5.0 * 2.0, 1e-3);
   EXPECT_EQ(s.mesh().source[wall.triangle], -1);
+}
+
+// intersectMany (packets of 16 rays) gives each ray the hit of Scene::intersect (one ray at a
+// time) to the last bits of the float, and no hit where it has none. Random rays
+// from points of the office, in a count that leaves a partial packet and chunk, with one
+// thread and two.
+TEST(Scene, PacketsGiveTheSingleRayHits) {
+  const Scene s(makeOffice(0.1).mesh);
+  Rng rng(5);
+  const int n = 5120 + 37;
+  std::vector<Vec3> dirs(n);
+  const int saved = omp_get_max_threads();
+  for (const int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    for (const Vec3& o : {Vec3(1.0, 1.0, 1.2), Vec3(3.0, 2.5, 0.4), Vec3(5.5, 4.5, 2.5)}) {
+      for (Vec3& d : dirs)
+        d = Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5).normalized();
+      std::vector<float> distance(n), temperature(n);
+      s.intersectMany(o, dirs.data(), n, 0.05, 4.0, distance.data(), temperature.data());
+      int hits = 0;
+      for (int k = 0; k < n; ++k) {
+        const RayHit h = s.intersect(o, dirs[k], 0.05, 4.0);
+        ASSERT_EQ(h.hit, !std::isnan(distance[k])) << k;
+        if (!h.hit) continue;
+        ++hits;
+        // Embree's 16-wide kernel rounds the distance and the barycentric u, v of a few rays
+        // differently in the last bits of the float.
+        ASSERT_NEAR(h.distance, distance[k], 1e-6 * h.distance) << k;
+        ASSERT_NEAR(h.temperature, temperature[k], 1e-5f * std::abs(h.temperature)) << k;
+      }
+      EXPECT_GT(hits, n / 2);  // most rays reach a surface within 4 m in the office
+      EXPECT_LT(hits, n);      // and some do not (the range cut)
+    }
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(Office, DeterministicAndComplete) {
