@@ -68,29 +68,29 @@ struct VoxelMap::MissKernel {
     CellBlocks* const bl = blocks;
     const CellBlock::Stamp tag = miss_tag;
     const float clamp_floor = at_clamp;
-    std::int64_t clamped = 0;
     const std::atomic<CellBlock*>* const table = bl->table();
     const CellBlock* const prior = bl->priorBlock();
     // The stepper hands the block id and the offset; one table load per cell (an L1 hit), the
     // block allocated on first write.
-    const auto claim = [bl, table, prior, tag, clamp_floor, &clamped, &claimed](const BlockCell& c,
-                                                                                double, double) {
+    const auto claim = [bl, table, prior, tag, clamp_floor, &claimed](const BlockCell& c, double,
+                                                                      double) {
       CellBlock* blk = table[c.block].load(std::memory_order_acquire);
       if (blk == prior) blk = bl->touch(c.block);
       const int off = c.offset();
+      // Most cells a beam crosses in explored space are free at the clamp, which a miss leaves
+      // as it is: nothing to do (no write, no entropy change, no class change). Such a cell
+      // holds no return of this frame (the hits came first and lifted theirs), so one thread
+      // tests it before the claim and writes no stamp; several test it after their claim,
+      // since another thread may be updating a cell it claimed.
+      if (!kAtomic && blk->log_odds[off] == clamp_floor) return true;
       std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
       CellBlock::Stamp seen = st.load(std::memory_order_relaxed);
       if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
       if (kAtomic) {
         if (!st.compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
+        if (blk->log_odds[off] == clamp_floor) return true;
       } else {
         st.store(tag, std::memory_order_relaxed);
-      }
-      // Most cells a beam crosses in explored space are free at the clamp: counted, nothing
-      // else to do (no write, no entropy change, no class change).
-      if (blk->log_odds[off] == clamp_floor) {
-        ++clamped;
-        return true;
       }
       claimed.push_back({blk, off});
       return true;
@@ -116,7 +116,7 @@ struct VoxelMap::MissKernel {
                memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
     }
     entropy_delta += delta;
-    count += static_cast<std::int64_t>(claimed.size()) + clamped;
+    count += static_cast<std::int64_t>(claimed.size());
   }
 };
 

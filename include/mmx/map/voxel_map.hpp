@@ -211,7 +211,7 @@ class MapBudgetError : public std::runtime_error {
 struct IntegrateStats {
   std::int64_t tof_beams = 0;      // pixels of the ToF frame
   std::int64_t hit_cells = 0;      // cells updated as hits (one per cell per frame)
-  std::int64_t miss_cells = 0;     // cells updated as misses
+  std::int64_t miss_cells = 0;     // cells updated as misses (not those at the lower clamp)
   std::int64_t thermal_case1 = 0;  // thermal pixels associated with a ToF point (case 1)
   std::int64_t thermal_case2 = 0;  // thermal pixels that met a cell known occupied (case 2, or
                                    // the naive association's first occupied cell)
