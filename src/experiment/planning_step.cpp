@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 namespace mmx {
 const char* flightModeName(FlightMode mode) {
@@ -19,8 +20,21 @@ const char* flightModeName(FlightMode mode) {
   }
 }
 
+namespace {
+// The ToF camera sees the unit direction d of the body frame: a point 1 m along it is in
+// its image (the lattice's blind_speed rule).
+std::function<bool(const Vec3&)> tofSees(const CameraConfig& tof) {
+  const PinholeModel model = pinholeFromConfig(tof);
+  const Isometry3 camera_from_body = bodyToCamera(tof).inverse();
+  return [model, camera_from_body](const Vec3& d) {
+    int u, v;
+    return model.project(camera_from_body * d, u, v);
+  };
+}
+}  // namespace
+
 ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
-    : lattice_(config.lattice),
+    : lattice_(config.lattice, tofSees(config.sensors.tof)),
       checker_(config.feasibility,
                Vec3(config.vehicle.collision_radius, config.vehicle.collision_radius,
                     config.vehicle.collision_half_height)),

@@ -63,7 +63,26 @@ Lattice::StateKey Lattice::keyOf(const Vec3& p, double yaw, int speed) {
   return k;
 }
 
-Lattice::Lattice(const LatticeConfig& config) : config_(config) {
+namespace {
+// True if the piece (body frame of its start) anywhere moves faster than `speed` in a
+// direction `seen` rejects (64 samples; the direction turned into the body frame at its yaw).
+bool movesBlind(const PolyPiece& piece, double speed,
+                const std::function<bool(const Vec3&)>& seen) {
+  constexpr int kSamples = 64;
+  for (int k = 0; k <= kSamples; ++k) {
+    const FlatState s = piece.sample(piece.duration * k / kSamples);
+    const double v = s.v.norm();
+    if (v <= speed) continue;
+    const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
+    const Vec3 d(c * s.v.x() + sn * s.v.y(), -sn * s.v.x() + c * s.v.y(), s.v.z());
+    if (!seen(d / v)) return true;
+  }
+  return false;
+}
+}  // namespace
+
+Lattice::Lattice(const LatticeConfig& config, const std::function<bool(const Vec3&)>& seen)
+    : config_(config) {
   const auto& speeds = config_.speed_values;
   const int num_speeds = static_cast<int>(speeds.size());
   // Dictionary: every start speed to every end state of Table I, except the start itself.
@@ -85,6 +104,24 @@ Lattice::Lattice(const LatticeConfig& config) : config_(config) {
               prim.end_yaw = yaw;
               if (!solveMinimumDuration(bc, config_.limits, prim.piece))
                 throw std::invalid_argument("lattice: no feasible duration for a primitive");
+              prim.speed_limit = config_.limits.max_speed;
+              // Where the ToF camera does not look (a steep descent, a sideways step), the
+              // vehicle moves slowly enough to stop in a few centimetres.
+              if (config_.blind_speed > 0.0 && seen &&
+                  movesBlind(prim.piece, config_.blind_speed, seen)) {
+                // A primitive that starts at a lattice speed in another direction may have no
+                // smooth piece within blind_speed: the lowest limit above it (25 % steps) that
+                // has one.
+                MotionLimits slow = config_.limits;
+                PolyPiece piece;
+                for (slow.max_speed = config_.blind_speed;
+                     slow.max_speed < config_.limits.max_speed; slow.max_speed *= 1.25)
+                  if (solveMinimumDuration(bc, slow, piece)) {
+                    prim.piece = piece;
+                    prim.speed_limit = slow.max_speed;
+                    break;
+                  }
+              }
               prim.duration = prim.piece.duration;
               prim.length = pieceLength(prim.piece);
               prim.max_speed = pieceMaxSpeed(prim.piece);
@@ -336,9 +373,12 @@ void Lattice::refitRootEdges(const FlatState& start_world, CandidateSet& out) co
       double T = 0.4 * T_lattice;
       PolyPiece piece;
       e.within_limits = false;
+      MotionLimits limits = config_.limits;
+      if (e.primitive >= 0)
+        limits.max_speed = primitives_[static_cast<size_t>(e.primitive)].speed_limit;
       while (T <= 4.0 * T_lattice) {
         piece = solvePiece(bc, T);
-        if (withinLimits(piece, config_.limits, 64, ok_ratio)) {
+        if (withinLimits(piece, limits, 64, ok_ratio)) {
           e.within_limits = true;
           break;
         }

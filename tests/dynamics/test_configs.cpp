@@ -25,7 +25,7 @@ void expectValidDefaults(std::size_t expected_keys) {
 TEST(Configs, DefaultsAreValidAndKeysUnique) {
   expectValidDefaults<QuadrotorConfig>(15);
   expectValidDefaults<ControllerConfig>(6);
-  expectValidDefaults<LatticeConfig>(9 + 3 + 4);  // own keys + limits + energy
+  expectValidDefaults<LatticeConfig>(10 + 3 + 4);  // own keys + limits + energy
   expectValidDefaults<FeasibilityConfig>(4);
 }
 

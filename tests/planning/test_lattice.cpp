@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "mmx/planning/lattice.hpp"
+#include "mmx/sensors/camera.hpp"
 
 namespace mmx {
 namespace {
@@ -158,6 +159,65 @@ TEST(Lattice, ExpandPlacesTheTreeAtTheStartAndAddsHover) {
   EXPECT_GE(hover.duration, cfg.hover_duration);
   EXPECT_LE(limitRatio(set.edges[static_cast<size_t>(hover.end_edge)].piece, cfg.limits, 5001),
             1.0);
+}
+
+// lattice.blind_speed: with the ToF camera's image as `seen`, no primitive moves faster than
+// blind_speed in a direction the camera does not see (except the few with no piece that
+// slow, which keep the lowest limit that has one); primitives that look where they go keep
+// their pieces; without blind_speed some Table I primitives descend or step sideways at
+// several times it.
+TEST(Lattice, BlindPrimitivesAreSlow) {
+  const CameraConfig tof = CameraConfig::tofDefaults();
+  const PinholeModel model = pinholeFromConfig(tof);
+  const Isometry3 camera_from_body = bodyToCamera(tof).inverse();
+  const auto seen = [&](const Vec3& d) {
+    int u, v;
+    return model.project(camera_from_body * d, u, v);
+  };
+  // The fastest speed of a piece in a direction `seen` rejects.
+  auto blindSpeed = [&](const PolyPiece& piece) {
+    double fastest = 0.0;
+    for (int k = 0; k <= 200; ++k) {
+      const FlatState s = piece.sample(piece.duration * k / 200);
+      const double v = s.v.norm();
+      if (v < 1e-9) continue;
+      const Vec3 d = rotationFromRpy(0, 0, s.yaw).transpose() * s.v / v;
+      if (!seen(d)) fastest = std::max(fastest, v);
+    }
+    return fastest;
+  };
+  LatticeConfig plain;
+  LatticeConfig slow = plain;
+  slow.blind_speed = 0.3;
+  const Lattice fast(plain, seen), careful(slow, seen), unseen(slow);
+  ASSERT_EQ(fast.primitives().size(), careful.primitives().size());
+  int slowed = 0, kept = 0, above = 0;
+  double worst_before = 0.0;
+  for (size_t i = 0; i < careful.primitives().size(); ++i) {
+    const Primitive& a = fast.primitives()[i];
+    const Primitive& b = careful.primitives()[i];
+    worst_before = std::max(worst_before, blindSpeed(a.piece));
+    // Without a camera model the rule does nothing.
+    EXPECT_EQ(unseen.primitives()[i].duration, a.duration);
+    if (b.speed_limit < plain.limits.max_speed) {
+      ++slowed;
+      EXPECT_LE(blindSpeed(b.piece), b.speed_limit * 1.01) << i;
+      EXPECT_GT(b.duration, a.duration) << i;
+      above += b.speed_limit > slow.blind_speed + 1e-9;
+    } else {
+      ++kept;
+      EXPECT_EQ(b.duration, a.duration) << i;
+      EXPECT_LE(blindSpeed(b.piece), slow.blind_speed * 1.02 + 1e-9) << i;  // sampled at 64
+    }
+  }
+  EXPECT_GT(worst_before, 2.0 * slow.blind_speed);
+  EXPECT_GT(slowed, 20);
+  EXPECT_GT(kept, 20);
+  EXPECT_LT(above, slowed / 4);
+  std::printf(
+      "blind primitives: %d slowed (%d above blind_speed), %d kept, fastest blind %.2f m/s "
+      "before\n",
+      slowed, above, kept, worst_before);
 }
 
 TEST(Lattice, StartSpeedIsTheNearestLatticeSpeed) {

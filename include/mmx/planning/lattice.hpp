@@ -24,6 +24,7 @@
 // Thread-safety: a built Lattice is immutable; expand() is const and safe to call from
 // several threads at once.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,7 @@ struct LatticeConfig {
   EnergyModel energy;
   double hover_duration = 1.0;   // duration of the stop-and-hover candidate (s)
   double sample_spacing = 0.05;  // distance between collision-check samples of a path (m)
+  double blind_speed = 0.0;      // m/s on primitives moving where the ToF camera does not look
 
   template <class V>
   void visit(V& v) {
@@ -67,6 +69,15 @@ struct LatticeConfig {
     v.field("sample_spacing", sample_spacing,
             "largest distance between the feasibility-check samples along a path (m)",
             Range::positive());
+    v.field("blind_speed", blind_speed,
+            "speed limit on primitives that move, faster than this, in a direction the ToF camera "
+            "does not see (steep climbs and descents, sideways); 0: no such limit (m/s)",
+            Range::nonNegative());
+    bool blind_ok = blind_speed == 0.0;
+    for (double s : speed_values) blind_ok = blind_ok || s < 0.9 * blind_speed;
+    v.check(blind_speed == 0.0 || (blind_speed < limits.max_speed && blind_ok), "blind_speed",
+            "must be 0 or below limits.max_speed and above every speed_value / 0.9 (a start "
+            "at a lattice speed must leave room within it)");
     v.check(!x_values.empty() && !y_values.empty() && !z_values.empty() && !yaw_values.empty(),
             "x_values", "every end-state list needs at least one value");
     v.check(!speed_values.empty(), "speed_values", "needs at least one value");
@@ -87,6 +98,7 @@ struct Primitive {
   double cost = 0.0;          // s or J (LatticeConfig::cost)
   double length = 0.0;        // arc length (m)
   double max_speed = 0.0;     // largest speed along the piece (m/s)
+  double speed_limit = 0.0;   // the limit it was solved for: limits.max_speed or blind_speed
 };
 
 /// Edge of a pruned tree: one primitive placed at the end of its parent edge.
@@ -169,7 +181,11 @@ class Lattice {
  public:
   /// Builds the dictionary and the pruned tree of every start speed (the expensive part,
   /// once per run). Throws std::invalid_argument if a primitive has no feasible duration.
-  explicit Lattice(const LatticeConfig& config);
+  /// `seen(d)`: the ToF camera sees the unit direction d of the body frame; with it and
+  /// config.blind_speed > 0, a primitive that anywhere moves faster than blind_speed in a
+  /// direction not seen is solved with blind_speed as its speed limit.
+  explicit Lattice(const LatticeConfig& config,
+                   const std::function<bool(const Vec3&)>& seen = nullptr);
 
   const LatticeConfig& config() const { return config_; }
   const std::vector<Primitive>& primitives() const { return primitives_; }
