@@ -45,6 +45,19 @@ TEST(Config, DefaultsAreThePapers) {
   EXPECT_DOUBLE_EQ(c.scene.temperature.offset, 0.0);
 }
 
+// lattice.blind_speed: 0 (off) or a speed that leaves a start at every lattice speed room
+// within it (speed_values [0, 0.25]: above 0.278) and is below the speed limit.
+TEST(Config, BlindSpeedIsOffOrAboveTheLatticeSpeeds) {
+  EXPECT_TRUE(problemsOf("", {"lattice.blind_speed=0"}).empty());
+  EXPECT_TRUE(problemsOf("", {"lattice.blind_speed=0.3"}).empty());
+  for (const char* bad :
+       {"lattice.blind_speed=0.26", "lattice.blind_speed=1.2", "lattice.blind_speed=-1"}) {
+    const std::vector<std::string> p = problemsOf("", {bad});
+    ASSERT_EQ(p.size(), 1u) << bad;
+    EXPECT_NE(p[0].find("lattice.blind_speed"), std::string::npos) << p[0];
+  }
+}
+
 // map.thermal_association: strategy (the default) follows the paper's baseline, MI+MI
 // naive, the others dependent; a value set in the config is kept.
 TEST(Config, ThermalAssociationTiedToTheStrategyUnlessSet) {

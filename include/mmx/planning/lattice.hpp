@@ -73,8 +73,8 @@ struct LatticeConfig {
             "speed limit on primitives that move, faster than this, in a direction the ToF camera "
             "does not see (steep climbs and descents, sideways); 0: no such limit (m/s)",
             Range::nonNegative());
-    bool blind_ok = blind_speed == 0.0;
-    for (double s : speed_values) blind_ok = blind_ok || s < 0.9 * blind_speed;
+    bool blind_ok = true;
+    for (double s : speed_values) blind_ok = blind_ok && s < 0.9 * blind_speed;
     v.check(blind_speed == 0.0 || (blind_speed < limits.max_speed && blind_ok), "blind_speed",
             "must be 0 or below limits.max_speed and above every speed_value / 0.9 (a start "
             "at a lattice speed must leave room within it)");
