@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 
 namespace mmx {
 const char* flightModeName(FlightMode mode) {
@@ -20,25 +19,17 @@ const char* flightModeName(FlightMode mode) {
   }
 }
 
-namespace {
-// The ToF camera sees the unit direction d of the body frame: a point 1 m along it is in
-// its image (the lattice's blind_speed rule).
-std::function<bool(const Vec3&)> tofSees(const CameraConfig& tof) {
-  const PinholeModel model = pinholeFromConfig(tof);
-  const Isometry3 camera_from_body = bodyToCamera(tof).inverse();
-  return [model, camera_from_body](const Vec3& d) {
-    int u, v;
-    return model.project(camera_from_body * d, u, v);
-  };
-}
-}  // namespace
-
 ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
-    : lattice_(config.lattice, tofSees(config.sensors.tof)),
-      checker_(config.feasibility,
+    : checker_(config.feasibility,
                Vec3(config.vehicle.collision_radius, config.vehicle.collision_radius,
                     config.vehicle.collision_half_height)),
       planner_(config.planner, config.sensors.tof, config.sensors.thermal, config.map),
+      // The blind_speed rule: the ToF camera sees a direction of the body frame when a point
+      // 1 m along it is in its image (the lattice calls this while it is built only).
+      lattice_(config.lattice,
+               [this](const Vec3& d) {
+                 return planner_.viewGain().inView(Isometry3::Identity(), d, false);
+               }),
       recovery_(config.recovery),
       global_(config.global, checker_, config.lattice, planner_) {}
 

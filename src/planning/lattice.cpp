@@ -73,9 +73,7 @@ bool movesBlind(const PolyPiece& piece, double speed,
     const FlatState s = piece.sample(piece.duration * k / kSamples);
     const double v = s.v.norm();
     if (v <= speed) continue;
-    const double c = std::cos(s.yaw), sn = std::sin(s.yaw);
-    const Vec3 d(c * s.v.x() + sn * s.v.y(), -sn * s.v.x() + c * s.v.y(), s.v.z());
-    if (!seen(d / v)) return true;
+    if (!seen(rotationFromRpy(0, 0, s.yaw).transpose() * s.v / v)) return true;
   }
   return false;
 }

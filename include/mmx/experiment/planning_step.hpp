@@ -109,9 +109,9 @@ class ExplorationPlanner {
  private:
   PlanOutcome planLocal(const VoxelMap& map, const FlatState& start, PilotState& pilot) const;
 
-  Lattice lattice_;
   FeasibilityChecker checker_;
   Planner planner_;
+  Lattice lattice_;  // after planner_: its blind_speed rule asks planner_'s ToF camera
   RecoveryConfig recovery_;
   GlobalPlanner global_;  // refers to checker_ and planner_
 };
