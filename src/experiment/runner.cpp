@@ -309,6 +309,8 @@ class Run {
 
   // Threads of the planning steps: one or all, whichever is faster on this machine now.
   ThreadTuner planning_threads_{omp_get_max_threads()};
+  // And of the map updates (map.threads caps them).
+  ThreadTuner map_threads_{config_.map.threads == 0 ? omp_get_max_threads() : config_.map.threads};
 
   // Safety and search metrics.
   SafetyStats safety_;
@@ -407,7 +409,10 @@ void Run::integrate(double t) {
   {
     StageTimer timer(times_.map);
     // Incremental consumers take in each update's changed cells.
+    map_.setThreads(map_threads_.next());
+    const auto w0 = Clock::now();
     map_.integrate(depth_, &heat_);
+    map_threads_.report(secondsSince(w0));
     if (global_) frontiers_.update(map_);
     tracker_.absorb(map_);
     // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
@@ -723,6 +728,9 @@ void Run::writeSummary() {
   j["planning_threads"] = {{"cap", planning_threads_.cap()},
                            {"steps_with_cap", planning_threads_.stepsWithCap()},
                            {"steps_with_one", planning_threads_.stepsWithOne()}};
+  j["map_threads"] = {{"cap", map_threads_.cap()},
+                      {"steps_with_cap", map_threads_.stepsWithCap()},
+                      {"steps_with_one", map_threads_.stepsWithOne()}};
   const StageTimes& times = times_;
   j["stage_seconds"] = {{"load", times.load},         {"sensors", times.sensors},
                         {"map", times.map},           {"metrics", times.metrics},

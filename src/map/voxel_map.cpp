@@ -55,12 +55,10 @@ struct VoxelMap::MissKernel {
   // nothing, when the clamp is the prior, where an unknown cell would be skipped too).
   float at_clamp;
 
-  // Beams [begin, end) from o to ends[k] where clears[k]; kAtomic claims cells with a
-  // compare-and-swap (several threads), else with a plain store. Two loops: the traversal
+  // One thread: beams [begin, end) from o to ends[k] where clears[k]. Two loops: the traversal
   // only claims cells (block lookup once per block crossed, allocating it on first write,
-  // stamp test, tag), then the claimed cells are updated, which keeps the traversal loop
-  // small enough for the registers.
-  template <bool kAtomic>
+  // clamp and stamp tests, tag), then the claimed cells are updated, which keeps the traversal
+  // loop small enough for the registers.
   void run(const Vec3& o, const Vec3* ends, const std::uint8_t* clears, int begin, int end,
            std::vector<Claim>& claimed, std::vector<std::int64_t>& changed,
            std::int64_t& entropy_delta, std::int64_t& count) const {
@@ -79,44 +77,91 @@ struct VoxelMap::MissKernel {
       const int off = c.offset();
       // Most cells a beam crosses in explored space are free at the clamp, which a miss leaves
       // as it is: nothing to do (no write, no entropy change, no class change). Such a cell
-      // holds no return of this frame (the hits came first and lifted theirs), so one thread
-      // tests it before the claim and writes no stamp; several test it after their claim,
-      // since another thread may be updating a cell it claimed.
-      if (!kAtomic && blk->log_odds[off] == clamp_floor) return true;
+      // holds no return of this frame (the hits came first and lifted theirs).
+      if (blk->log_odds[off] == clamp_floor) return true;
       std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
-      CellBlock::Stamp seen = st.load(std::memory_order_relaxed);
-      if ((seen | 1u) == tag) return true;  // holds a return, or already cleared
-      if (kAtomic) {
-        if (!st.compare_exchange_strong(seen, tag, std::memory_order_relaxed)) return true;
-        if (blk->log_odds[off] == clamp_floor) return true;
-      } else {
-        st.store(tag, std::memory_order_relaxed);
-      }
+      if ((st.load(std::memory_order_relaxed) | 1u) == tag) return true;  // a return, or done
+      st.store(tag, std::memory_order_relaxed);
       claimed.push_back({blk, off});
       return true;
     };
     const auto stepper = [bl](const Vec3i& c, const int unit[3]) { return bl->stepper(c, unit); };
     for (int k = begin; k < end; ++k)
       if (clears[k]) traverseCursor(geometry, o, ends[k], stepper, claim);
-    // The miss update of each claimed cell, eq. (3).
-    auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
     std::int64_t delta = 0;
-    for (const Claim& cl : claimed) {
-      std::uint8_t& fl = cl.block->flags[cl.offset];
-      float& lo = cl.block->log_odds[cl.offset];
-      const bool was_known = fl & kKnown;
-      fl |= kKnown;
-      const float before = lo;
-      const float after = std::clamp(before + step, lmin, lmax);
-      lo = after;
-      if (!was_known || (before < free_lo) != (after < free_lo) ||
-          (before > occ_lo) != (after > occ_lo))
-        changed.push_back(geometry.index(cl.block->cellAt(cl.offset)));
-      delta += memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
-               memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
-    }
+    for (const Claim& cl : claimed) delta += update(cl.block, cl.offset, changed);
     entropy_delta += delta;
     count += static_cast<std::int64_t>(claimed.size());
+  }
+
+  // Several threads, pass 1 of 2 (nothing written that another thread reads): the cells that
+  // beams [begin, end) may change (not holding a return, not at the clamp), packed as block id
+  // and offset, appended to s.bucket[block id % kBuckets]. A direct-mapped filter drops most
+  // repeats (neighbouring beams share their first cells); those left are dropped in pass 2.
+  void gather(const Vec3& o, const Vec3* ends, const std::uint8_t* clears, int begin, int end,
+              MissScratch& s) const {
+    const CellBlocks* const bl = blocks;
+    const CellBlock::Stamp tag = miss_tag;
+    const float clamp_floor = at_clamp;
+    const std::atomic<CellBlock*>* const table = bl->table();
+    std::uint64_t* const seen = s.filter.data();
+    std::vector<std::uint64_t>* const bucket = s.bucket;
+    const auto gatherCell = [table, tag, clamp_floor, seen, bucket](const BlockCell& c, double,
+                                                                    double) {
+      const CellBlock* blk = table[c.block].load(std::memory_order_acquire);
+      const int off = c.offset();
+      // An unallocated block reads as the prior, never at the clamp (at_clamp is NaN when the
+      // clamp is the prior) and never stamped.
+      if (blk->log_odds[off] == clamp_floor) return true;
+      if ((blk->stamp[off].load(std::memory_order_relaxed) | 1u) == tag) return true;
+      const std::uint64_t key =
+          static_cast<std::uint64_t>(c.block) << 9 | static_cast<unsigned>(off);
+      const std::size_t slot = (key * 0x9E3779B97F4A7C15ull) >> (64 - MissScratch::kFilterBits);
+      if (seen[slot] == key) return true;
+      seen[slot] = key;
+      bucket[c.block & (MissScratch::kBuckets - 1)].push_back(key);
+      return true;
+    };
+    const auto stepper = [bl](const Vec3i& c, const int unit[3]) { return bl->stepper(c, unit); };
+    for (int k = begin; k < end; ++k)
+      if (clears[k]) traverseCursor(geometry, o, ends[k], stepper, gatherCell);
+  }
+
+  // Pass 2: the cells of bucket b of every thread's lists. Only this thread touches the blocks
+  // of the bucket in this pass, so a plain stamp test and store claims a cell once.
+  void apply(const std::vector<MissScratch>& all, int b, std::vector<std::int64_t>& changed,
+             std::int64_t& entropy_delta, std::int64_t& count) const {
+    const CellBlock::Stamp tag = miss_tag;
+    std::int64_t delta = 0, n = 0;
+    for (const MissScratch& s : all)
+      for (const std::uint64_t key : s.bucket[b]) {
+        CellBlock* blk = blocks->touch(static_cast<std::int64_t>(key >> 9));
+        const int off = static_cast<int>(key & 511u);
+        std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
+        if (st.load(std::memory_order_relaxed) == tag) continue;
+        st.store(tag, std::memory_order_relaxed);
+        delta += update(blk, off, changed);
+        ++n;
+      }
+    entropy_delta += delta;
+    count += n;
+  }
+
+  // The miss update of one claimed cell, eq. (3); its entropy change in quanta.
+  std::int64_t update(CellBlock* blk, int off, std::vector<std::int64_t>& changed) const {
+    std::uint8_t& fl = blk->flags[off];
+    float& lo = blk->log_odds[off];
+    const bool was_known = fl & kKnown;
+    fl |= kKnown;
+    const float before = lo;
+    const float after = std::clamp(before + step, lmin, lmax);
+    lo = after;
+    if (!was_known || (before < free_lo) != (after < free_lo) ||
+        (before > occ_lo) != (after > occ_lo))
+      changed.push_back(geometry.index(blk->cellAt(off)));
+    auto quanta = [](float l) { return toQuanta(binaryEntropyBitsFromLogOdds(l)); };
+    return memoQuanta(memo, kMemoBits, kMemoEmpty, after, quanta) -
+           memoQuanta(memo, kMemoBits, kMemoEmpty, before, quanta);
   }
 };
 
@@ -303,7 +348,9 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const double min_range = tof.min_range;
   tof_clear_end_.resize(static_cast<std::size_t>(n_tof));
   tof_clears_.resize(static_cast<std::size_t>(n_tof));
-  const int max_threads = config_.threads == 0 ? omp_get_max_threads() : config_.threads;
+  const int max_threads = threads_override_ > 0  ? threads_override_
+                          : config_.threads == 0 ? omp_get_max_threads()
+                                                 : config_.threads;
   const int threads = n_tof >= 512 ? std::max(1, max_threads) : 1;
 #pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
   for (int k = 0; k < n_tof; ++k) {
@@ -433,24 +480,29 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     miss_scratch_.resize(static_cast<std::size_t>(threads));
   for (auto& m : miss_scratch_) m.changed.clear();
   if (threads > 1) {
-    // Chunks of contiguous beams (neighbouring beams share most cells, so threads rarely
-    // meet on a cell), handed out dynamically so that a thread slowed down by a busy machine
-    // does not hold the others back. A thread updates the cells it claimed right after each
-    // chunk; no other thread can touch them in this frame.
+    // Pass 1: chunks of contiguous beams handed out dynamically, so that a thread slowed down by
+    // a busy machine does not hold the others back; pass 2: the buckets, likewise. No
+    // compare-and-swap and no cache line written by two threads (the stamps of the cells near
+    // the camera, which most beams cross, were both).
     const int chunk = 256;
     const int n_chunks = (n_tof + chunk - 1) / chunk;
+    for (auto& m : miss_scratch_) {
+      m.filter.assign(std::size_t(1) << MissScratch::kFilterBits, ~std::uint64_t(0));
+      for (auto& b : m.bucket) b.clear();
+    }
 #pragma omp parallel num_threads(threads) reduction(+ : spatial_delta, misses)
     {
-      const std::size_t me = static_cast<std::size_t>(omp_get_thread_num());
+      MissScratch& mine = miss_scratch_[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(dynamic, 1)
       for (int q = 0; q < n_chunks; ++q)
-        kernel.run<true>(o_world, ends, clears, q * chunk, std::min(n_tof, (q + 1) * chunk),
-                         miss_scratch_[me].claimed, miss_scratch_[me].changed, spatial_delta,
-                         misses);
+        kernel.gather(o_world, ends, clears, q * chunk, std::min(n_tof, (q + 1) * chunk), mine);
+#pragma omp for schedule(dynamic, 1)
+      for (int b = 0; b < MissScratch::kBuckets; ++b)
+        kernel.apply(miss_scratch_, b, mine.changed, spatial_delta, misses);
     }
   } else {
-    kernel.run<false>(o_world, ends, clears, 0, n_tof, miss_scratch_[0].claimed,
-                      miss_scratch_[0].changed, spatial_delta, misses);
+    kernel.run(o_world, ends, clears, 0, n_tof, miss_scratch_[0].claimed, miss_scratch_[0].changed,
+               spatial_delta, misses);
   }
   for (int k = 0; k < n_tof; ++k)
     if (hit_changed_[static_cast<std::size_t>(k)])

@@ -102,10 +102,10 @@ struct MapConfig {
   // construction when the table alone exceeds it, after the integrate() or markFree() call
   // that allocated past it otherwise).
   double memory_budget_mb = 1024.0;
-  // OpenMP threads of integrate(): 1 = serial (about 1 ms a frame pair on the office, so
-  // the default; parallel regions 5 times a simulated second only pay on an idle machine),
-  // 0 = the OpenMP default (OMP_NUM_THREADS), n = at most n. Results do not depend on it.
-  int threads = 1;
+  // OpenMP threads of integrate(): 0 = the OpenMP default (OMP_NUM_THREADS), n = at most n,
+  // 1 = serial. A run uses one or all of them, whichever is faster (the runner times them,
+  // ThreadTuner). Results do not depend on it.
+  int threads = 0;
   // Thermal layer, eqs. (4)-(6).
   double thermal_prior_variance = 1.0;  // sigma_m^2 of a cell never observed (degC^2)
   double thermal_process_noise = 0.0;   // sigma_q^2 (degC^2), 0 = stationary, as in the paper
@@ -353,6 +353,9 @@ class VoxelMap {
   /// Several pixels on one cell make one update with their mean temperature and mean
   /// sigma_r^2; a cell with case-1 pixels ignores its case-2 pixels of the same frame.
   IntegrateStats integrate(const CameraFrame& tof, const CameraFrame* thermal);
+  /// Threads of the following integrate() calls instead of config.threads (0: config.threads
+  /// again). The runner chooses them by timing (ThreadTuner); results do not depend on it.
+  void setThreads(int n) { threads_override_ = n; }
 
   /// Sum over all cells of the grid of H_b(p(o)) in bits (unknown cell: 1 bit for l0 = 0),
   /// allocated or not. O(1).
@@ -463,8 +466,15 @@ class VoxelMap {
   struct alignas(64) MissScratch {
     std::vector<Claim> claimed;
     std::vector<std::int64_t> changed;
+    // Several threads (MissKernel::gather/apply): cells to update, block id << 9 | offset,
+    // by block id modulo kBuckets, and the filter of repeats.
+    static constexpr int kBuckets = 16;
+    static constexpr int kFilterBits = 12;
+    std::vector<std::uint64_t> bucket[kBuckets];
+    std::vector<std::uint64_t> filter;
   };
   std::vector<MissScratch> miss_scratch_;
+  int threads_override_ = 0;                // setThreads()
   std::vector<std::int64_t> changed_;       // changedCells()
   std::vector<std::int64_t> tof_hit_cell_;  // its cell, -1 for none
   std::vector<CellBlock*> tof_hit_block_;   // where that cell is stored
