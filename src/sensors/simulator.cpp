@@ -14,6 +14,7 @@ namespace {
 struct RenderScratch {
   std::vector<Vec3> dirs;
   std::vector<float> distance, temperature;
+  std::vector<double> uniforms;  // two per pixel, for the noise
 };
 
 RenderScratch& renderScratch() {
@@ -59,12 +60,23 @@ CameraFrame CameraSimulator::render(const Scene& scene, const Isometry3& T_world
   const std::vector<float>& temperature = sc.temperature;
 
   // Noise in pixel order from the frame's own stream: the same numbers for any thread count.
+  // The uniforms are drawn in order, one pair for every pixel (so pixels keep their numbers);
+  // the transform to a normal deviate (a log, a root and a cosine) runs in parallel.
   Rng rng(
       streamSeed(seed, static_cast<std::uint64_t>(kind_), static_cast<std::uint64_t>(frame_index)));
-  const float nan = std::numeric_limits<float>::quiet_NaN();
+  sc.uniforms.resize(2 * nn);
   for (std::size_t i = 0; i < nn; ++i) {
+    sc.uniforms[2 * i] = 1.0 - rng.uniform();
+    sc.uniforms[2 * i + 1] = rng.uniform();
+  }
+  const double* const u = sc.uniforms.data();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const int n_px = static_cast<int>(nn);
+#pragma omp parallel for schedule(dynamic, 512) if (n_px >= 4096)
+  for (int px = 0; px < n_px; ++px) {
+    const std::size_t i = static_cast<std::size_t>(px);
     const float d = distance[i];
-    const double noise = rng.normal();  // drawn for every pixel, so pixels keep their numbers
+    const double noise = Rng::boxMuller(u[2 * i], u[2 * i + 1]);
     if (std::isnan(d) || d < config_.min_range) {
       frame.values[i] = nan;
       continue;

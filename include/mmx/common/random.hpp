@@ -47,6 +47,11 @@ class Rng {
   double normal() {
     const double u1 = 1.0 - uniform();  // (0, 1]
     const double u2 = uniform();
+    return boxMuller(u1, u2);
+  }
+  /// normal() from its two uniforms, u1 in (0, 1], u2 in [0, 1): drawn in order, the
+  /// transform may run anywhere (in parallel) and gives the same value.
+  static double boxMuller(double u1, double u2) {
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
   }
 
