@@ -32,6 +32,12 @@ bool FrontierTracker::isThermalTarget(const VoxelMap& map, std::int64_t i) const
   return false;
 }
 
+bool FrontierTracker::isWarm(const VoxelMap& map, std::int64_t i) const {
+  if (!(warm_lo_ < warm_hi_) || !map.occupied(i) || !map.hasTemperature(i)) return false;
+  const double t = map.thermalMean(i);
+  return t >= warm_lo_ && t <= warm_hi_;
+}
+
 void FrontierTracker::examine(const VoxelMap& map, std::int64_t i) {
   if (isFrontier(map, i))
     frontier_.insert(i);
@@ -41,6 +47,10 @@ void FrontierTracker::examine(const VoxelMap& map, std::int64_t i) {
     thermal_.insert(i);
   else
     thermal_.erase(i);
+  if (isWarm(map, i))
+    warm_.insert(i);
+  else
+    warm_.erase(i);
 }
 
 void FrontierTracker::update(const VoxelMap& map) {
@@ -63,6 +73,7 @@ void FrontierTracker::update(const VoxelMap& map) {
 void FrontierTracker::rebuild(const VoxelMap& map) {
   frontier_.clear();
   thermal_.clear();
+  warm_.clear();
   for (std::int64_t i = 0; i < map.numCells(); ++i) examine(map, i);
 }
 
@@ -91,6 +102,29 @@ std::vector<TargetCluster> FrontierTracker::clusters(const GridGeometry& g, doub
   };
   add(frontier_, TargetCluster::kFrontier);
   add(thermal_, TargetCluster::kThermal);
+  // The bins holding a warm cell: a thermal cluster in one of them or next to one is warm.
+  std::unordered_set<std::int64_t> warm_bins;
+  for (const std::int64_t i : warm_) {
+    const Vec3i c = g.coords(i);
+    warm_bins.insert((static_cast<std::int64_t>(c.z() / bin) * bins.y() + c.y() / bin) * bins.x() +
+                     c.x() / bin);
+  }
+  auto warmNear = [&](std::int64_t key) {
+    if (warm_bins.empty()) return false;
+    const std::int64_t plane = static_cast<std::int64_t>(bins.x()) * bins.y();
+    const int bz = static_cast<int>(key / plane);
+    const int by = static_cast<int>((key - bz * plane) / bins.x());
+    const int bx = static_cast<int>(key - bz * plane - static_cast<std::int64_t>(by) * bins.x());
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = bx + dx, y = by + dy, z = bz + dz;
+          if (x < 0 || y < 0 || z < 0 || x >= bins.x() || y >= bins.y() || z >= bins.z()) continue;
+          if (warm_bins.count((static_cast<std::int64_t>(z) * bins.y() + y) * bins.x() + x))
+            return true;
+        }
+    return false;
+  };
   std::vector<TargetCluster> out;
   for (const auto& [k, a] : acc) {
     if (a.n < min_cells) continue;
@@ -101,6 +135,7 @@ std::vector<TargetCluster> FrontierTracker::clusters(const GridGeometry& g, doub
                     static_cast<double>(a.sum[2]) / a.n);
     t.centroid = g.origin + (mean.array() + 0.5).matrix() * g.resolution;
     t.cells = a.n;
+    t.warm = t.kind == TargetCluster::kThermal && warmNear(t.bin);
     out.push_back(t);
   }
   return out;

@@ -518,9 +518,13 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   for (size_t v = 0; v < viewpoints.size(); ++v)
     if (sel.candidates[v].gain.total(strategy) >= config_.min_gain)
       order.push_back(static_cast<int>(v));
+  // Person search: a warm target's rate counts warm_weight times.
+  auto weight = [&](size_t v) {
+    return targets[static_cast<size_t>(viewpoints[v].target)]->warm ? config_.warm_weight : 1.0;
+  };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-    return sel.candidates[static_cast<size_t>(a)].rate >
-           sel.candidates[static_cast<size_t>(b)].rate;
+    return sel.candidates[static_cast<size_t>(a)].rate * weight(static_cast<size_t>(a)) >
+           sel.candidates[static_cast<size_t>(b)].rate * weight(static_cast<size_t>(b));
   });
   out.reachable = static_cast<int>(order.size());
 
@@ -598,7 +602,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     const Vec3 p = way.back();
     const double y = t.sample(t.duration()).yaw;
     const double gain = sel.candidates[static_cast<size_t>(order[k])].gain.total(strategy);
-    const double rate = gain / t.duration();
+    const double rate = gain / t.duration() * weight(static_cast<size_t>(order[k]));
     if (rate <= best_rate) continue;
     best_rate = rate;
     out.found = true;

@@ -7,7 +7,10 @@
 //  - a thermal target is an occupied cell whose temperature variance is still above
 //    `target_variance` (seen by depth, not yet well by the thermal camera: the thermal
 //    frontier) with a known-free face neighbour (its surface faces space a view can be
-//    taken from).
+//    taken from);
+//  - a warm cell is an occupied cell whose temperature estimate lies in a band (a person's
+//    skin or clothing, not a radiator): where a person may have been glimpsed. Kept only when
+//    the band is set (GlobalConfig::warm_band).
 // A cell's status depends only on itself and its six face neighbours, so re-examining the
 // changed cells and their neighbours after each update keeps the sets exact (tested against
 // a full scan).
@@ -33,13 +36,17 @@ struct TargetCluster {
   std::int64_t bin = 0;  // key of its bin (deterministic order)
   Vec3 centroid = Vec3::Zero();
   int cells = 0;
+  /// A thermal cluster whose bin or a neighbouring bin holds a warm cell.
+  bool warm = false;
   /// Identifies the cluster's bin and kind across updates (for give-up lists).
   std::int64_t key() const { return bin * 2 + kind; }
 };
 
 class FrontierTracker {
  public:
-  explicit FrontierTracker(double target_variance) : target_variance_(target_variance) {}
+  /// Warm cells are tracked when warm_lo < warm_hi (degC).
+  explicit FrontierTracker(double target_variance, double warm_lo = 0.0, double warm_hi = 0.0)
+      : target_variance_(target_variance), warm_lo_(warm_lo), warm_hi_(warm_hi) {}
 
   /// Re-examines the cells changed by the map's last update and their face neighbours.
   void update(const VoxelMap& map);
@@ -48,9 +55,11 @@ class FrontierTracker {
 
   bool isFrontier(const VoxelMap& map, std::int64_t i) const;
   bool isThermalTarget(const VoxelMap& map, std::int64_t i) const;
+  bool isWarm(const VoxelMap& map, std::int64_t i) const;
 
   const std::unordered_set<std::int64_t>& frontiers() const { return frontier_; }
   const std::unordered_set<std::int64_t>& thermalTargets() const { return thermal_; }
+  const std::unordered_set<std::int64_t>& warmCells() const { return warm_; }
 
   /// Clusters of both kinds, sorted by (kind, bin).
   std::vector<TargetCluster> clusters(const GridGeometry& g, double bin_size, int min_cells) const;
@@ -59,8 +68,10 @@ class FrontierTracker {
   void examine(const VoxelMap& map, std::int64_t i);
 
   double target_variance_;
+  double warm_lo_, warm_hi_;
   std::unordered_set<std::int64_t> frontier_;
   std::unordered_set<std::int64_t> thermal_;
+  std::unordered_set<std::int64_t> warm_;
   std::vector<std::int64_t> scratch_;
 };
 

@@ -71,6 +71,10 @@ struct GlobalConfig {
   int visit_limit = 2;          // a cluster bin chosen this often is given up
   double heading_tolerance_deg = 20.0;  // heading within this of the direction of travel
   double blind_speed = 0.25;            // m/s on segments the ToF camera does not see
+  // Person search: thermal targets next to a cell whose temperature estimate is in warm_band
+  // (degC) score warm_weight x their rate; 1 = off.
+  std::vector<double> warm_band = {28.0, 38.0};
+  double warm_weight = 1.0;
 
   template <class V>
   void visit(V& v) {
@@ -122,6 +126,15 @@ struct GlobalConfig {
             "speed limit on a global path's segments the ToF camera does not see from the "
             "heading flown (steep climbs and descents; m/s)",
             Range::positive());
+    v.field("warm_band", warm_band,
+            "[min, max] temperature estimate (degC) of a warm cell, where a person may have been "
+            "glimpsed (skin and clothing; a radiator is hotter)");
+    v.field("warm_weight", warm_weight,
+            "factor on the rate of thermal targets whose bin (bin_size) or a neighbouring one "
+            "holds a warm cell, so that a glimpsed person is looked at from more sides (1 = off)",
+            Range::atLeast(1));
+    v.check(warm_band.size() == 2 && warm_band[0] < warm_band[1], "warm_band",
+            "must be [min, max] with min < max");
     v.check(view_distance_max > view_distance_min, "view_distance_max",
             "must be greater than view_distance_min");
   }
