@@ -39,6 +39,7 @@ import platform
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -302,8 +303,11 @@ def compare_section(root):
     script = os.path.join(HERE, "compare.py")
     if not os.path.isfile(script):
         return None
-    p = subprocess.run([sys.executable, script, root], stdout=subprocess.PIPE,
-                       stderr=subprocess.PIPE, text=True)
+    # Its files (figures, CSV, JSON) go to a temporary folder: the page takes only the
+    # Markdown on stdout, and the sweep folder (the committed results, too) stays as it was.
+    with tempfile.TemporaryDirectory() as out:
+        p = subprocess.run([sys.executable, script, root, "--out", out], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True)
     text = p.stdout if p.returncode == 0 else f"compare.py failed ({p.returncode}):\n{p.stderr}"
     return (f"<h3>Comparison of the strategies (scripts/compare.py)</h3>"
             f"<pre class=compare>{html.escape(text)}</pre>")

@@ -277,9 +277,12 @@ class SweepTest(synth_runs.SweepCase):
 
         synth_runs.write_sweep(self.sweep, strategies=("mi", "mi_mi"), seeds=(1, 2),
                                duration=10.0, with_map=False)
+        before = sorted(os.listdir(self.sweep))
         section = report.compare_section(self.sweep)
         self.assertIn("Paper claims", section)
         self.assertNotIn("compare.py failed", section)
+        # The page takes the Markdown only: nothing is written into the sweep folder.
+        self.assertEqual(sorted(os.listdir(self.sweep)), before)
         out = os.path.join(self.tmp, "report")
         os.makedirs(out)
         with open(report.render(self.sweep, out, trajectories=False, log=io.StringIO()),
