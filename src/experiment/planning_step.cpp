@@ -120,6 +120,7 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   out.candidates = static_cast<int>(set.candidates.size());
   out.feasible = feasible.num_feasible;
   out.moves = feasible.num_moves;
+  out.views_scored = r.selection.views_scored;
   out.start_depth = feasible.start_depth;
   out.chosen = r.selection.chosen;
 

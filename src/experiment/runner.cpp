@@ -307,10 +307,14 @@ class Run {
   double mode_seconds_[5] = {0, 0, 0, 0, 0};  // per FlightMode
   int mode_switches_ = 0;
 
-  // Threads of the planning steps: one or all, whichever is faster on this machine now.
-  ThreadTuner planning_threads_{omp_get_max_threads()};
+  // Threads of the planning steps: one or all, whichever is faster on this machine now. A
+  // probe runs half its steps on one thread, so it comes every ~2 s of wall time (100 timed
+  // planning steps, 400 map updates of ~1 ms): soon enough for a machine whose load changes,
+  // rarely enough that an idle one loses ~2 % to it.
+  ThreadTuner planning_threads_{omp_get_max_threads(), 100};
   // And of the map updates (map.threads caps them).
-  ThreadTuner map_threads_{config_.map.threads == 0 ? omp_get_max_threads() : config_.map.threads};
+  ThreadTuner map_threads_{config_.map.threads == 0 ? omp_get_max_threads() : config_.map.threads,
+                           400};
 
   // Safety and search metrics.
   SafetyStats safety_;
@@ -472,7 +476,11 @@ void Run::plan(double t) {
     plan.keep_reference = true;
   } else {
     plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
-    planning_threads_.report(secondsSince(w0));
+    // Timed per view scored (steps differ 30-fold in work: a few feasible candidates or 180);
+    // a step that also searched for a global move (a serial Dijkstra) or scored nothing says
+    // nothing about the threads and is left out.
+    if (plan.views_scored > 0 && !plan.global_tried)
+      planning_threads_.report(secondsSince(w0), static_cast<double>(plan.views_scored));
   }
   const double replan_period = config_.planner.replan_period;
   // (Checked above for a fast global move: not cruising, it is blocked.)

@@ -53,5 +53,35 @@ TEST(ThreadTuner, MedianIgnoresAnOutlierAndTiesGoToOneThread) {
   for (int u : drive(single, 100, 0.010, 0.001)) EXPECT_EQ(u, 1);
 }
 
+TEST(ThreadTuner, WeighsStepsByTheirWork) {
+  // Steps alternate large (150 views) and small (2 views, whose fixed costs dominate). The
+  // cap is faster on the large ones, one thread on the small ones: per step the medians would
+  // pick one thread; weighted by work, the large steps decide.
+  ThreadTuner tuner(2);
+  const double seconds[2][2] = {{0.0065, 0.0003}, {0.0040, 0.0005}};  // [cap][large, small]
+  const double work[2] = {150.0, 2.0};
+  for (int i = 0; i < ThreadTuner::kProbeSteps; ++i) {
+    const int size = (i / 2) % 2;  // each pair (cap, one) has the same size
+    tuner.report(seconds[tuner.next() == 2 ? 1 : 0][size], work[size]);
+  }
+  EXPECT_EQ(tuner.next(), 2);
+}
+
+TEST(ThreadTuner, HoldsLongerAfterTheFirstCycle) {
+  // The first hold is kHoldSteps (a run's first steps are atypical), the later ones `hold`.
+  const int hold = 3 * ThreadTuner::kHoldSteps;
+  ThreadTuner tuner(2, hold);
+  std::vector<int> used =
+      drive(tuner, ThreadTuner::kProbeSteps + ThreadTuner::kHoldSteps, 0.010, 0.006);
+  EXPECT_EQ(tuner.next(), 2);  // a probe starts with the cap ...
+  used = drive(tuner, ThreadTuner::kProbeSteps + hold, 0.010, 0.006);
+  // ... alternates, then holds the cap for `hold` steps; the next probe's second step is one.
+  EXPECT_EQ(used[1], 1);
+  for (int k = ThreadTuner::kProbeSteps; k < ThreadTuner::kProbeSteps + hold; ++k)
+    EXPECT_EQ(used[static_cast<std::size_t>(k)], 2) << k;
+  used = drive(tuner, 2, 0.010, 0.006);
+  EXPECT_EQ(used[1], 1);
+}
+
 }  // namespace
 }  // namespace mmx

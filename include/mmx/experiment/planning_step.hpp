@@ -60,8 +60,9 @@ struct PlanOutcome {
   FlightMode mode = FlightMode::kLocal;
   int candidates = 0;
   int feasible = 0;
-  int moves = 0;             // feasible candidates that translate the vehicle
-  double start_depth = 1.0;  // contact depth of the start on the map (1 = clear)
+  int moves = 0;                  // feasible candidates that translate the vehicle
+  std::int64_t views_scored = 0;  // by the local planner: the step's work, for the thread tuner
+  double start_depth = 1.0;       // contact depth of the start on the map (1 = clear)
   int chosen = -1;
   bool hover = false;
   GainTerms gain;  // of the whole chosen candidate (bits)
