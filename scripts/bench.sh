@@ -18,6 +18,8 @@
 #   tof_rays_per_s        bench_sensors BM_ToFFrames/1 (80 x 64 rays a frame, noise included)
 #   map_beams_per_s       bench_map BM_VoxelMap/tof/100/1 (ToF frames into the map, 0.1 m)
 #   dda_beams_per_s       bench_map BM_Traverse/100 (the bare traversal of the same beams)
+#   map_beams_per_s_2t    bench_map BM_VoxelMap/tof/100/2 (the same, two map threads, wall time)
+#   map_2t_ratio          map_beams_per_s_2t / map_beams_per_s
 #   map_vs_dda            map_beams_per_s / dda_beams_per_s
 #   map_vs_dense          map_beams_per_s / BM_DenseReference/100 (the same integration over
 #                         dense arrays, as the map stored its cells before the blocks)
@@ -31,7 +33,7 @@ while [ $# -gt 0 ]; do
     --reps) reps=$2; shift 2 ;;
     --duration) duration=$2; shift 2 ;;
     --no-build) build_first=0; shift ;;
-    -h|--help) sed -n 2,24p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,27p "$0"; exit 0 ;;
     *) echo "bench.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -47,7 +49,7 @@ echo "bench.sh: micro-benchmarks" >&2
 "$build/tests/bench_sensors" --benchmark_filter='^BM_ToFFrames/1/' "${bench_args[@]}" \
   --benchmark_out="$work/sensors.json" >&2
 "$build/tests/bench_map" \
-  --benchmark_filter='^BM_VoxelMap/tof/100/1$|^BM_Traverse/100$|^BM_DenseReference/100$|^BM_OctoMap/100/0$' \
+  --benchmark_filter='^BM_VoxelMap/tof/100/1$|^BM_VoxelMap/tof/100/2/real_time$|^BM_Traverse/100$|^BM_DenseReference/100$|^BM_OctoMap/100/0$' \
   "${bench_args[@]}" --benchmark_out="$work/map.json" >&2
 "$build/tests/bench_info" --benchmark_filter='^BM_CsqmiBeam/48/4$' "${bench_args[@]}" \
   --benchmark_out="$work/info.json" >&2
@@ -113,6 +115,7 @@ maps = medians(os.path.join(work, "map.json"))
 info = medians(os.path.join(work, "info.json"))
 tof = next(v for k, v in sensors.items() if k.startswith("BM_ToFFrames/1/"))["rays_per_s"]
 map_rate = maps["BM_VoxelMap/tof/100/1"]["beams_per_s"]
+map_rate_2t = maps["BM_VoxelMap/tof/100/2/real_time"]["beams_per_s"]
 dda = maps["BM_Traverse/100"]["beams_per_s"]
 dense = maps["BM_DenseReference/100"]["beams_per_s"]
 octo = maps["BM_OctoMap/100/0"]["beams_per_s"]
@@ -120,7 +123,8 @@ m = statistics.median
 figures = [(f"realtime_factor_{k}", m(v), 1) for k, v in rf.items()]
 figures += [("ratio_cmi_mi_2t", m(ratio_2t), 2), ("ratio_cmi_mi_2t_loaded", m(ratio_loaded), 2),
             ("plan_ms_median", m(plan_ms), 3), ("tof_rays_per_s", tof, 0),
-            ("map_beams_per_s", map_rate, 0), ("dda_beams_per_s", dda, 0),
+            ("map_beams_per_s", map_rate, 0), ("map_beams_per_s_2t", map_rate_2t, 0),
+            ("map_2t_ratio", map_rate_2t / map_rate, 2), ("dda_beams_per_s", dda, 0),
             ("map_vs_dda", map_rate / dda, 2), ("map_vs_dense", map_rate / dense, 2),
             ("map_vs_octomap", map_rate / octo, 1),
             ("csqmi_beams_per_s", info["BM_CsqmiBeam/48/4"]["items_per_second"], 0),
