@@ -358,10 +358,13 @@ void Lattice::refitRootEdges(const FlatState& start_world, CandidateSet& out) co
   // subtree). Deeper edges keep their pieces (they start in lattice states) and get their
   // start times and path costs again, parents first.
   const double ok_ratio = 1.0 - DurationSearch{}.margin;
-  std::vector<Vec3> samples;
-  samples.reserve(out.samples.size());
-  for (LatticeEdge& e : out.edges) {
-    const int begin = static_cast<int>(samples.size());
+  // The root edges' scans are independent: in parallel, each edge's samples in a buffer of
+  // its own, joined in edge order below (the same result for any number of threads).
+  const int n_edges = static_cast<int>(out.edges.size());
+  std::vector<std::vector<Vec3>> root_samples(out.edges.size());
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int k = 0; k < n_edges; ++k) {
+    LatticeEdge& e = out.edges[static_cast<size_t>(k)];
     if (e.parent < 0) {
       BoundaryConditions bc;
       bc.start = start_world;
@@ -389,7 +392,17 @@ void Lattice::refitRootEdges(const FlatState& start_world, CandidateSet& out) co
       e.length = pieceLength(piece, 32);
       e.cost = config_.cost == LatticeCost::kTime ? T : pieceEnergy(piece, config_.energy, 32);
       e.path_cost = e.cost;
-      appendEdgeSamples(piece, pieceMaxSpeed(piece, 64), config_.sample_spacing, true, samples);
+      appendEdgeSamples(piece, pieceMaxSpeed(piece, 64), config_.sample_spacing, true,
+                        root_samples[static_cast<size_t>(k)]);
+    }
+  }
+  std::vector<Vec3> samples;
+  samples.reserve(out.samples.size());
+  for (size_t k = 0; k < out.edges.size(); ++k) {
+    LatticeEdge& e = out.edges[k];
+    const int begin = static_cast<int>(samples.size());
+    if (e.parent < 0) {
+      samples.insert(samples.end(), root_samples[k].begin(), root_samples[k].end());
     } else {
       const LatticeEdge& parent = out.edges[static_cast<size_t>(e.parent)];
       e.t_start = parent.t_start + parent.duration;
