@@ -156,8 +156,9 @@ struct MapConfig {
             "are observed; the run stops with an error when exceeded",
             Range::positive());
     v.field("threads", threads,
-            "OpenMP threads of the map update: 1 = serial, 0 = OpenMP default (results are the "
-            "same for any value)",
+            "OpenMP threads of the map update: 0 = the OpenMP default, n = at most n, 1 = "
+            "serial; a run times one against all and uses the faster (results are the same for "
+            "any value)",
             Range::closed(0, 1024));
     v.field("thermal_prior_variance", thermal_prior_variance,
             "temperature variance of an unobserved cell (degC^2)", Range::positive());
