@@ -94,6 +94,10 @@ struct VoxelMap::MissKernel {
     count += static_cast<std::int64_t>(claimed.size());
   }
 
+  // A cell of the passes below packed in one word: block id << kOffsetBits | offset.
+  static constexpr int kOffsetBits = 3 * CellBlock::kShift;
+  static_assert(CellBlock::kCells == 1 << kOffsetBits, "an offset fills kOffsetBits");
+
   // Several threads, pass 1 of 2 (nothing written that another thread reads): the cells that
   // beams [begin, end) may change (not holding a return, not at the clamp), packed as block id
   // and offset, appended to s.bucket[block id % kBuckets]. A direct-mapped filter drops most
@@ -115,7 +119,7 @@ struct VoxelMap::MissKernel {
       if (blk->log_odds[off] == clamp_floor) return true;
       if ((blk->stamp[off].load(std::memory_order_relaxed) | 1u) == tag) return true;
       const std::uint64_t key =
-          static_cast<std::uint64_t>(c.block) << 9 | static_cast<unsigned>(off);
+          static_cast<std::uint64_t>(c.block) << kOffsetBits | static_cast<unsigned>(off);
       const std::size_t slot = (key * 0x9E3779B97F4A7C15ull) >> (64 - MissScratch::kFilterBits);
       if (seen[slot] == key) return true;
       seen[slot] = key;
@@ -135,8 +139,8 @@ struct VoxelMap::MissKernel {
     std::int64_t delta = 0, n = 0;
     for (const MissScratch& s : all)
       for (const std::uint64_t key : s.bucket[b]) {
-        CellBlock* blk = blocks->touch(static_cast<std::int64_t>(key >> 9));
-        const int off = static_cast<int>(key & 511u);
+        CellBlock* blk = blocks->touch(static_cast<std::int64_t>(key >> kOffsetBits));
+        const int off = static_cast<int>(key & (CellBlock::kCells - 1));
         std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
         if (st.load(std::memory_order_relaxed) == tag) continue;
         st.store(tag, std::memory_order_relaxed);

@@ -89,42 +89,33 @@ std::vector<TargetCluster> FrontierTracker::clusters(const GridGeometry& g, doub
   };
   // Ordered by (kind, bin key): the same clusters in the same order on every run.
   std::map<std::pair<int, std::int64_t>, Acc> acc;
+  // Key of the bin with bin coordinates b.
+  auto binKey = [&](const Vec3i& b) {
+    return (static_cast<std::int64_t>(b.z()) * bins.y() + b.y()) * bins.x() + b.x();
+  };
   auto add = [&](const std::unordered_set<std::int64_t>& cells, int kind) {
     for (const std::int64_t i : cells) {
       const Vec3i c = g.coords(i);
-      const std::int64_t key =
-          (static_cast<std::int64_t>(c.z() / bin) * bins.y() + c.y() / bin) * bins.x() +
-          c.x() / bin;
-      Acc& a = acc[{kind, key}];
+      Acc& a = acc[{kind, binKey(c / bin)}];
       for (int k = 0; k < 3; ++k) a.sum[k] += c[k];
       ++a.n;
     }
   };
   add(frontier_, TargetCluster::kFrontier);
   add(thermal_, TargetCluster::kThermal);
-  // The bins holding a warm cell: a thermal cluster in one of them or next to one is warm.
-  std::unordered_set<std::int64_t> warm_bins;
+  // The bins holding a warm cell and their neighbours: a thermal cluster in one is warm.
+  std::unordered_set<std::int64_t> warm_bins, near_warm;
   for (const std::int64_t i : warm_) {
-    const Vec3i c = g.coords(i);
-    warm_bins.insert((static_cast<std::int64_t>(c.z() / bin) * bins.y() + c.y() / bin) * bins.x() +
-                     c.x() / bin);
-  }
-  auto warmNear = [&](std::int64_t key) {
-    if (warm_bins.empty()) return false;
-    const std::int64_t plane = static_cast<std::int64_t>(bins.x()) * bins.y();
-    const int bz = static_cast<int>(key / plane);
-    const int by = static_cast<int>((key - bz * plane) / bins.x());
-    const int bx = static_cast<int>(key - bz * plane - static_cast<std::int64_t>(by) * bins.x());
+    const Vec3i b = g.coords(i) / bin;
+    if (!warm_bins.insert(binKey(b)).second) continue;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
-          const int x = bx + dx, y = by + dy, z = bz + dz;
-          if (x < 0 || y < 0 || z < 0 || x >= bins.x() || y >= bins.y() || z >= bins.z()) continue;
-          if (warm_bins.count((static_cast<std::int64_t>(z) * bins.y() + y) * bins.x() + x))
-            return true;
+          const Vec3i n = b + Vec3i(dx, dy, dz);
+          if ((n.array() >= 0).all() && (n.array() < bins.array()).all())
+            near_warm.insert(binKey(n));
         }
-    return false;
-  };
+  }
   std::vector<TargetCluster> out;
   for (const auto& [k, a] : acc) {
     if (a.n < min_cells) continue;
@@ -135,7 +126,7 @@ std::vector<TargetCluster> FrontierTracker::clusters(const GridGeometry& g, doub
                     static_cast<double>(a.sum[2]) / a.n);
     t.centroid = g.origin + (mean.array() + 0.5).matrix() * g.resolution;
     t.cells = a.n;
-    t.warm = t.kind == TargetCluster::kThermal && warmNear(t.bin);
+    t.warm = t.kind == TargetCluster::kThermal && near_warm.count(t.bin) > 0;
     out.push_back(t);
   }
   return out;

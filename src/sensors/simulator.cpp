@@ -65,10 +65,7 @@ CameraFrame CameraSimulator::render(const Scene& scene, const Isometry3& T_world
   Rng rng(
       streamSeed(seed, static_cast<std::uint64_t>(kind_), static_cast<std::uint64_t>(frame_index)));
   sc.uniforms.resize(2 * nn);
-  for (std::size_t i = 0; i < nn; ++i) {
-    sc.uniforms[2 * i] = 1.0 - rng.uniform();
-    sc.uniforms[2 * i + 1] = rng.uniform();
-  }
+  for (std::size_t i = 0; i < nn; ++i) rng.normalUniforms(&sc.uniforms[2 * i]);
   const double* const u = sc.uniforms.data();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const int n_px = static_cast<int>(nn);

@@ -45,12 +45,16 @@ class Rng {
   double uniform() { return (next() >> 11) * 0x1.0p-53; }
   /// Standard normal deviate (Box–Muller, one value per call, no cached state).
   double normal() {
-    const double u1 = 1.0 - uniform();  // (0, 1]
-    const double u2 = uniform();
-    return boxMuller(u1, u2);
+    double u[2];
+    normalUniforms(u);
+    return boxMuller(u[0], u[1]);
   }
-  /// normal() from its two uniforms, u1 in (0, 1], u2 in [0, 1): drawn in order, the
-  /// transform may run anywhere (in parallel) and gives the same value.
+  /// The two uniforms normal() draws, u[0] in (0, 1], u[1] in [0, 1): drawn in order, their
+  /// boxMuller() may run anywhere (in parallel) and gives normal()'s value.
+  void normalUniforms(double u[2]) {
+    u[0] = 1.0 - uniform();
+    u[1] = uniform();
+  }
   static double boxMuller(double u1, double u2) {
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
   }

@@ -467,8 +467,8 @@ class VoxelMap {
   struct alignas(64) MissScratch {
     std::vector<Claim> claimed;
     std::vector<std::int64_t> changed;
-    // Several threads (MissKernel::gather/apply): cells to update, block id << 9 | offset,
-    // by block id modulo kBuckets, and the filter of repeats.
+    // Several threads (MissKernel::gather/apply): cells to update (block id and offset in
+    // one word) by block id modulo kBuckets, and the filter of repeats.
     static constexpr int kBuckets = 16;
     static constexpr int kFilterBits = 12;
     std::vector<std::uint64_t> bucket[kBuckets];
