@@ -244,24 +244,39 @@ void BM_DenseReference(benchmark::State& state) {
 }
 BENCHMARK(BM_DenseReference)->Arg(100)->Unit(benchmark::kMillisecond);
 
+// The recording's ToF beams as segments, up to the return or max range.
+struct Beams {
+  std::vector<Vec3> origins, ends;
+};
+
+const Beams& recordedBeams() {
+  static const Beams beams = [] {
+    Beams b;
+    for (const CameraFrame& f : recording().tof) {
+      const Vec3 o = f.T_world_cam.translation();
+      for (int v = 0; v < f.model.height; ++v) {
+        for (int u = 0; u < f.model.width; ++u) {
+          const float r = f.values[static_cast<std::size_t>(v * f.model.width + u)];
+          const double range = std::isnan(r) ? f.max_range : static_cast<double>(r);
+          b.origins.push_back(o);
+          b.ends.push_back(o + range * (f.T_world_cam.linear() * f.model.ray(u, v)));
+        }
+      }
+    }
+    return b;
+  }();
+  return beams;
+}
+
 // The shared traversal alone over the same beams, up to the return or max range: what the
 // gains and collision checks pay per beam, and the cells a beam crosses.
 void BM_Traverse(benchmark::State& state) {
   const Recording& rec = recording();
   const VoxelMap map(mapConfig(state.range(0) * 1e-3), rec.bounds_min, rec.bounds_max);
   const GridGeometry& g = map.geometry();
-  std::vector<Vec3> origins, ends;
-  for (const CameraFrame& f : rec.tof) {
-    const Vec3 o = f.T_world_cam.translation();
-    for (int v = 0; v < f.model.height; ++v) {
-      for (int u = 0; u < f.model.width; ++u) {
-        const float r = f.values[static_cast<std::size_t>(v * f.model.width + u)];
-        const double range = std::isnan(r) ? f.max_range : static_cast<double>(r);
-        origins.push_back(o);
-        ends.push_back(o + range * (f.T_world_cam.linear() * f.model.ray(u, v)));
-      }
-    }
-  }
+  const Beams& segments = recordedBeams();
+  const std::vector<Vec3>& origins = segments.origins;
+  const std::vector<Vec3>& ends = segments.ends;
   std::int64_t cells = 0, index_sum = 0;
   for (auto _ : state) {
     for (std::size_t k = 0; k < ends.size(); ++k) {
@@ -289,18 +304,9 @@ void BM_TraverseBlocks(benchmark::State& state) {
   for (std::size_t k = 0; k < rec.tof.size(); ++k) map.integrate(rec.tof[k], nullptr);
   const GridGeometry& g = map.geometry();
   const CellBlocks& blocks = map.blocks();
-  std::vector<Vec3> origins, ends;
-  for (const CameraFrame& f : rec.tof) {
-    const Vec3 o = f.T_world_cam.translation();
-    for (int v = 0; v < f.model.height; ++v) {
-      for (int u = 0; u < f.model.width; ++u) {
-        const float r = f.values[static_cast<std::size_t>(v * f.model.width + u)];
-        const double range = std::isnan(r) ? f.max_range : static_cast<double>(r);
-        origins.push_back(o);
-        ends.push_back(o + range * (f.T_world_cam.linear() * f.model.ray(u, v)));
-      }
-    }
-  }
+  const Beams& segments = recordedBeams();
+  const std::vector<Vec3>& origins = segments.origins;
+  const std::vector<Vec3>& ends = segments.ends;
   std::int64_t cells = 0, sum = 0;
   for (auto _ : state) {
     for (std::size_t k = 0; k < ends.size(); ++k) {
