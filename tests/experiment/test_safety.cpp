@@ -5,8 +5,12 @@
 // asserting what a user of a flight planner must be able to rely on: no contact with the
 // mesh, a positive clearance of the true vehicle at all times, complete runs, and no run
 // pinned in place (no stretch of more than 15 s in which no candidate could move the vehicle,
-// and under 20 % of the run in all). The long form is scripts/safety_sweep.sh (600 s runs,
-// a run pinned above 10 % of its time).
+// and under 20 % of the run in all), the controller within the tracking bound the collision
+// checks assume. The bundled building is flown for the whole 600 s of its benchmark, one run
+// per strategy: minute 10 of a multi-room flight (global moves through doors, the long tail of
+// residual frontiers) is not minute 2 of a room, and the run must have gone beyond its first
+// room (surface coverage above 80 %: the reference sweep's runs reach 0.88 to 0.92). The long
+// form is scripts/safety_sweep.sh (600 s runs, a run pinned above 10 % of its time).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -55,6 +59,7 @@ struct SafetyCase {
   const char* strategy;
   int seed;
   double duration;
+  double min_coverage = 0.3;  // surface coverage at the end
 };
 
 std::string caseName(const ::testing::TestParamInfo<SafetyCase>& info) {
@@ -104,7 +109,9 @@ TEST_P(ClosedLoopSafety, NoCrashNoPinningPositiveClearance) {
   // a long stretch without any feasible translation, or much of the run spent so.
   EXPECT_LT(j["longest_pinned_seconds"].get<double>(), 15.0);
   EXPECT_LT(j["pinned_seconds"].get<double>(), 0.2 * sc.duration);
-  EXPECT_GT(j["final"]["surface_coverage"].get<double>(), 0.3);  // it explored, too
+  EXPECT_LE(j["max_tracking_error"].get<double>(), config.feasibility.tracking_bound)
+      << "at t = " << j["max_tracking_error_t"];
+  EXPECT_GT(j["final"]["surface_coverage"].get<double>(), sc.min_coverage);  // it explored, too
   fs::remove_all(options.out_dir);
 }
 
@@ -116,6 +123,8 @@ std::vector<SafetyCase> cases() {
       out.push_back({"configs/replica_office0.yaml", s, seed, 120.0});
       out.push_back({"cluttered", s, seed, 120.0});
     }
+  for (const char* s : {"mi", "mi_mi", "cmi_mi"})
+    out.push_back({"configs/building.yaml", s, 1, 600.0, 0.8});
   return out;
 }
 
