@@ -379,10 +379,28 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     if (t == kUnclassified) t = clearAt(g.center(g.coords(i)));
     return t == 1;
   };
+  // The sources: the rest point's own cell, or, where its centre is not clear (the vehicle
+  // rests a few centimetres from where the inflated vehicle would touch, as under a door's
+  // lintel), the cells within kStartReach cells whose centres are clear and reached from the
+  // rest point by a clear segment. Before, such a start found no path at all, and the vehicle
+  // waited where it was (up to 54 s pinned in a door of the building).
   const Vec3i s_c = g.cellOf(p_rest);
   if (!g.inside(s_c)) return out;
-  const std::int64_t s = g.index(s_c);
-  if (!traversable(s) || !segmentClear(p_rest, g.center(s_c))) return out;
+  std::vector<std::int64_t> sources;
+  if (traversable(g.index(s_c)) && segmentClear(p_rest, g.center(s_c))) {
+    sources.push_back(g.index(s_c));
+  } else {
+    constexpr int kStartReach = 2;
+    for (int dz = -kStartReach; dz <= kStartReach; ++dz)
+      for (int dy = -kStartReach; dy <= kStartReach; ++dy)
+        for (int dx = -kStartReach; dx <= kStartReach; ++dx) {
+          const Vec3i c = s_c + Vec3i(dx, dy, dz);
+          if ((dx || dy || dz) && g.inside(c) && traversable(g.index(c)) &&
+              segmentClear(p_rest, g.center(c)))
+            sources.push_back(g.index(c));
+        }
+  }
+  if (sources.empty()) return out;
   // The 26 neighbours: flat offset and step length, in (dz, dy, dx) order.
   struct Step {
     int dx, dy, dz;
@@ -402,8 +420,10 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   std::vector<std::int64_t> parent(static_cast<size_t>(n_cells), -1);
   using Item = std::pair<float, std::int64_t>;  // ties: the lower index first
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  dist[static_cast<size_t>(s)] = static_cast<float>((g.center(s_c) - p_rest).norm());
-  queue.push({dist[static_cast<size_t>(s)], s});
+  for (const std::int64_t s : sources) {
+    dist[static_cast<size_t>(s)] = static_cast<float>((g.center(g.coords(s)) - p_rest).norm());
+    queue.push({dist[static_cast<size_t>(s)], s});
+  }
   while (!queue.empty()) {
     const auto [d, i] = queue.top();
     queue.pop();

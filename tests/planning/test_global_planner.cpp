@@ -232,6 +232,40 @@ TEST(GlobalPlanner, LooksWhereItGoes) {
   EXPECT_LE(steep_speed, f.config.blind_speed * 1.001);  // ... slowly
 }
 
+// A vehicle at rest a few millimetres from where its inflated hull would touch (as under a
+// door's lintel): its own cell's centre, a few centimetres nearer the wall, is not clear. The
+// search starts from the clear cells around it instead; before, it found no path at all and
+// the vehicle waited there (54 s in a door of the building, most of its pinned time).
+TEST(GlobalPlanner, FromAStartWhoseCellCentreIsNotClear) {
+  const Fixture f;
+  const VoxelMap m = f.map(true);
+  LocalBlockedGrid all;
+  all.geometry = m.geometry();
+  all.blocked.assign(static_cast<size_t>(m.numCells()), kCellClear);
+  FeasibilityChecker::fill(m, all);
+  const Vec3& axes = f.checker.semiAxes();
+  auto clear = [&](const Vec3& p) {
+    return FeasibilityChecker::depthBruteForce(all, p, axes) >= 1.0;
+  };
+  // Below room A's ceiling (unknown space above z = 2.4): the first start, rising in 1 mm
+  // steps, that is clear while its cell's centre is not.
+  const GridGeometry& g = m.geometry();
+  Vec3 start(2.0, 2.0, 1.9);
+  bool found_start = false;
+  for (; start.z() < 2.4 && !found_start; start.z() += 0.001)
+    found_start = clear(start) && !clear(g.center(g.cellOf(start)));
+  start.z() -= 0.001;
+  ASSERT_TRUE(found_start) << "no such start below the ceiling";
+  const GlobalPlan plan = f.global.plan(m, Fixture::farTarget(), {}, restAt(start, 0.0));
+  ASSERT_TRUE(plan.found);
+  const Trajectory& t = plan.trajectory;
+  EXPECT_NEAR((t.sample(0.0).p - start).norm(), 0.0, 1e-9);
+  EXPECT_GE(plan.path_length, 4.0);  // through the corridor into room B
+  for (double tau = 0.0; tau <= t.duration(); tau += 0.02)
+    ASSERT_TRUE(clear(t.sample(tau).p)) << "t " << tau << " at " << t.sample(tau).p.transpose();
+  expectLooksWhereItGoes(f, t);
+}
+
 // A room full of thermal targets nearer than the frontiers beyond it: with room for four
 // targets, the nearest four alone would all be thermal ones; half the places are kept for
 // each kind, the spare ones go to the kind that has more, and the order stays nearest first.

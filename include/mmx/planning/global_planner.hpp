@@ -11,7 +11,10 @@
 //     clearance masks are built for the fully inflated vehicle; a cell is traversable when
 //     its centre lies in the altitude band and the inflated vehicle there is clear.
 //  3. Dijkstra from the rest point over traversable cells (26 neighbours, metric cost) gives
-//     the travel distance to every reachable cell.
+//     the travel distance to every reachable cell. Its sources: the rest point's cell, or,
+//     where that cell's centre is not clear (the vehicle rests within a few centimetres of
+//     touching, as under a door's lintel), the clear cells within two cells that a clear
+//     segment from the rest point reaches.
 //  4. Viewpoints: per cluster, reachable cells (sampled every other cell) within
 //     [view_distance_min, view_distance_max] of its centroid with a line of sight to it
 //     through cells not known occupied, the `viewpoints_per_target` nearest by travel.
