@@ -389,8 +389,9 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
   if (global_) frontiers_.update(map_);
   map_recorder_.emplace(map_, config.run.record_map_every, dir_ + "map_changes.bin");
 
-  global_csv_.stream() << "t,kind,target_x,target_y,target_z,target_cells,viewpoint_x,viewpoint_y,"
-                          "viewpoint_z,gain,travel_time,path_length,duration,targets,reachable\n";
+  global_csv_.stream()
+      << "t,kind,target_x,target_y,target_z,target_cells,viewpoint_x,viewpoint_y,"
+         "viewpoint_z,gain,travel_time,path_length,duration,targets,reachable,outcome\n";
   entropy_csv_.stream() << "t,frame,spatial_entropy,thermal_entropy,spatial_gain,thermal_gain,"
                            "surface_coverage,thermal_coverage,thermal_rmse,sources_found,"
                            "thermal_within_2sigma,thermal_nees\n";
@@ -584,7 +585,8 @@ void Run::writeGlobalRow(double t, const PlanOutcome& plan) {
                        << fmt(g.viewpoint.y(), 3) << ',' << fmt(g.viewpoint.z(), 3) << ','
                        << fmt(g.gain, 3) << ',' << fmt(g.travel_time, 3) << ','
                        << fmt(g.path_length, 3) << ',' << fmt(g.trajectory.duration(), 3) << ','
-                       << g.targets << ',' << g.reachable << '\n';
+                       << g.targets << ',' << g.reachable << ','
+                       << GlobalPlan::outcomeName(g.outcome) << '\n';
 }
 
 bool Run::fly(std::int64_t k, double t) {

@@ -251,6 +251,24 @@ bool pathTrajectory(const std::vector<Vec3>& way, double yaw0, double view_yaw,
 
 }  // namespace
 
+const char* GlobalPlan::outcomeName(Outcome o) {
+  switch (o) {
+    case kFound:
+      return "found";
+    case kNoTargets:
+      return "no_targets";
+    case kStartBlocked:
+      return "start_blocked";
+    case kNoViewpoint:
+      return "no_viewpoint";
+    case kBelowMinGain:
+      return "below_min_gain";
+    case kNoClearPath:
+      return "no_clear_path";
+  }
+  return "unknown";
+}
+
 std::vector<const TargetCluster*> consideredTargets(const std::vector<TargetCluster>& clusters,
                                                     const std::set<std::int64_t>& given_up,
                                                     const Vec3& from, const GlobalConfig& config) {
@@ -313,6 +331,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
 
   std::vector<const TargetCluster*> targets =
       consideredTargets(clusters, given_up, p_rest, config_);
+  out.outcome = GlobalPlan::kNoTargets;
   if (targets.empty()) return out;
 
   // 2. The box: start and the targets with their viewpoints, in the altitude band; targets
@@ -343,6 +362,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   targets.resize(kept);
   out.targets = static_cast<int>(targets.size());
   if (targets.empty() || cellsOf(lo, hi, c_lo, c_hi) <= 0.0) return out;
+  out.outcome = GlobalPlan::kStartBlocked;
   LocalBlockedGrid local;
   local.map_offset = c_lo;
   local.geometry =
@@ -401,6 +421,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
         }
   }
   if (sources.empty()) return out;
+  out.outcome = GlobalPlan::kNoViewpoint;
   // The 26 neighbours: flat offset and step length, in (dz, dy, dx) order.
   struct Step {
     int dx, dy, dz;
@@ -547,6 +568,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
            sel.candidates[static_cast<size_t>(b)].rate * weight(static_cast<size_t>(b));
   });
   out.reachable = static_cast<int>(order.size());
+  out.outcome = order.empty() ? GlobalPlan::kBelowMinGain : GlobalPlan::kNoClearPath;
 
   // 6. The paths to the best few viewpoints by that estimate, each shortened, turned into a
   // trajectory and checked by the strict rule; the best by gain per second of the actual
@@ -626,6 +648,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     if (rate <= best_rate) continue;
     best_rate = rate;
     out.found = true;
+    out.outcome = GlobalPlan::kFound;
     out.trajectory = t;
     out.target = *targets[static_cast<size_t>(vp.target)];
     out.viewpoint = p;

@@ -266,6 +266,29 @@ TEST(GlobalPlanner, FromAStartWhoseCellCentreIsNotClear) {
   expectLooksWhereItGoes(f, t);
 }
 
+// Every search says where it ended (global.csv `outcome`), so that a run's failed searches
+// can be told apart: a start that reaches no clear cell is not "nothing worth a move".
+TEST(GlobalPlanner, OutcomeSaysWhereTheSearchEnded) {
+  const Fixture f;
+  const VoxelMap with = f.map(true), without = f.map(false);
+  const std::vector<TargetCluster> far = Fixture::farTarget();
+  const FlatState in_a = restAt(Vec3(2.0, 2.0, 1.2), 0.0);
+  auto outcome = [&](const GlobalPlanner& g, const VoxelMap& m, const FlatState& s,
+                     const std::set<std::int64_t>& given_up = {}) {
+    return GlobalPlan::outcomeName(g.plan(m, far, given_up, s).outcome);
+  };
+  EXPECT_STREQ(outcome(f.global, with, in_a), "found");
+  EXPECT_STREQ(outcome(f.global, with, in_a, {far[0].key()}), "no_targets");
+  // In the unknown corridor: no clear cell around the start.
+  EXPECT_STREQ(outcome(f.global, without, restAt(Vec3(5.0, 2.0, 1.2), 0.0)), "start_blocked");
+  // Room B is not reached without the corridor.
+  EXPECT_STREQ(outcome(f.global, without, in_a), "no_viewpoint");
+  GlobalConfig c = f.config;
+  c.min_gain = 1e12;
+  const GlobalPlanner greedy(c, f.checker, f.lattice, f.planner);
+  EXPECT_STREQ(outcome(greedy, with, in_a), "below_min_gain");
+}
+
 // A room full of thermal targets nearer than the frontiers beyond it: with room for four
 // targets, the nearest four alone would all be thermal ones; half the places are kept for
 // each kind, the spare ones go to the kind that has more, and the order stays nearest first.

@@ -154,6 +154,17 @@ struct GlobalPlan {
   double path_length = 0.0;  // m
   int targets = 0;           // clusters considered
   int reachable = 0;         // of them, with a scored viewpoint
+  /// How the search ended (global.csv `outcome`): the first step that left nothing.
+  enum Outcome : int {
+    kFound,         // a target and a clear trajectory to it
+    kNoTargets,     // no cluster to consider (all given up, or none within search_radius)
+    kStartBlocked,  // the rest point reaches no clear cell (it rests in contact)
+    kNoViewpoint,   // no reachable viewpoint of any target
+    kBelowMinGain,  // viewpoints, but none promising min_gain bits
+    kNoClearPath,   // the best few found no trajectory clear by the strict rule
+  };
+  Outcome outcome = kNoTargets;
+  static const char* outcomeName(Outcome o);
 };
 
 /// The clusters one global plan considers: those not in `given_up` within search_radius -
