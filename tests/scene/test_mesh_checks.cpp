@@ -241,6 +241,17 @@ TEST(MeshChecks, OnlyOneVertexAndOneFaceElementAreRead) {
   EXPECT_EQ(loadError(write(dir / "plain.ply", asciiPly())), "");
 }
 
+// A binary big-endian PLY whose body assimp's reader parses into faces without indices (and
+// points), where checkPlyStructure reads valid triangles: assimp's post-processing aborted on
+// it (found by fuzz_mesh; tests/fuzz/corpus/mesh/regression-ply-binary-body-read-as-empty-faces).
+TEST(MeshChecks, FacesWithoutIndicesAreACorruptMesh) {
+  const std::string f = std::string(MMX_SOURCE_DIR) +
+                        "/tests/fuzz/corpus/mesh/regression-ply-binary-body-read-as-empty-faces";
+  const std::string e = loadError(f);
+  EXPECT_NE(e.find(f), std::string::npos) << e;
+  EXPECT_NE(e.find("corrupt mesh: face 0 of mesh 0 has no vertex indices"), std::string::npos) << e;
+}
+
 // Expects the load of `bytes` (written to dir/name) to fail with a message naming the file,
 // saying "corrupt" (or "unsupported"/"truncated") and holding `what`.
 void expectRefused(const fs::path& dir, const std::string& name, const std::string& bytes,
