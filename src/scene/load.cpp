@@ -171,10 +171,12 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
   importer.SetIOHandler(new RegularFilesOnly);  // owned by the importer
   // Keep vertex colours as they are (no normals or UV generation); flatten the node
   // hierarchy so that every mesh is in file coordinates.
-  const aiScene* scene = importer.ReadFile(name, 0);
-  if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
-    throw SceneError(name + ": cannot be read as a mesh (" + importer.GetErrorString() + ")");
-  }
+  const auto readable = [&](const aiScene* s) {
+    if (!s || !s->mRootNode || (s->mFlags & AI_SCENE_FLAGS_INCOMPLETE))
+      throw SceneError(name + ": cannot be read as a mesh (" + importer.GetErrorString() + ")");
+    return s;
+  };
+  const aiScene* scene = readable(importer.ReadFile(name, 0));
   // A face without indices is corrupt in every format, and assimp's post-processing aborts on
   // it (pre-transforming counts it as a polygon, triangulating then asserts): found by
   // fuzz_mesh in a binary PLY that assimp's reader parses otherwise than checkPlyStructure.
@@ -183,11 +185,9 @@ TriangleMesh loadMesh(const SceneConfig& config, const std::string& base_dir,
       if (scene->mMeshes[mi]->mFaces[f].mNumIndices == 0)
         throw SceneError(name + ": corrupt mesh: face " + std::to_string(f) + " of mesh " +
                          std::to_string(mi) + " has no vertex indices");
-  scene = importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                       aiProcess_PreTransformVertices | aiProcess_SortByPType);
-  if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
-    throw SceneError(name + ": cannot be read as a mesh (" + importer.GetErrorString() + ")");
-  }
+  scene = readable(
+      importer.ApplyPostProcessing(aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                                   aiProcess_PreTransformVertices | aiProcess_SortByPType));
 
   const Eigen::Affine3d T = config.transform.matrix();
   const TemperatureEncodingConfig& enc = config.temperature;
