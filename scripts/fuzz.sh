@@ -35,25 +35,45 @@ export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp}
 # A fixed seed by default, so that CI fuzzes the same inputs each time (FUZZ_SEED=0: random).
 SEED=${FUZZ_SEED:-1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-status=0
-for target in fuzz_config fuzz_mesh; do
-  name=${target#fuzz_}
-  work="$BUILD/corpus/$name"
-  art="$BUILD/artifacts/$name"
+# One target: its verdict and stats into $BUILD/fuzz_<name>.result (printed in order below).
+fuzz_one() {
+  local target=$1 name=${1#fuzz_}
+  local work="$BUILD/corpus/$name" art="$BUILD/artifacts/$name" log="$BUILD/fuzz_$name.log"
+  local result="$BUILD/fuzz_$name.result"
   mkdir -p "$work" "$art"
-  extra=()
+  local extra=()
   [ "$name" = config ] && extra+=(-dict="$dict")
-  echo "== fuzz $name: ${SECONDS_PER_TARGET} s"
-  log="$BUILD/fuzz_$name.log"
   if "$BUILD/tests/fuzz/$target" -max_total_time="$SECONDS_PER_TARGET" -timeout=20 \
     -rss_limit_mb=2560 -max_len=65536 -seed="$SEED" -print_final_stats=1 -artifact_prefix="$art/" \
     "${extra[@]}" "$work" "tests/fuzz/corpus/$name" >"$log" 2>&1; then
-    grep -E "^stat::number_of_executed_units|^stat::new_units_added" "$log" | tr '\n' ' '
-    echo
+    grep -E "^stat::number_of_executed_units|^stat::new_units_added" "$log" | tr '\n' ' ' >"$result"
+    echo >>"$result"
   else
-    status=1
-    echo "FAILED: fuzz $name; input in $art/, log $log"
-    grep -E "ERROR|SUMMARY|==[0-9]+==|runtime error" "$log" | head -20
+    {
+      echo "FAILED: fuzz $name; input in $art/, log $log"
+      grep -E "ERROR|SUMMARY|==[0-9]+==|runtime error" "$log" | head -20
+    } >"$result"
+    return 1
   fi
+}
+
+# Each fuzzer is one process on one core: with two or more cores they run side by side (the
+# time per target stays SECONDS_PER_TARGET; the step takes that once, not once per target).
+targets=(fuzz_config fuzz_mesh)
+status=0
+pids=()
+for target in "${targets[@]}"; do
+  rm -f "$BUILD/fuzz_${target#fuzz_}.result"
+  if [ "$JOBS" -ge 2 ]; then
+    fuzz_one "$target" &
+    pids+=($!)
+  else
+    fuzz_one "$target" || status=1
+  fi
+done
+for pid in "${pids[@]}"; do wait "$pid" || status=1; done
+for target in "${targets[@]}"; do
+  echo "== fuzz ${target#fuzz_}: ${SECONDS_PER_TARGET} s"
+  cat "$BUILD/fuzz_${target#fuzz_}.result" 2>/dev/null || echo "FAILED: fuzz ${target#fuzz_}: no result"
 done
 exit $status

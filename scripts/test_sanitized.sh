@@ -3,8 +3,8 @@
 # and UndefinedBehaviorSanitizer (undefined behaviour stops the program) that also holds the
 # libFuzzer targets, then
 #   1. the GoogleTest suites,
-#   2. one 60 s run per strategy (MMX_SANITIZE_RUN_SECONDS),
-#   3. each fuzz target for 60 s on its corpus (MMX_FUZZ_SECONDS, scripts/fuzz.sh).
+#   2. one 60 s run per strategy (MMX_SANITIZE_RUN_SECONDS), the three side by side,
+#   3. each fuzz target for 60 s on its corpus (MMX_FUZZ_SECONDS, scripts/fuzz.sh; side by side).
 #   BUILD_ASAN=dir scripts/test_sanitized.sh     (default build-asan)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,9 +48,16 @@ echo "sanitized unit tests: $(($(date +%s) - t0)) s"
 
 t0=$(date +%s)
 work=$(mktemp -d "${TMPDIR:-/tmp}/mmx-sanitized.XXXXXX")
+# The three runs side by side (the step waits for the slowest, not for the sum), reported in
+# order.
+declare -A pid
 for strategy in mi mi_mi cmi_mi; do
-  if "$BUILD/apps/mmexplore" run --strategy "$strategy" --seed 1 --duration "$RUN_SECONDS" \
-    --out "$work/$strategy" --quiet 2>"$work/$strategy.log"; then
+  "$BUILD/apps/mmexplore" run --strategy "$strategy" --seed 1 \
+    --duration "$RUN_SECONDS" --out "$work/$strategy" --quiet 2>"$work/$strategy.log" &
+  pid[$strategy]=$!
+done
+for strategy in mi mi_mi cmi_mi; do
+  if wait "${pid[$strategy]}"; then
     echo "sanitized run $strategy: ok"
   else
     status=1
