@@ -4,10 +4,19 @@
 # building, global.csv for the building), each sweep's statistics (compare/), and for the
 # office and the building the figures (plot_entropy.py: Fig. 3a/3b, coverage, people found;
 # plot_trajectories.py: Fig. 4). The old copies are replaced, so runs that are gone go too.
-#   scripts/publish_results.sh [SWEEP] [RESULTS]   (defaults: results/sweeps/comparison, results)
-# The media (report, videos) are made apart: scripts/make_results_media.sh.
+#   scripts/publish_results.sh [--any-revision] [SWEEP] [RESULTS]
+#                                    (defaults: results/sweeps/comparison, results)
+# Reference results come from one clean commit: every run's summary.json must name the same
+# git revision, without "-dirty" (a sweep resumed after a rebuild skips its complete runs and
+# would mix runners); otherwise nothing is copied and the exit code is 2, unless
+# --any-revision. The media (report, videos) are made apart: scripts/make_results_media.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+any_revision=0
+if [ "${1:-}" = --any-revision ]; then
+  any_revision=1
+  shift
+fi
 sweep=${1:-results/sweeps/comparison} dst=${2:-results}
 PY=/usr/bin/python3
 # A part of the sweep without statistics (not run, or not finished) is left as it is in
@@ -18,6 +27,34 @@ have() {
   return 1
 }
 [ -d "$sweep" ] || { echo "publish_results.sh: no sweep folder $sweep" >&2; exit 2; }
+
+if [ $any_revision = 0 ]; then
+  "$PY" - "$sweep" <<'PYEOF' || exit 2
+import collections, glob, json, os, sys
+sweep = sys.argv[1]
+parts = ["office", "ablation", "office_sensor_noise", "office_per_pixel", "building",
+         "replica_office0"]
+runs = collections.defaultdict(list)
+for part in parts:
+    for f in sorted(glob.glob(os.path.join(sweep, part, "*", "seed_*", "summary.json"))):
+        try:
+            with open(f) as fh:
+                rev = str(json.load(fh).get("git", "unknown"))
+        except (OSError, ValueError) as e:
+            print(f"publish_results.sh: {f}: unreadable summary ({e})", file=sys.stderr)
+            sys.exit(1)
+        runs[rev].append(os.path.relpath(os.path.dirname(f), sweep))
+dirty = [r for r in runs if r.endswith("-dirty") or r == "unknown"]
+if len(runs) > 1 or dirty:
+    said = "; ".join(f"{r}: {len(v)} runs, e.g. {v[0]}" for r, v in sorted(runs.items()))
+    why = "more than one runner revision" if len(runs) > 1 else "a runner built from a dirty tree"
+    print(f"publish_results.sh: the runs of {sweep} were made by {why} ({said}). Reference "
+          "results come from one clean commit: re-run the sweep into a fresh --out with a "
+          "runner built from a clean tree, or pass --any-revision.",
+          file=sys.stderr)
+    sys.exit(1)
+PYEOF
+fi
 
 # copy_runs SRC OUT FILE...: OUT/runs/<strategy>/<run>/FILE for every finished run of SRC.
 copy_runs() {
