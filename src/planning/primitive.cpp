@@ -72,7 +72,7 @@ void solveFreeEndStopAxis(const double start[4], double T, double* c) {
 // The largest of |v|/max_speed, |a|/max_accel and |yaw rate|/max_yaw_rate at sample k of n
 // (a NaN term is never the largest: std::max keeps its first argument unless it is less).
 inline double sampleRatio(const PolyPiece& piece, int k, int n, double inv_v, double inv_a,
-                          double inv_w) {
+                          double inv_w, double inv_wa) {
   const double tau = piece.duration * k / (n - 1);
   double o[4];
   Vec3 v, a;
@@ -82,7 +82,8 @@ inline double sampleRatio(const PolyPiece& piece, int k, int n, double inv_v, do
     a[i] = o[2];
   }
   piece.evalAxis(3, tau, o);
-  return std::max({0.0, v.norm() * inv_v, a.norm() * inv_a, std::abs(o[1]) * inv_w});
+  return std::max(
+      {0.0, v.norm() * inv_v, a.norm() * inv_a, std::abs(o[1]) * inv_w, std::abs(o[2]) * inv_wa});
 }
 
 }  // namespace
@@ -113,20 +114,27 @@ PolyPiece solveFreeEndStop(const FlatState& start, double duration) {
   return piece;
 }
 
+// 1 / the yaw-acceleration limit, 0 without one.
+static double invYawAcc(const MotionLimits& limits) {
+  return limits.max_yaw_acc > 0.0 ? 1.0 / limits.max_yaw_acc : 0.0;
+}
+
 double limitRatio(const PolyPiece& piece, const MotionLimits& limits, int n) {
   const double inv_v = 1.0 / limits.max_speed, inv_a = 1.0 / limits.max_accel,
-               inv_w = 1.0 / limits.max_yaw_rate;
+               inv_w = 1.0 / limits.max_yaw_rate, inv_wa = invYawAcc(limits);
   double worst = 0.0;
   for (int k = 0; k < n; ++k)
-    worst = std::max(worst, sampleRatio(piece, k, n, inv_v, inv_a, inv_w));
+    worst = std::max(worst, sampleRatio(piece, k, n, inv_v, inv_a, inv_w, inv_wa));
   return worst;
 }
 
 bool withinLimits(const PolyPiece& piece, const MotionLimits& limits, int n, double ok_ratio) {
   const double inv_v = 1.0 / limits.max_speed, inv_a = 1.0 / limits.max_accel,
-               inv_w = 1.0 / limits.max_yaw_rate;
+               inv_w = 1.0 / limits.max_yaw_rate, inv_wa = invYawAcc(limits);
   // Sample k exceeds ok_ratio exactly when limitRatio's max over it would.
-  auto exceeds = [&](int k) { return sampleRatio(piece, k, n, inv_v, inv_a, inv_w) > ok_ratio; };
+  auto exceeds = [&](int k) {
+    return sampleRatio(piece, k, n, inv_v, inv_a, inv_w, inv_wa) > ok_ratio;
+  };
   constexpr int kCoarse = 8;
   for (int k = 0; k < n; k += kCoarse)
     if (exceeds(k)) return false;

@@ -27,6 +27,32 @@ TEST(Primitive, RestToRestYawMatchesClosedForm) {
   EXPECT_LT(piece.duration, exact / (1.0 - search.margin) + search.time_tolerance);
 }
 
+TEST(Primitive, RestToRestYawUnderAYawAccelerationLimit) {
+  // The same profile's yaw acceleration peaks at q''(s*) dpsi / T^2 with s* = (5 - sqrt 5) / 10
+  // (where q''' = 0), so with limits.max_yaw_acc = a the shortest duration is
+  // T = sqrt(q''(s*) dpsi / a); 0 (the default) leaves the yaw-rate bound alone.
+  MotionLimits limits;
+  limits.max_yaw_rate = 10.0;  // not the binding limit here
+  BoundaryConditions bc;
+  bc.end.yaw = kPi / 2;
+  DurationSearch search;
+  PolyPiece free_piece, bounded;
+  ASSERT_TRUE(solveMinimumDuration(bc, limits, free_piece, search));
+  limits.max_yaw_acc = 2.0;
+  ASSERT_TRUE(solveMinimumDuration(bc, limits, bounded, search));
+  const double s = (5.0 - std::sqrt(5.0)) / 10.0;
+  const double q2 = 420 * s * s - 1680 * s * s * s + 2100 * std::pow(s, 4) - 840 * std::pow(s, 5);
+  const double exact = std::sqrt(q2 * (kPi / 2) / limits.max_yaw_acc);
+  EXPECT_GT(bounded.duration, exact);
+  EXPECT_LT(bounded.duration, exact / std::sqrt(1.0 - search.margin) + search.time_tolerance);
+  EXPECT_LT(free_piece.duration, 0.5 * exact);  // the rate bound alone: 0.34 s
+  for (int k = 0; k <= 20000; ++k) {
+    double o[4];
+    bounded.evalAxis(3, bounded.duration * k / 20000, o);
+    EXPECT_LE(std::abs(o[2]), limits.max_yaw_acc * (1 + 1e-9));
+  }
+}
+
 TEST(Primitive, SolvedPieceMeetsArbitraryBoundaryConditions) {
   BoundaryConditions bc;
   bc.start.p = Vec3(1, 2, 3);

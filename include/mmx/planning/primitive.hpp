@@ -19,6 +19,7 @@ struct MotionLimits {
   double max_speed = 1.0;     // |v| (m/s)
   double max_accel = 1.5;     // |a| (m/s^2)
   double max_yaw_rate = 1.0;  // |yaw rate| (rad/s)
+  double max_yaw_acc = 0.0;   // |yaw acceleration| (rad/s^2); 0: no limit
 
   template <class V>
   void visit(V& v) {
@@ -27,6 +28,10 @@ struct MotionLimits {
             Range::positive());
     v.field("max_yaw_rate", max_yaw_rate, "yaw-rate limit along every primitive (rad/s)",
             Range::positive());
+    v.field("max_yaw_acc", max_yaw_acc,
+            "yaw-acceleration limit along every primitive (rad/s^2); 0: none. The yaw torque "
+            "costs thrust: fast yaw reversals lift the vehicle off its reference",
+            Range::nonNegative());
   }
 };
 
