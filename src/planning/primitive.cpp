@@ -69,8 +69,9 @@ void solveFreeEndStopAxis(const double start[4], double T, double* c) {
   c[7] = 0.0;
 }
 
-// The largest of |v|/max_speed, |a|/max_accel and |yaw rate|/max_yaw_rate at sample k of n
-// (a NaN term is never the largest: std::max keeps its first argument unless it is less).
+// The largest of |v|/max_speed, |a|/max_accel, |yaw rate|/max_yaw_rate and |yaw
+// acceleration|/max_yaw_acc (inv_wa = 0 without that limit) at sample k of n (a NaN term is
+// never the largest: std::max keeps its first argument unless it is less).
 inline double sampleRatio(const PolyPiece& piece, int k, int n, double inv_v, double inv_a,
                           double inv_w, double inv_wa) {
   const double tau = piece.duration * k / (n - 1);
@@ -84,6 +85,11 @@ inline double sampleRatio(const PolyPiece& piece, int k, int n, double inv_v, do
   piece.evalAxis(3, tau, o);
   return std::max(
       {0.0, v.norm() * inv_v, a.norm() * inv_a, std::abs(o[1]) * inv_w, std::abs(o[2]) * inv_wa});
+}
+
+// 1 / the yaw-acceleration limit, 0 without one.
+double invYawAcc(const MotionLimits& limits) {
+  return limits.max_yaw_acc > 0.0 ? 1.0 / limits.max_yaw_acc : 0.0;
 }
 
 }  // namespace
@@ -112,11 +118,6 @@ PolyPiece solveFreeEndStop(const FlatState& start, double duration) {
   const double s[4] = {start.yaw, start.yaw_rate, start.yaw_acc, 0.0};
   solveFreeEndStopAxis(s, duration, piece.coeffs[3].data());
   return piece;
-}
-
-// 1 / the yaw-acceleration limit, 0 without one.
-static double invYawAcc(const MotionLimits& limits) {
-  return limits.max_yaw_acc > 0.0 ? 1.0 / limits.max_yaw_acc : 0.0;
 }
 
 double limitRatio(const PolyPiece& piece, const MotionLimits& limits, int n) {
