@@ -25,7 +25,7 @@ void expectValidDefaults(std::size_t expected_keys) {
 TEST(Configs, DefaultsAreValidAndKeysUnique) {
   expectValidDefaults<QuadrotorConfig>(15);
   expectValidDefaults<ControllerConfig>(6);
-  expectValidDefaults<LatticeConfig>(10 + 3 + 4);  // own keys + limits + energy
+  expectValidDefaults<LatticeConfig>(10 + 4 + 4);  // own keys + limits + energy
   expectValidDefaults<FeasibilityConfig>(4);
 }
 
@@ -41,6 +41,9 @@ TEST(Configs, BadValuesAreCaught) {
   EXPECT_FALSE(test::checkConfig(l).errors.empty());
   l = LatticeConfig{};
   l.depth = 0;
+  EXPECT_FALSE(test::checkConfig(l).errors.empty());
+  l = LatticeConfig{};
+  l.limits.max_yaw_acc = -1.0;  // 0 is "no limit"; below is no limit at all
   EXPECT_FALSE(test::checkConfig(l).errors.empty());
   FeasibilityConfig f;
   f.z_max = 0.2;
