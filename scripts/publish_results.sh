@@ -27,13 +27,13 @@ have() {
   return 1
 }
 [ -d "$sweep" ] || { echo "publish_results.sh: no sweep folder $sweep" >&2; exit 2; }
+# The parts of a comparison sweep that are published (each below).
+parts=(office building ablation office_sensor_noise office_per_pixel replica_office0)
 
 if [ $any_revision = 0 ]; then
-  "$PY" - "$sweep" <<'PYEOF' || exit 2
+  "$PY" - "$sweep" "${parts[@]}" <<'PYEOF' || exit 2
 import collections, glob, json, os, sys
-sweep = sys.argv[1]
-parts = ["office", "ablation", "office_sensor_noise", "office_per_pixel", "building",
-         "replica_office0"]
+sweep, parts = sys.argv[1], sys.argv[2:]
 runs = collections.defaultdict(list)
 for part in parts:
     for f in sorted(glob.glob(os.path.join(sweep, part, "*", "seed_*", "summary.json"))):
