@@ -321,6 +321,10 @@ class Run {
   std::string crash_reason_;
   double path_length_ = 0.0;
   double all_found_t_ = NAN;
+  // Surface cells the map holds clear for flight: most at a sample (every kClearCellsEvery
+  // frames) and at the end.
+  std::int64_t clear_surface_max_ = 0;
+  static constexpr std::int64_t kClearCellsEvery = 25;
   static constexpr double kClearanceCap = 0.5;  // m: min_clearance is reported up to this
 };
 
@@ -451,6 +455,9 @@ void Run::record(double t) {
                         << fmt(m.surface_coverage) << ',' << fmt(m.thermal_coverage) << ','
                         << fmt(m.thermal_rmse) << ',' << found << ','
                         << fmt(m.thermal_within_2sigma) << ',' << fmt(m.thermal_nees) << '\n';
+  if (frame_ % kClearCellsEvery == 0)
+    clear_surface_max_ =
+        std::max(clear_surface_max_, surfaceCellsClearForFlight(tracker_.truth(), map_));
   ++frame_;
 }
 
@@ -749,6 +756,7 @@ void Run::writeSummary() {
                         {"planning", times.planning}, {"physics", times.physics},
                         {"output", times.output}};
   const MapMetrics& m = tracker_.metrics();
+  const std::int64_t clear_surface = surfaceCellsClearForFlight(tracker_.truth(), map_);
   j["final"] = {{"spatial_entropy", map_.spatialEntropy()},
                 {"thermal_entropy", map_.thermalEntropy()},
                 {"spatial_gain", h0_spatial_ - map_.spatialEntropy()},
@@ -757,7 +765,9 @@ void Run::writeSummary() {
                 {"thermal_coverage", m.thermal_coverage},
                 {"thermal_rmse", orNull(m.thermal_rmse)},
                 {"thermal_within_2sigma", orNull(m.thermal_within_2sigma)},
-                {"thermal_nees", orNull(m.thermal_nees)}};
+                {"thermal_nees", orNull(m.thermal_nees)},
+                {"surface_cells_clear", clear_surface}};
+  j["surface_cells_clear_max"] = std::max(clear_surface_max_, clear_surface);
   nlohmann::json sources = nlohmann::json::array();
   for (std::size_t i = 0; i < scene_.sources().size(); ++i) {
     const SourceInfo& s = scene_.sources()[i];

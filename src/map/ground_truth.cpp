@@ -330,4 +330,10 @@ const MapMetrics& GroundTruthTracker::update(const VoxelMap& map, double t) {
   return metrics_;
 }
 
+std::int64_t surfaceCellsClearForFlight(const GroundTruth& truth, const VoxelMap& map) {
+  std::int64_t n = 0;
+  for (std::int64_t i : truth.cells) n += map.clearForFlight(i);
+  return n;
+}
+
 }  // namespace mmx

@@ -352,6 +352,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
   const double min_range = tof.min_range;
   tof_clear_end_.resize(static_cast<std::size_t>(n_tof));
   tof_clears_.resize(static_cast<std::size_t>(n_tof));
+  tof_deep_.resize(static_cast<std::size_t>(n_tof));
+  const double res = geometry_.resolution;
   const int max_threads = threads_override_ > 0  ? threads_override_
                           : config_.threads == 0 ? omp_get_max_threads()
                                                  : config_.threads;
@@ -362,6 +364,7 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
     const float r = tof.values[kk];
     tof_hit_cell_[kk] = -1;
     tof_clears_[kk] = 0;
+    tof_deep_[kk] = 0;
     const bool is_return = r >= min_range && r <= max_range;
     if (!is_return && (r < min_range || !clear_no_return)) continue;
     const Vec3 ray_world = R_world_cam * tof_rays_cam_[kk];
@@ -375,6 +378,16 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       tof_hit_cell_[kk] = geometry_.index(c);
       tof_hit_block_[kk] = blocks_.touch(blocks_.blockOf(c.x(), c.y(), c.z()));
       tof_hit_offset_[kk] = CellBlock::offset(c.x(), c.y(), c.z());
+      // Deep inside the cell: the return moved by up to the margin either way along its beam
+      // stays in the cell's box.
+      const double m = config_.surface_margin0 + config_.surface_margin_per_m * r;
+      const Vec3 lo = geometry_.origin + c.cast<double>() * res;
+      bool deep = true;
+      for (int i = 0; i < 3; ++i) {
+        const double e = m * std::abs(ray_world[i]);
+        deep = deep && end[i] - e >= lo[i] && end[i] + e < lo[i] + res;
+      }
+      tof_deep_[kk] = deep;
     }
   }
 
@@ -461,6 +474,11 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
         (l_before > occupied_log_odds_) != (l > occupied_log_odds_);
   }
   stats.hit_cells = hits;
+  // A return deep inside its cell makes it a surface whichever beam claimed the cell above.
+  for (int k = 0; k < n_tof; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    if (tof_deep_[kk]) tof_hit_block_[kk]->flags[tof_hit_offset_[kk]] |= kSurface;
+  }
 
   // Misses: every cell a beam passes through before its return (or up to max_range for a
   // beam without return), once per frame, never a cell holding a return. Beams run in

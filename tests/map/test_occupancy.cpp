@@ -279,7 +279,9 @@ TEST(Occupancy, ClearForFlightNeedsFirmlyFreeCellsWhereAReturnWasSeen) {
   const Vec3 o(0.05, 0.5, 0.5);
   const std::int64_t target = g.index(g.cellOf(Vec3(1.0, 0.5, 0.5)));
   const std::int64_t passed = g.index(g.cellOf(Vec3(0.5, 0.5, 0.5)));
-  m.integrate(singleBeam(o, 0.95f), nullptr);  // a return at x = 1.0: the target cell hit
+  // A return at x = 0.96, 1 cm inside the target cell [0.95, 1.05): within the surface margin
+  // (0.01 + 0.01 * 0.91 m) of its face, so range noise may have carried it in.
+  m.integrate(singleBeam(o, 0.91f), nullptr);
   EXPECT_TRUE(m.occupied(target));
   EXPECT_TRUE(m.free(passed) && m.clearForFlight(passed));  // one miss, never hit: clear
   // Misses through the target cell: free after 3 (0.85 - 3 * 0.4 = -0.35 < -0.2) but only
@@ -307,11 +309,11 @@ TEST(Occupancy, CellsHitAgainWhileOccupiedAreNeverClearForFlight) {
   const std::int64_t target = g.index(g.cellOf(Vec3(1.0, 0.5, 0.5)));
   CameraFrame two = singleBeam(o, 0.95f);
   two.model = PinholeModel(2, 1, 1e-4, 1e-4);  // two nearly parallel beams, one frame
-  two.values = {0.95f, 0.96f};
+  two.values = {0.905f, 0.906f};               // near the face x = 0.95: not deep (see below)
   m.integrate(two, nullptr);
   EXPECT_TRUE(m.everHit(target));
   EXPECT_FALSE(m.surface(target));
-  m.integrate(singleBeam(o, 0.97f), nullptr);  // the second frame with a return
+  m.integrate(singleBeam(o, 0.907f), nullptr);  // the second frame with a return
   EXPECT_TRUE(m.surface(target));
   for (int k = 0; k < 20; ++k) m.integrate(singleBeam(o, 1.9f), nullptr);
   EXPECT_FLOAT_EQ(m.logOdds(target), static_cast<float>(c.log_odds_min));
@@ -320,18 +322,73 @@ TEST(Occupancy, CellsHitAgainWhileOccupiedAreNeverClearForFlight) {
   // The cells the beams only crossed stay clear.
   EXPECT_TRUE(m.clearForFlight(g.index(g.cellOf(Vec3(0.5, 0.5, 0.5)))));
 
-  // A stray return at x = 0.7, in a cell the beams to x = 1.9 cleared, then misses, then a
-  // second stray return: each finds the cell free, so it is no surface, and once misses
-  // crossed it again it is firmly free.
+  // A stray return at x = 0.655, near the face of a cell the beams to x = 1.9 cleared, then
+  // misses, then a second stray return: each finds the cell free, so it is no surface, and
+  // once misses crossed it again it is firmly free.
   const std::int64_t stray = g.index(g.cellOf(Vec3(0.7, 0.5, 0.5)));
   ASSERT_TRUE(m.free(stray));
-  m.integrate(singleBeam(o, 0.65f), nullptr);
+  m.integrate(singleBeam(o, 0.605f), nullptr);
   m.integrate(singleBeam(o, 1.9f), nullptr);
-  m.integrate(singleBeam(o, 0.66f), nullptr);
+  m.integrate(singleBeam(o, 0.606f), nullptr);
   EXPECT_TRUE(m.everHit(stray));
   EXPECT_FALSE(m.surface(stray));
   for (int k = 0; k < 3; ++k) m.integrate(singleBeam(o, 1.9f), nullptr);
   EXPECT_TRUE(m.clearForFlight(stray));
+}
+
+// A return deeper inside its cell, along its beam, than the surface margin (surface_margin0 +
+// surface_margin_per_m * range: what range noise can move a return) cannot come from a
+// neighbouring cell: the cell holds a surface at once, and misses never make it clear for
+// flight (the building crash: a 4 cm table top in the middle of a cell row, hit from above
+// and then erased by beams grazing over it). The boundary by hand on both faces, along x and
+// along a diagonal (the margin projects onto each axis: m |d_i|).
+TEST(Occupancy, AReturnDeepInsideItsCellIsASurfaceAtOnce) {
+  const MapConfig c = smallConfig();
+  const Vec3 o(0.05, 0.5, 0.5);
+  auto deepAfter = [&](float range, const Vec3& dir) {
+    VoxelMap m(c, Vec3::Zero(), Vec3(2, 2, 1));
+    CameraFrame f = singleBeam(o, range);
+    f.T_world_cam = testing_world::lookAlong(o, dir.normalized());
+    m.integrate(f, nullptr);
+    const GridGeometry& g = m.geometry();
+    const std::int64_t i = g.index(g.cellOf(o + range * dir.normalized()));
+    EXPECT_TRUE(m.everHit(i));
+    return m.surface(i);
+  };
+  // Along x: the target cell [0.95, 1.05); a return at x = 0.95 + d has range r = 0.9 + d.
+  const double eps = 1e-4;
+  for (double d : {0.03, 0.05}) EXPECT_TRUE(deepAfter(static_cast<float>(0.9 + d), Vec3::UnitX()));
+  // Near face: d = margin(r) exactly solves d = 0.01 + 0.01 (0.9 + d): d = 0.019 / 0.99.
+  const double d_near = 0.019 / 0.99;
+  EXPECT_TRUE(deepAfter(static_cast<float>(0.9 + d_near + eps), Vec3::UnitX()));
+  EXPECT_FALSE(deepAfter(static_cast<float>(0.9 + d_near - eps), Vec3::UnitX()));
+  // Far face x = 1.05: 1.05 - x = 0.01 + 0.01 (x - 0.05) at x = 1.0405 / 1.01.
+  const double x_far = 1.0405 / 1.01;
+  EXPECT_TRUE(deepAfter(static_cast<float>(x_far - 0.05 - eps), Vec3::UnitX()));
+  EXPECT_FALSE(deepAfter(static_cast<float>(x_far - 0.05 + eps), Vec3::UnitX()));
+  // Along (1, 1, 0) / sqrt 2 from (0.05, 0.5): x and y both advance s = r / sqrt 2; the return
+  // is in cell x [0.95, 1.05), y [1.35, 1.45) when s in [0.9, 0.95) ∩ [0.85, 0.95); its margin on
+  // each axis is m / sqrt 2 = 1.63 cm, m = 0.01 + 0.01 r = 2.3 cm. Deep at s = 0.92 (2 cm from
+  // x's near face: more than the projected margin, less than m itself), not at s = 0.906.
+  const Vec3 diag(1, 1, 0);
+  EXPECT_TRUE(deepAfter(static_cast<float>(0.92 * std::sqrt(2.0)), diag));
+  EXPECT_FALSE(deepAfter(static_cast<float>(0.906 * std::sqrt(2.0)), diag));
+
+  // Once a surface, misses to the lower clamp leave it blocked for flight.
+  VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
+  const GridGeometry& g = m.geometry();
+  const std::int64_t target = g.index(g.cellOf(Vec3(1.0, 0.5, 0.5)));
+  m.integrate(singleBeam(o, 0.95f), nullptr);  // x = 1.0, the cell's centre
+  EXPECT_TRUE(m.surface(target));
+  for (int k = 0; k < 20; ++k) m.integrate(singleBeam(o, 1.9f), nullptr);
+  EXPECT_FLOAT_EQ(m.logOdds(target), static_cast<float>(c.log_odds_min));
+  EXPECT_FALSE(m.clearForFlight(target));
+  // A margin larger than any cell turns the rule off: the same return is no surface.
+  MapConfig off = c;
+  off.surface_margin0 = 1.0;
+  VoxelMap m_off(off, Vec3::Zero(), Vec3(2, 1, 1));
+  m_off.integrate(singleBeam(o, 0.95f), nullptr);
+  EXPECT_FALSE(m_off.surface(target));
 }
 
 }  // namespace

@@ -42,6 +42,11 @@ GroundTruth voxelizeSurface(const GridGeometry& g, const std::vector<Vec3f>& ver
 bool triangleOverlapsBox(const Vec3& box_center, const Vec3& box_half, const Vec3& a, const Vec3& b,
                          const Vec3& c);
 
+/// The surface cells of `truth` that `map` holds clear for flight (VoxelMap::clearForFlight):
+/// cells a planner may fly through although the mesh passes through them. A diagnostic of the
+/// map's flight safety, O(surface cells).
+std::int64_t surfaceCellsClearForFlight(const GroundTruth& truth, const VoxelMap& map);
+
 /// Config section `metrics`.
 struct MetricsConfig {
   // A cell's temperature counts as known once its variance is below this (degC^2).

@@ -98,6 +98,12 @@ struct MapConfig {
   double occupied_probability = 0.6;  // occupied(i): known and p(o) > this
   double free_probability = 0.45;     // free(i): known and p(o) < this
   NoReturn no_return = NoReturn::kClear;
+  // A return lying at least surface_margin0 + surface_margin_per_m * range from its cell's
+  // faces along its beam, both ways, marks the cell a surface at once (never clear for
+  // flight): range noise cannot have carried it in from a neighbour. 2 sigma of the default
+  // ToF noise (sensors.tof.noise_sigma0 and noise_sigma_per_m 0.005).
+  double surface_margin0 = 0.01;       // m
+  double surface_margin_per_m = 0.01;  // m per m of range
   // Bound of the map's storage: the block table and the blocks allocated (MapBudgetError at
   // construction when the table alone exceeds it, after the integrate() or markFree() call
   // that allocated past it otherwise).
@@ -151,6 +157,14 @@ struct MapConfig {
             Range::open(0, 1));
     v.choice("no_return", no_return, {{"clear", NoReturn::kClear}, {"ignore", NoReturn::kIgnore}},
              "ToF beams without a return: clear free space up to max range, or ignore them");
+    v.field("surface_margin0", surface_margin0,
+            "a return at least surface_margin0 + surface_margin_per_m * range inside its cell "
+            "along its beam (both ways) marks the cell a surface, never clear for flight: range "
+            "noise cannot have carried it in from a neighbouring cell (m)",
+            Range::nonNegative());
+    v.field("surface_margin_per_m", surface_margin_per_m,
+            "growth of that margin per metre of range (m/m); about 2 sigma of the ToF range noise",
+            Range::nonNegative());
     v.field("memory_budget_mb", memory_budget_mb,
             "largest map storage allowed (MiB): block table plus the blocks allocated as cells "
             "are observed; the run stops with an error when exceeded",
@@ -247,7 +261,7 @@ class VoxelMap {
   static constexpr std::uint8_t kKnown = 1;        // flag: observed at least once
   static constexpr std::uint8_t kTemperature = 2;  // flag: has a temperature estimate
   static constexpr std::uint8_t kHit = 4;          // flag: has held a return at least once
-  static constexpr std::uint8_t kSurface = 8;      // flag: hit again while occupied
+  static constexpr std::uint8_t kSurface = 8;      // flag: hit again while occupied, or deep
   /// Bytes of storage per allocated cell (all channels).
   static constexpr std::int64_t kBytesPerCell = 4 + 1 + 4 + 4 + 2;
   static_assert(CellBlocks::kBlockBytes == CellBlock::kCells * kBytesPerCell + 12, "block layout");
@@ -288,7 +302,10 @@ class VoxelMap {
     return (b->flags[o] & kKnown) && b->log_odds[o] < free_log_odds_;
   }
   /// What a flight may pass through: known free, never a surface (a cell hit again while it
-  /// was occupied: a return confirmed by a later frame), and firmly free (log-odds below
+  /// was occupied: a return confirmed by a later frame; or one that held a return deeper
+  /// inside it along its beam than range noise reaches, MapConfig::surface_margin0: a 4 cm
+  /// table top in the middle of a cell row, seen at grazing angles, was erased by beams over
+  /// it and flown into in the building), and firmly free (log-odds below
   /// twice the miss step, p < 0.31 by default) if it ever held a return. Misses only say that
   /// some of a cell's volume is empty: a 5 cm chair backrest in a 10 cm cell collects hits
   /// from the front and misses through its empty half, and the misses drove it to the lower
@@ -462,6 +479,7 @@ class VoxelMap {
   std::vector<Vec3> tof_points_world_;    // return point per ToF pixel
   std::vector<Vec3> tof_clear_end_;       // end of the free-space segment per ToF pixel
   std::vector<std::uint8_t> tof_clears_;  // 1 if that pixel's beam clears free space
+  std::vector<std::uint8_t> tof_deep_;    // 1 if its return lies deep inside its cell
   // Per thread of the miss pass: the cells it claimed and the class changes it found. A cache
   // line each, so that one thread's push_back does not invalidate another's vectors.
   struct alignas(64) MissScratch {

@@ -2,12 +2,12 @@
 // Plan-time feasibility of the candidates (Sect. IV-A, III-C), conservative by design.
 //
 // Map view: a cell is clear only when it is known free (observed, p(o) < free_probability),
-// no surface (hit again while occupied), and firmly free if it held a return (clearForFlight:
-// misses through a partly filled cell erase it; found by crashes onto a table's edge in the
-// building and a chair backrest in the office).
-// Occupied, unknown and uncertain cells block, and so does the outside of the map. The
-// vehicle is its collision ellipsoid (semi-axes r, r, h) inflated by safety_margin plus
-// tracking_bound on every axis. A position p collides with cell b (the closed box [lo, hi]) iff
+// no surface (hit again while occupied, or a return deep inside it), and firmly free if it held a
+// return (clearForFlight: misses through a partly filled cell erase it; found by crashes onto a
+// table's edge in the building and a chair backrest in the office). Occupied, unknown and uncertain
+// cells block, and so does the outside of the map. The vehicle is its collision ellipsoid
+// (semi-axes r, r, h) inflated by safety_margin plus tracking_bound on every axis. A position p
+// collides with cell b (the closed box [lo, hi]) iff
 //     sum_i (gap_i / a_i)^2 < 1,   gap_i = max(0, lo_i - p_i, p_i - hi_i),
 // the inflated ellipsoid around p overlaps the box (touching a face is not overlapping; no
 // exception relies on surfaces lying on cell faces). The "contact depth" of p is that sum
