@@ -5,7 +5,8 @@
 
 One row per sweep and strategy: runs, complete, crashed, pinned runs, recoveries, emergency
 stops, fallbacks, pinned seconds (median and max), the longest pinned stretch, min_clearance
-(min and median). A run is
+(min and median), the ground-truth surface cells the map held clear for flight
+(surface_cells_clear_max, median and max; "-" for runs without it). A run is
 *pinned* when its pinned_seconds (time after plans in which no candidate could translate the
 vehicle) exceed --pinned-share of its simulated time. Exit 0 when every run is complete, none
 crashed, none is pinned and every min_clearance is > 0; 1 otherwise; 2 usage; 3 unreadable.
@@ -19,6 +20,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import mmx_runs  # noqa: E402
 
 
+def clear_cells(values):
+    """"median / max" of the runs that report surface_cells_clear_max, "-" if none does."""
+    known = [v for v in values if isinstance(v, (int, float))]
+    if not known:
+        return "-"
+    return f"{statistics.median(known):.0f} / {max(known):.0f}"
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweeps", nargs="+", help="sweep folders")
@@ -29,7 +38,8 @@ def main(argv):
     header = ["sweep", "strategy", "runs", "complete", "crashed", "pinned runs", "recoveries",
               "emergency stops", "fallbacks", "pinned s (median / max)", "longest pinned s (max)",
               "min_clearance m (min / median)", "max tracking error m",
-              "global moves (median)", "surface coverage (median)"]
+              "global moves (median)", "surface coverage (median)",
+              "surface cells clear for flight (median / max)"]
     rows, ok = [], True
     for sweep in args.sweeps:
         if not os.path.isdir(sweep):
@@ -58,7 +68,8 @@ def main(argv):
                          f"{min(clear):.3f} / {statistics.median(clear):.3f}",
                          f"{max(s.get('max_tracking_error', float('nan')) for _, s in runs):.3f}",
                          f"{statistics.median(s.get('global_moves', 0) for _, s in runs):.0f}",
-                         f"{statistics.median(s['final']['surface_coverage'] for _, s in runs):.3f}"])
+                         f"{statistics.median(s['final']['surface_coverage'] for _, s in runs):.3f}",
+                         clear_cells([s.get("surface_cells_clear_max") for _, s in runs])])
             for d in crashed:
                 print(f"crashed: {d}", file=sys.stderr)
             for d in pinned:
