@@ -8,6 +8,16 @@ scene:
   heat_sources_file: ../scenes/building.sources.yaml  # the people and heat sources of the mesh
 planner:
   strategy: cmi_mi
+lattice:
+  limits:
+    # A vehicle that yaws twice as fast as the office's (1 rad/s) within a yaw-acceleration
+    # bound that the controller tracks (the yaw torque costs thrust; without the bound, yaw
+    # reversals at ~7 rad/s^2 put it 0.14 m off its reference). 60 runs (3 strategies, seeds
+    # 1-20, 600 s, seeded take-offs): median surface coverage 0.901-0.910 (0.897-0.901 at
+    # 1 rad/s), no crash, max tracking error 0.014 m, min clearance 0.094 m (results/README,
+    # building).
+    max_yaw_rate: 2.0   # rad/s
+    max_yaw_acc: 4.0    # rad/s^2
 feasibility:
   z_min: 0.33   # Sect. IV-A: motion constrained to 0.33 - 3.0 m ...
   z_max: 2.2    # ... but the ceiling is at 2.8 m: keep the vehicle 0.6 m below it
