@@ -125,6 +125,11 @@ std::vector<SafetyCase> cases() {
     }
   for (const char* s : {"mi", "mi_mi", "cmi_mi"})
     out.push_back({"configs/building.yaml", s, 1, 600.0, 0.8});
+  // A traced crash: this flight touched the lab's workbench at 471.8 s while the map held the
+  // cells of its 4 cm top clear (hit from above, then erased by beams grazing over it). The
+  // deep-return rule (MapConfig::surface_margin0) keeps them blocked; with
+  // --set map.surface_margin0=1 (the rule off) the run crashes there again (checked by hand).
+  out.push_back({"configs/building.yaml", "cmi_mi", 3, 480.0, 0.8});
   return out;
 }
 
