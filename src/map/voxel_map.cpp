@@ -385,7 +385,7 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       bool deep = true;
       for (int i = 0; i < 3; ++i) {
         const double e = m * std::abs(ray_world[i]);
-        deep = deep && end[i] - e >= lo[i] && end[i] + e < lo[i] + res;
+        deep &= (end[i] - e >= lo[i]) & (end[i] + e < lo[i] + res);  // no branches: they mispredict
       }
       tof_deep_[kk] = deep;
     }
