@@ -82,6 +82,7 @@ int runValidate(const CommonOptions& common, std::ostream& out, std::ostream& er
   int code = kExitOk;
   const auto config = loadOrReport(common, err, code);
   if (!config) return code;
+  for (const std::string& w : configWarnings(*config)) err << "mmexplore: warning: " << w << "\n";
   out << configToYaml(*config);
   return kExitOk;
 }

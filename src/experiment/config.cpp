@@ -430,6 +430,29 @@ ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>
   return config;
 }
 
+std::vector<std::string> configWarnings(const ExperimentConfig& config) {
+  std::vector<std::string> out;
+  // The deep-return rule (MapConfig::surface_margin0) assumes range noise moves a return by
+  // less than its margin; with noisier returns, strays from a surface beside a cell mark it a
+  // surface, and doorways a cell wider than the vehicle close.
+  const CameraConfig& tof = config.sensors.tof;
+  const MapConfig& map = config.map;
+  const double tol = 1e-12;
+  if (config.sensors.noise && (map.surface_margin0 < 2.0 * tof.noise_sigma0 - tol ||
+                               map.surface_margin_per_m < 2.0 * tof.noise_sigma_per_m - tol)) {
+    std::ostringstream s;
+    s << "map.surface_margin0 = " << map.surface_margin0
+      << " and map.surface_margin_per_m = " << map.surface_margin_per_m
+      << " are below 2 sigma of the ToF range noise (sensors.tof.noise_sigma0 = "
+      << tof.noise_sigma0 << ", noise_sigma_per_m = " << tof.noise_sigma_per_m
+      << "): returns that noise carried into a neighbouring cell will mark it a surface, never "
+         "clear for flight (narrow doors may close); expected at least "
+      << 2.0 * tof.noise_sigma0 << " and " << 2.0 * tof.noise_sigma_per_m;
+    out.push_back(s.str());
+  }
+  return out;
+}
+
 std::string configToYaml(const ExperimentConfig& config) {
   ExperimentConfig copy = config;
   YAML::Emitter out;

@@ -371,6 +371,7 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
       trajectory_csv_(dir_ + "trajectory.csv"),
       plans_csv_(dir_ + "plans.csv"),
       global_csv_(dir_ + "global.csv") {
+  for (std::string& w : configWarnings(config)) warnings_.push_back(std::move(w));
   if (options.progress)
     for (const auto& w : warnings_) *options.progress << "mmexplore: warning: " << w << "\n";
   const QuadrotorConfig& vc = config.vehicle;

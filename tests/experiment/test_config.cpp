@@ -58,6 +58,27 @@ TEST(Config, BlindSpeedIsOffOrAboveTheLatticeSpeeds) {
   }
 }
 
+// The deep-return margins against the ToF noise they guard against: the defaults (2 sigma of
+// the default noise) and larger margins pass; noisier returns, or a smaller margin, warn with
+// the keys and values; without noise nothing is carried anywhere.
+TEST(Config, SurfaceMarginBelowTwoSigmaOfTheRangeNoiseWarns) {
+  const auto warnings = [](const std::vector<std::string>& sets) {
+    std::vector<Override> o;
+    for (const std::string& s : sets) o.push_back(parseOverride(s));
+    return configWarnings(loadConfig("", o));
+  };
+  EXPECT_TRUE(warnings({}).empty());
+  EXPECT_TRUE(warnings({"map.surface_margin0=0.05"}).empty());
+  for (const char* bad : {"sensors.tof.noise_sigma0=0.02", "sensors.tof.noise_sigma_per_m=0.01",
+                          "map.surface_margin0=0.005", "map.surface_margin_per_m=0"}) {
+    const std::vector<std::string> w = warnings({bad});
+    ASSERT_EQ(w.size(), 1u) << bad;
+    EXPECT_NE(w[0].find("map.surface_margin0"), std::string::npos) << w[0];
+    EXPECT_NE(w[0].find("sensors.tof.noise_sigma0"), std::string::npos) << w[0];
+  }
+  EXPECT_TRUE(warnings({"sensors.tof.noise_sigma0=0.02", "sensors.noise=false"}).empty());
+}
+
 // map.thermal_association: strategy (the default) follows the paper's baseline, MI+MI
 // naive, the others dependent; a value set in the config is kept.
 TEST(Config, ThermalAssociationTiedToTheStrategyUnlessSet) {

@@ -133,6 +133,11 @@ struct ExperimentConfig {
 /// ConfigFileError (the file cannot be read).
 ExperimentConfig loadConfig(const std::string& file, const std::vector<Override>& overrides);
 
+/// Settings that are valid but work against each other, one sentence each naming the keys
+/// and values (the runner prints them and keeps them in summary.json `warnings`): the map's
+/// surface margin below 2 sigma of the ToF range noise it guards against.
+std::vector<std::string> configWarnings(const ExperimentConfig& config);
+
 /// The fully resolved config as YAML, every default explicit, each key with its meaning.
 std::string configToYaml(const ExperimentConfig& config);
 /// The same as a JSON string (for summary.json).
