@@ -434,7 +434,7 @@ std::vector<std::string> configWarnings(const ExperimentConfig& config) {
   std::vector<std::string> out;
   // The deep-return rule (MapConfig::surface_margin0) assumes range noise moves a return by
   // less than its margin; with noisier returns, strays from a surface beside a cell mark it a
-  // surface, and doorways a cell wider than the vehicle close.
+  // surface, and a door only a cell wider than the inflated vehicle closes.
   const CameraConfig& tof = config.sensors.tof;
   const MapConfig& map = config.map;
   const double tol = 1e-12;
