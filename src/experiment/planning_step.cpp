@@ -19,11 +19,30 @@ const char* flightModeName(FlightMode mode) {
   }
 }
 
+namespace {
+
+// The share of the handback rate a screened plan (global.handback_beam_stride) must reach to
+// be planned again at full stride. Measured (office mi / mi_mi / cmi_mi, building, Replica,
+// 600 s each, 1,424 screened steps): a plan's screened rate was at least 0.39 of its rate at
+// full stride, and at least 0.87 of it where the full rate came within 0.8 of the threshold;
+// at 0.5 no plan that takes over at full stride was screened out, and 8 % of the steps were
+// planned twice.
+constexpr double kScreenShare = 0.5;
+
+PlannerConfig screenConfig(const ExperimentConfig& config) {
+  PlannerConfig c = config.planner;
+  if (config.global.handback_beam_stride > 0) c.beam_stride = config.global.handback_beam_stride;
+  return c;
+}
+
+}  // namespace
+
 ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
     : checker_(config.feasibility,
                Vec3(config.vehicle.collision_radius, config.vehicle.collision_radius,
                     config.vehicle.collision_half_height)),
       planner_(config.planner, config.sensors.tof, config.sensors.thermal, config.map),
+      screen_(screenConfig(config), config.sensors.tof, config.sensors.thermal, config.map),
       // The blind_speed rule: the ToF camera sees a direction of the body frame when a point
       // 1 m along it is in its image (the lattice calls this while it is built only).
       lattice_(config.lattice,
@@ -35,9 +54,18 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
 
 PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker* frontiers,
                                      const FlatState& start, double t, PilotState& pilot) const {
-  PlanOutcome out = planLocal(map, start, pilot);
   const GlobalConfig& gc = global_.config();
-  if (frontiers == nullptr || !gc.enabled) return out;
+  const bool global = frontiers != nullptr && gc.enabled;
+  // During a global move that is still clear, the local plan only decides whether to hand
+  // back (and stands as the move's fallback, should the move be blocked later): scored at the
+  // coarser handback_beam_stride first, and at the planner's own stride only if it comes
+  // within kScreenShare of taking over. Most steps of a global move do not hand back (in the
+  // office, 80 % of a run's planning time went to them at full stride).
+  const bool screening = global && pilot.global_active && !pilot.global_blocked &&
+                         t < pilot.global_end_t - 1e-9 &&
+                         screen_.config().beam_stride != planner_.config().beam_stride;
+  PlanOutcome out = planLocal(map, start, pilot, screening ? screen_ : planner_);
+  if (!global) return out;
   const bool local = out.mode == FlightMode::kLocal && out.chosen >= 0;
 
   // The reference rate: the largest median of 10 consecutive chosen local rates so far (the
@@ -57,7 +85,8 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
     if (t >= pilot.global_end_t - 1e-9) {
       pilot.global_active = false;  // arrived: the local planner takes over
     } else if (local && out.moves > 0 && ref > 0.0 && handbackPossible(start) &&
-               out.rate >= gc.handback_fraction * ref) {
+               out.rate >= (screening ? kScreenShare : 1.0) * gc.handback_fraction * ref &&
+               (!screening || handsBack(map, start, pilot, ref, out))) {
       pilot.global_active = false;  // local gain is back
       ++pilot.global_handbacks;
       return out;
@@ -102,6 +131,19 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   return out;
 }
 
+bool ExplorationPlanner::handsBack(const VoxelMap& map, const FlatState& start, PilotState& pilot,
+                                   double ref, PlanOutcome& out) const {
+  // The screen passed: the plan at the planner's stride decides (the same candidates and
+  // feasibility, so the recovery state planLocal keeps is the same after either), and is
+  // the move's fallback if it goes on.
+  PlanOutcome full = planLocal(map, start, pilot, planner_);
+  full.views_scored += out.views_scored;
+  const bool back = full.mode == FlightMode::kLocal && full.chosen >= 0 && full.moves > 0 &&
+                    full.rate >= global_.config().handback_fraction * ref;
+  out = std::move(full);
+  return back;
+}
+
 bool ExplorationPlanner::handbackPossible(const FlatState& start) const {
   // A local plan takes over a global move only at the lattice's own speeds (Table I): from a
   // cruise at 0.9 m/s its primitives, which turn the heading by up to 90 deg while the
@@ -112,10 +154,10 @@ bool ExplorationPlanner::handbackPossible(const FlatState& start) const {
 }
 
 PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& start,
-                                          PilotState& pilot) const {
+                                          PilotState& pilot, const Planner& scorer) const {
   const CandidateSet set = lattice_.expand(start);
   const FeasibilityResult feasible = checker_.check(map, set);
-  const PlanResult r = planner_.plan(map, set, feasible.candidate_ok);
+  const PlanResult r = scorer.plan(map, set, feasible.candidate_ok);
   PlanOutcome out;
   out.candidates = static_cast<int>(set.candidates.size());
   out.feasible = feasible.num_feasible;

@@ -477,8 +477,13 @@ void Run::plan(double t) {
   // take over (ExplorationPlanner::handbackPossible) and none is needed as a fallback.
   const bool fast_global = global_ && pilot_.global_active && t < pilot_.global_end_t - 1e-9 &&
                            !planner_.handbackPossible(plan_start);
-  const bool cruising =
-      fast_global && planner_.committedClear(map_, reference_, t - t_ref0_, escaping_);
+  // Whether the motion flown is still clear on this map, checked once (planning leaves the map
+  // as it is) for a global move: the planner scores its local plan at full stride when it
+  // will be needed as the move's replacement.
+  const bool reference_clear = !pilot_.global_active || reference_.empty() ||
+                               planner_.committedClear(map_, reference_, t - t_ref0_, escaping_);
+  pilot_.global_blocked = !reference_clear;
+  const bool cruising = fast_global && reference_clear;
   PlanOutcome plan;
   if (cruising) {
     plan.mode = FlightMode::kGlobal;
@@ -493,8 +498,7 @@ void Run::plan(double t) {
   }
   const double replan_period = config_.planner.replan_period;
   // (Checked above for a fast global move: not cruising, it is blocked.)
-  if (plan.keep_reference && !cruising &&
-      (fast_global || !planner_.committedClear(map_, reference_, t - t_ref0_, escaping_))) {
+  if (plan.keep_reference && !cruising && !reference_clear) {
     // The global move got blocked: end it, take this step's local plan (or fall back below),
     // and look for a global move again at the next plan.
     plan.keep_reference = false;

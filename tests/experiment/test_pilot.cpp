@@ -8,7 +8,9 @@
 // in the reference sweeps such turns kept a vehicle pinned for 16-20 s.
 //
 // Handback: during a global move a good local plan takes over only at the lattice's own
-// speeds; from a cruise, the move goes on.
+// speeds; from a cruise, the move goes on. The local plan of a global move is screened at
+// global.handback_beam_stride and planned again at the planner's stride when it comes within
+// half of taking over: that plan decides, and otherwise the screened one is the fallback.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -102,6 +104,81 @@ TEST(Handback, OnlyAtTheLatticesSpeeds) {
     EXPECT_EQ(out.mode, handed_back ? FlightMode::kLocal : FlightMode::kGlobal);
     EXPECT_EQ(out.keep_reference, !handed_back);
     EXPECT_EQ(pilot.global_handbacks, handed_back ? 1 : 0);
+  }
+}
+
+// Known free 4 x 4 x 1.6 m around the vehicle, unknown beyond: local gain everywhere.
+VoxelMap freeBoxMap() {
+  MapConfig mc;
+  VoxelMap map(mc, Vec3(-4.0, -4.0, 0.0), Vec3(4.0, 4.0, 3.0));
+  map.markFree(Vec3(0.0, 0.0, 1.5), Vec3(2.0, 2.0, 0.8), VoxelMap::FreeCells::kContained);
+  return map;
+}
+
+// One planning step of a global move from rest at (0, 0, 1.5) with this reference rate.
+PlanOutcome globalStep(const ExperimentConfig& config, const VoxelMap& map, double reference_rate,
+                       bool blocked = false) {
+  const ExplorationPlanner planner(config);
+  const FrontierTracker frontiers(config.global.target_variance);
+  FlatState start;
+  start.p = Vec3(0.0, 0.0, 1.5);
+  PilotState pilot;
+  pilot.global_active = true;
+  pilot.global_end_t = 100.0;
+  pilot.global_blocked = blocked;
+  pilot.reference_rate = reference_rate;
+  return planner.plan(map, &frontiers, start, 10.0, pilot);
+}
+
+TEST(Handback, ScreenedAtACoarseStrideDecidedAtTheFullStride) {
+  const VoxelMap map = freeBoxMap();
+  ExperimentConfig config;
+  ASSERT_NE(config.global.handback_beam_stride, config.planner.beam_stride);
+  const double fraction = config.global.handback_fraction;
+  // The plans at either stride alone (no screening), and far from taking over.
+  ExperimentConfig full_only = config, coarse_only = config;
+  full_only.global.handback_beam_stride = 0;
+  coarse_only.planner.beam_stride = config.global.handback_beam_stride;
+  coarse_only.global.handback_beam_stride = 0;
+  const PlanOutcome full = globalStep(full_only, map, 1e12);
+  const PlanOutcome coarse = globalStep(coarse_only, map, 1e12);
+  ASSERT_GE(full.chosen, 0);
+  ASSERT_GE(coarse.chosen, 0);
+  ASSERT_NE(coarse.rate, full.rate);
+  ASSERT_GT(coarse.rate, 0.6 * full.rate) << "the cases below need the screen near the full rate";
+
+  {
+    SCOPED_TRACE("far from taking over: the screened plan alone, kept as the fallback");
+    const PlanOutcome out = globalStep(config, map, 1e12);
+    EXPECT_EQ(out.mode, FlightMode::kGlobal);
+    EXPECT_TRUE(out.keep_reference);
+    EXPECT_EQ(out.chosen, coarse.chosen);
+    EXPECT_EQ(out.rate, coarse.rate);
+    EXPECT_EQ(out.views_scored, coarse.views_scored);
+  }
+  {
+    SCOPED_TRACE("the full rate just reaches the threshold: the full-stride plan takes over");
+    const PlanOutcome out = globalStep(config, map, 0.99 * full.rate / fraction);
+    EXPECT_EQ(out.mode, FlightMode::kLocal);
+    EXPECT_FALSE(out.keep_reference);
+    EXPECT_EQ(out.chosen, full.chosen);
+    EXPECT_EQ(out.rate, full.rate);
+    EXPECT_EQ(out.views_scored, coarse.views_scored + full.views_scored);  // both planned
+  }
+  {
+    SCOPED_TRACE("the full rate just misses it: the move goes on, the full plan its fallback");
+    const PlanOutcome out = globalStep(config, map, 1.01 * full.rate / fraction);
+    EXPECT_EQ(out.mode, FlightMode::kGlobal);
+    EXPECT_TRUE(out.keep_reference);
+    EXPECT_EQ(out.chosen, full.chosen);
+    EXPECT_EQ(out.rate, full.rate);
+  }
+  {
+    SCOPED_TRACE("a blocked move: its replacement is planned at the full stride at once");
+    const PlanOutcome out = globalStep(config, map, 1e12, /*blocked=*/true);
+    EXPECT_EQ(out.chosen, full.chosen);
+    EXPECT_EQ(out.rate, full.rate);
+    EXPECT_EQ(out.views_scored, full.views_scored);
   }
 }
 

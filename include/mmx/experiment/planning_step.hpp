@@ -43,6 +43,8 @@ struct PilotState {
   int recoveries = 0;
   // Global moves.
   bool global_active = false;          // flying a global move
+  bool global_blocked = false;         // set by the runner before a plan: the move flown is
+                                       // blocked on this map (its local plan will replace it)
   double global_end_t = 0.0;           // when it arrives (s)
   int dry_plans = 0;                   // consecutive dry local plans
   std::deque<double> recent_rates;     // the last chosen local rates (bits/s)
@@ -108,10 +110,17 @@ class ExplorationPlanner {
   const GlobalPlanner& globalPlanner() const { return global_; }
 
  private:
-  PlanOutcome planLocal(const VoxelMap& map, const FlatState& start, PilotState& pilot) const;
+  PlanOutcome planLocal(const VoxelMap& map, const FlatState& start, PilotState& pilot,
+                        const Planner& scorer) const;
+  // A screened local plan `out` of a global move reached handback_fraction of `ref`: planned
+  // again at the planner's own stride into `out`; true if that plan takes over.
+  bool handsBack(const VoxelMap& map, const FlatState& start, PilotState& pilot, double ref,
+                 PlanOutcome& out) const;
 
   FeasibilityChecker checker_;
   Planner planner_;
+  // planner_ at global.handback_beam_stride: the cheap local plan of a global move.
+  Planner screen_;
   Lattice lattice_;  // after planner_: its blind_speed rule asks planner_'s ToF camera
   RecoveryConfig recovery_;
   GlobalPlanner global_;  // refers to checker_ and planner_

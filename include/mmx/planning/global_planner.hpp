@@ -59,14 +59,17 @@ struct GlobalConfig {
   double dry_fraction = 0.2;        // local is dry below this share of the reference rate
   int dry_plans = 2;                // consecutive dry plans before a global move
   double handback_fraction = 0.25;  // a local plan this good ends a global move early
-  double min_gain = 100.0;          // bits: a target's views must promise this much
-  double bin_size = 1.0;            // m: frontier clustering
-  int min_cells = 8;                // cells of a cluster
-  double target_variance = 0.5;     // degC^2: occupied cells above this are thermal targets
-  double view_distance_min = 0.6;   // m
-  double view_distance_max = 2.0;   // m
-  double min_travel = 1.5;          // m: closer viewpoints are the local planner's business
-  double view_z_min = 1.0;          // m: global paths and viewpoints keep to this and above
+  // During a global move the local plan is scored at this beam stride first (0: the
+  // planner's own stride); see ExplorationPlanner::plan.
+  int handback_beam_stride = 16;
+  double min_gain = 100.0;         // bits: a target's views must promise this much
+  double bin_size = 1.0;           // m: frontier clustering
+  int min_cells = 8;               // cells of a cluster
+  double target_variance = 0.5;    // degC^2: occupied cells above this are thermal targets
+  double view_distance_min = 0.6;  // m
+  double view_distance_max = 2.0;  // m
+  double min_travel = 1.5;         // m: closer viewpoints are the local planner's business
+  double view_z_min = 1.0;         // m: global paths and viewpoints keep to this and above
   int viewpoints_per_target = 3;
   int max_targets = 256;        // the clusters nearest to the vehicle (straight line) considered
   double search_radius = 40.0;  // m: half-size of the searched box around the vehicle
@@ -92,6 +95,14 @@ struct GlobalConfig {
             "during a global move, a local plan with at least this share of the reference rate "
             "takes over (at the lattice's speeds only, lattice.speed_values)",
             Range::open(0, 1));
+    v.field("handback_beam_stride", handback_beam_stride,
+            "during a global move still clear, the local plan that could take over is scored "
+            "at this beam stride first (every n-th pixel per image axis, as "
+            "planner.beam_stride), and again at planner.beam_stride, which decides, only if it "
+            "reaches half of handback_fraction; otherwise the cheap plan is the move's fallback "
+            "(its candidates checked for collision as any; a blocked move's replacement is "
+            "planned at planner.beam_stride). 0: planner.beam_stride (no screening)",
+            Range::atLeast(0));
     v.field("min_gain", min_gain, "bits a target's views must promise to be worth a move",
             Range::nonNegative());
     v.field("bin_size", bin_size, "edge of the cubes frontier cells are clustered in (m)",
