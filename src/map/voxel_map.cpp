@@ -382,12 +382,14 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       // stays in the cell's box.
       const double m = config_.surface_margin0 + config_.surface_margin_per_m * r;
       const Vec3 lo = geometry_.origin + c.cast<double>() * res;
-      bool deep = true;
+      // Combined as integers, without branches (they mispredict).
+      unsigned deep = 1;
       for (int i = 0; i < 3; ++i) {
         const double e = m * std::abs(ray_world[i]);
-        deep &= (end[i] - e >= lo[i]) & (end[i] + e < lo[i] + res);  // no branches: they mispredict
+        deep &= static_cast<unsigned>(end[i] - e >= lo[i]) &
+                static_cast<unsigned>(end[i] + e < lo[i] + res);
       }
-      tof_deep_[kk] = deep;
+      tof_deep_[kk] = deep != 0;
     }
   }
 
