@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <queue>
@@ -439,15 +440,28 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   const float inf = std::numeric_limits<float>::infinity();
   std::vector<float> dist(static_cast<size_t>(n_cells), inf);
   std::vector<std::int64_t> parent(static_cast<size_t>(n_cells), -1);
-  using Item = std::pair<float, std::int64_t>;  // ties: the lower index first
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  // A queue item is the distance's bits above the cell index in one word: distances are
+  // finite and >= 0, whose float bits order as the values do, and the box has fewer than
+  // 2^32 cells (kMaxCells), so items order by distance, ties by the lower index, as pairs
+  // would, at half the size and one comparison.
+  static_assert(kMaxCells < 4294967296.0, "cell indices of the box must fit in 32 bits");
+  auto item = [](float d, std::int64_t i) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    return static_cast<std::uint64_t>(bits) << 32 | static_cast<std::uint64_t>(i);
+  };
+  std::priority_queue<std::uint64_t, std::vector<std::uint64_t>, std::greater<std::uint64_t>> queue;
   for (const std::int64_t s : sources) {
     dist[static_cast<size_t>(s)] = static_cast<float>((g.center(g.coords(s)) - p_rest).norm());
-    queue.push({dist[static_cast<size_t>(s)], s});
+    queue.push(item(dist[static_cast<size_t>(s)], s));
   }
   while (!queue.empty()) {
-    const auto [d, i] = queue.top();
+    const std::uint64_t top = queue.top();
     queue.pop();
+    const std::int64_t i = static_cast<std::int64_t>(top & 0xFFFFFFFFu);
+    const std::uint32_t bits = static_cast<std::uint32_t>(top >> 32);
+    float d;
+    std::memcpy(&d, &bits, sizeof d);
     if (d > dist[static_cast<size_t>(i)]) continue;
     const Vec3i c = g.coords(i);
     // Away from the box's faces every neighbour is inside: no test per neighbour.
@@ -460,7 +474,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       if (nd < dist[static_cast<size_t>(j)]) {
         dist[static_cast<size_t>(j)] = nd;
         parent[static_cast<size_t>(j)] = i;
-        queue.push({nd, j});
+        queue.push(item(nd, j));
       }
     }
   }
@@ -472,8 +486,14 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     double yaw;
     double travel;
   };
-  std::vector<Viewpoint> viewpoints;
-  for (size_t t = 0; t < targets.size(); ++t) {
+  // Each target's viewpoints on their own (in parallel), then listed in target order: the
+  // same list for any thread count.
+  std::vector<std::vector<Viewpoint>> per_target(targets.size());
+  const int n_targets = static_cast<int>(targets.size());
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int ti = 0; ti < n_targets; ++ti) {
+    const size_t t = static_cast<size_t>(ti);
+    std::vector<Viewpoint>& mine = per_target[t];
     const Vec3& c = targets[t]->centroid;
     const Vec3i a = g.cellOf(c - Vec3::Constant(config_.view_distance_max)).cwiseMax(Vec3i::Zero());
     const Vec3i b =
@@ -519,10 +539,13 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
         return true;
       });
       if (!sight) continue;
-      viewpoints.push_back({static_cast<int>(t), i, view_yaw, d});
+      mine.push_back({static_cast<int>(t), i, view_yaw, d});
       ++taken;
     }
   }
+  std::vector<Viewpoint> viewpoints;
+  for (const std::vector<Viewpoint>& v : per_target)
+    viewpoints.insert(viewpoints.end(), v.begin(), v.end());
   if (viewpoints.empty()) return out;
 
   // The ToF camera sees a segment flown at a heading when a point 1 m along it is in its

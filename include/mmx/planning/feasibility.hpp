@@ -150,6 +150,9 @@ class FeasibilityChecker {
   static void fill(const Map& map, LocalBlockedGrid& local) {
     const GridGeometry& mg = map.geometry();
     const Vec3i& d = local.geometry.dims;
+    // Planes in parallel (each cell written once, from the map only): a global search fills
+    // boxes of up to 4 M cells. Small boxes (a candidate's) stay on the calling thread.
+#pragma omp parallel for schedule(static) if (local.geometry.numCells() >= 65536)
     for (int z = 0; z < d.z(); ++z)
       for (int y = 0; y < d.y(); ++y)
         for (int x = 0; x < d.x(); ++x) {
