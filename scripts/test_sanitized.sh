@@ -36,9 +36,15 @@ t0=$(date +%s)
 # assertions are about where a GCC-built flight goes; clang flies other trajectories): the
 # global planner runs sanitized in its unit tests (tests/planning/test_global_planner.cpp).
 # PlanOutcomes (three 60 s runs checking plans.csv against entropy.csv) too: the runner's
-# plan rows are written in the sanitized runs below.
+# plan rows are written in the sanitized runs below. So are four tests that repeat code the
+# others run once (under ASan 22-29 s each, 112 s of the step's 511 s of test time): the
+# same short run at three thread counts (Cli.SameSeedSameBytesWhateverTheThreads), 32,767
+# empty map updates (SparseStorage.StampsFoldWithoutLosingUpdates), a brute-force clearance
+# over every start cell (GlobalPlanner.FromAStartWhoseCellCentreIsNotClear) and the
+# controller tracking every lattice candidate (TrackingTest.FollowsLatticeCandidates; the
+# sanitized runs below track thousands of references).
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" \
-  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal|PlanOutcomes' \
+  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal|PlanOutcomes|Cli\.SameSeedSameBytesWhateverTheThreads|SparseStorage\.StampsFoldWithoutLosingUpdates|GlobalPlanner\.FromAStartWhoseCellCentreIsNotClear|TrackingTest\.FollowsLatticeCandidates' \
   >"$BUILD/ctest.log" 2>&1 || {
   status=1
   grep -E "Failed|\*\*\*|ERROR: AddressSanitizer|runtime error" "$BUILD/ctest.log" | head -40
