@@ -147,37 +147,33 @@ TEST(Handback, ScreenedAtACoarseStrideDecidedAtTheFullStride) {
   ASSERT_NE(coarse.rate, full.rate);
   ASSERT_GT(coarse.rate, 0.6 * full.rate) << "the cases below need the screen near the full rate";
 
+  // The step's mode, whether the move goes on, and the plan it carries (chosen and rate).
+  auto expectStep = [](const PlanOutcome& out, FlightMode mode, const PlanOutcome& like) {
+    EXPECT_EQ(out.mode, mode);
+    EXPECT_EQ(out.keep_reference, mode == FlightMode::kGlobal);
+    EXPECT_EQ(out.chosen, like.chosen);
+    EXPECT_EQ(out.rate, like.rate);
+  };
   {
     SCOPED_TRACE("far from taking over: the screened plan alone, kept as the fallback");
     const PlanOutcome out = globalStep(config, map, 1e12);
-    EXPECT_EQ(out.mode, FlightMode::kGlobal);
-    EXPECT_TRUE(out.keep_reference);
-    EXPECT_EQ(out.chosen, coarse.chosen);
-    EXPECT_EQ(out.rate, coarse.rate);
+    expectStep(out, FlightMode::kGlobal, coarse);
     EXPECT_EQ(out.views_scored, coarse.views_scored);
   }
   {
     SCOPED_TRACE("the full rate just reaches the threshold: the full-stride plan takes over");
     const PlanOutcome out = globalStep(config, map, 0.99 * full.rate / fraction);
-    EXPECT_EQ(out.mode, FlightMode::kLocal);
-    EXPECT_FALSE(out.keep_reference);
-    EXPECT_EQ(out.chosen, full.chosen);
-    EXPECT_EQ(out.rate, full.rate);
+    expectStep(out, FlightMode::kLocal, full);
     EXPECT_EQ(out.views_scored, coarse.views_scored + full.views_scored);  // both planned
   }
   {
     SCOPED_TRACE("the full rate just misses it: the move goes on, the full plan its fallback");
-    const PlanOutcome out = globalStep(config, map, 1.01 * full.rate / fraction);
-    EXPECT_EQ(out.mode, FlightMode::kGlobal);
-    EXPECT_TRUE(out.keep_reference);
-    EXPECT_EQ(out.chosen, full.chosen);
-    EXPECT_EQ(out.rate, full.rate);
+    expectStep(globalStep(config, map, 1.01 * full.rate / fraction), FlightMode::kGlobal, full);
   }
   {
     SCOPED_TRACE("a blocked move: its replacement is planned at the full stride at once");
     const PlanOutcome out = globalStep(config, map, 1e12, /*blocked=*/true);
-    EXPECT_EQ(out.chosen, full.chosen);
-    EXPECT_EQ(out.rate, full.rate);
+    expectStep(out, FlightMode::kGlobal, full);
     EXPECT_EQ(out.views_scored, full.views_scored);
   }
 }
