@@ -2,8 +2,8 @@
 # Set-up if needed, then every test: the GoogleTest suites through ctest, then the script
 # checks (formatting, entropy-curve regression), then the sanitizer step
 # (scripts/test_sanitized.sh: ASan + UBSan build, unit tests, a 60 s run per strategy, each
-# fuzz target for 60 s). MMX_SANITIZE_STEP=0 skips that step (about 13 min on 2 cores from
-# scratch, 5 min on a warm build folder).
+# fuzz target for 60 s). MMX_SANITIZE_STEP=0 skips that step (about 8.5 min on 2 cores from
+# scratch, 5 min on a warm build folder; the whole command about 15.5 min on a clean clone).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
