@@ -24,6 +24,8 @@ struct OfficeMap {
   bool free(std::int64_t i) const { return state[static_cast<size_t>(i)] == 1; }
   bool clearForFlight(std::int64_t i) const { return free(i); }
   bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
+  bool clearForFlight(const Vec3i& c) const { return clearForFlight(g.index(c)); }
+  bool occupied(const Vec3i& c) const { return occupied(g.index(c)); }
 };
 
 OfficeMap makeOffice() {

@@ -17,6 +17,8 @@ struct StateMap {
   bool free(std::int64_t i) const { return state[static_cast<size_t>(i)] == 1; }
   bool clearForFlight(std::int64_t i) const { return free(i); }
   bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
+  bool clearForFlight(const Vec3i& c) const { return clearForFlight(g.index(c)); }
+  bool occupied(const Vec3i& c) const { return occupied(g.index(c)); }
   /// Every cell whose centre lies in the box [lo, hi] gets state v.
   void paint(const Vec3& lo, const Vec3& hi, std::uint8_t v) {
     for (std::int64_t i = 0; i < g.numCells(); ++i) {

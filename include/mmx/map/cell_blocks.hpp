@@ -171,6 +171,11 @@ class CellBlocks {
     return Vec3i(static_cast<int>(r - y * dx_), static_cast<int>(y), static_cast<int>(z));
   }
 
+  /// The cell at coordinates c (inside the grid) for reading: its block and offset.
+  const CellBlock* cell(const Vec3i& c, int& offset) const {
+    offset = CellBlock::offset(c.x(), c.y(), c.z());
+    return block(blockOf(c.x(), c.y(), c.z()));
+  }
   /// The cell of flat index i for reading: its block and offset.
   const CellBlock* cell(std::int64_t i, int& offset) const {
     const Vec3i c = coords(i);

@@ -294,7 +294,19 @@ class VoxelMap {
   bool occupied(std::int64_t i) const {
     int o;
     const CellBlock* b = blocks_.cell(i, o);
-    return (b->flags[o] & kKnown) && b->log_odds[o] > occupied_log_odds_;
+    return occupiedAt(b, o);
+  }
+  /// occupied() and clearForFlight() of the cell at coordinates c (inside the grid), without
+  /// the flat index's decomposition (the feasibility checks copy boxes of cells).
+  bool occupied(const Vec3i& c) const {
+    int o;
+    const CellBlock* b = blocks_.cell(c, o);
+    return occupiedAt(b, o);
+  }
+  bool clearForFlight(const Vec3i& c) const {
+    int o;
+    const CellBlock* b = blocks_.cell(c, o);
+    return clearForFlightAt(b, o);
   }
   bool free(std::int64_t i) const {
     int o;
@@ -316,10 +328,7 @@ class VoxelMap {
   bool clearForFlight(std::int64_t i) const {
     int o;
     const CellBlock* b = blocks_.cell(i, o);
-    const std::uint8_t f = b->flags[o];
-    const float l = b->log_odds[o];
-    return (f & (kKnown | kSurface)) == kKnown &&
-           l < ((f & kHit) ? firm_free_log_odds_ : free_log_odds_);
+    return clearForFlightAt(b, o);
   }
   /// The cell has held a return at least once (flag kHit).
   bool everHit(std::int64_t i) const {
@@ -418,6 +427,15 @@ class VoxelMap {
   const std::vector<std::int64_t>& changedCells() const { return changed_; }
 
  private:
+  bool occupiedAt(const CellBlock* b, int o) const {
+    return (b->flags[o] & kKnown) && b->log_odds[o] > occupied_log_odds_;
+  }
+  bool clearForFlightAt(const CellBlock* b, int o) const {
+    const std::uint8_t f = b->flags[o];
+    const float l = b->log_odds[o];
+    return (f & (kKnown | kSurface)) == kKnown &&
+           l < ((f & kHit) ? firm_free_log_odds_ : free_log_odds_);
+  }
   struct ThermalObservation {
     std::int64_t cell;
     int pixel;         // thermal pixel index, for a deterministic order

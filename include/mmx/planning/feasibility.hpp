@@ -119,7 +119,8 @@ class FeasibilityChecker {
 
   /// Checks every candidate of `set` against `map`, any type with
   ///   const GridGeometry& geometry() const; bool clearForFlight(std::int64_t) const;
-  ///   bool occupied(std::int64_t) const;
+  ///   bool occupied(std::int64_t) const; and both of them of a cell's coordinates (const
+  ///   Vec3i&), which fill() uses.
   /// (VoxelMap).
   template <class Map>
   FeasibilityResult check(const Map& map, const CandidateSet& set) const {
@@ -158,12 +159,10 @@ class FeasibilityChecker {
         for (int x = 0; x < d.x(); ++x) {
           const Vec3i c = local.map_offset + Vec3i(x, y, z);
           std::uint8_t state = kCellBlocked;
-          if (mg.inside(c)) {
-            const std::int64_t i = mg.index(c);
-            state = map.occupied(i)         ? kCellOccupied
-                    : map.clearForFlight(i) ? kCellClear
+          if (mg.inside(c))
+            state = map.occupied(c)         ? kCellOccupied
+                    : map.clearForFlight(c) ? kCellClear
                                             : kCellBlocked;
-          }
           local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = state;
         }
   }
