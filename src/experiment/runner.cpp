@@ -497,7 +497,7 @@ void Run::plan(double t) {
       planning_threads_.report(secondsSince(w0), static_cast<double>(plan.views_scored));
   }
   const double replan_period = config_.planner.replan_period;
-  // (Checked above for a fast global move: not cruising, it is blocked.)
+  // (reference_clear was checked before planning, on the same map.)
   if (plan.keep_reference && !cruising && !reference_clear) {
     // The global move got blocked: end it, take this step's local plan (or fall back below),
     // and look for a global move again at the next plan.
