@@ -29,6 +29,11 @@ namespace {
 // planned twice.
 constexpr double kScreenShare = 0.5;
 
+// A local plan that ends a global move: one that moves the vehicle at `rate` bits/s or more.
+bool takesOver(const PlanOutcome& plan, double rate) {
+  return plan.mode == FlightMode::kLocal && plan.chosen >= 0 && plan.moves > 0 && plan.rate >= rate;
+}
+
 PlannerConfig screenConfig(const ExperimentConfig& config) {
   PlannerConfig c = config.planner;
   if (config.global.handback_beam_stride > 0) c.beam_stride = config.global.handback_beam_stride;
@@ -84,9 +89,9 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   if (pilot.global_active) {
     if (t >= pilot.global_end_t - 1e-9) {
       pilot.global_active = false;  // arrived: the local planner takes over
-    } else if (local && out.moves > 0 && ref > 0.0 && handbackPossible(start) &&
-               out.rate >= (screening ? kScreenShare : 1.0) * gc.handback_fraction * ref &&
-               (!screening || handsBack(map, start, pilot, ref, out))) {
+    } else if (ref > 0.0 && handbackPossible(start) &&
+               takesOver(out, (screening ? kScreenShare : 1.0) * gc.handback_fraction * ref) &&
+               (!screening || handsBack(map, start, pilot, gc.handback_fraction * ref, out))) {
       pilot.global_active = false;  // local gain is back
       ++pilot.global_handbacks;
       return out;
@@ -132,14 +137,13 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
 }
 
 bool ExplorationPlanner::handsBack(const VoxelMap& map, const FlatState& start, PilotState& pilot,
-                                   double ref, PlanOutcome& out) const {
+                                   double rate, PlanOutcome& out) const {
   // The screen passed: the plan at the planner's stride decides (the same candidates and
   // feasibility, so the recovery state planLocal keeps is the same after either), and is
   // the move's fallback if it goes on.
   PlanOutcome full = planLocal(map, start, pilot, planner_);
   full.views_scored += out.views_scored;
-  const bool back = full.mode == FlightMode::kLocal && full.chosen >= 0 && full.moves > 0 &&
-                    full.rate >= global_.config().handback_fraction * ref;
+  const bool back = takesOver(full, rate);
   out = std::move(full);
   return back;
 }

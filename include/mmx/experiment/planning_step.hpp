@@ -112,9 +112,10 @@ class ExplorationPlanner {
  private:
   PlanOutcome planLocal(const VoxelMap& map, const FlatState& start, PilotState& pilot,
                         const Planner& scorer) const;
-  // A screened local plan `out` of a global move reached handback_fraction of `ref`: planned
-  // again at the planner's own stride into `out`; true if that plan takes over.
-  bool handsBack(const VoxelMap& map, const FlatState& start, PilotState& pilot, double ref,
+  // A screened local plan `out` of a global move came near the handback rate `rate`
+  // (bits/s): planned again at the planner's own stride into `out`; true if that plan takes
+  // over.
+  bool handsBack(const VoxelMap& map, const FlatState& start, PilotState& pilot, double rate,
                  PlanOutcome& out) const;
 
   FeasibilityChecker checker_;
