@@ -234,7 +234,8 @@ TEST(Config, ConfigsReadmeHoldsTheCurrentReference) {
 }
 
 TEST(Config, BundledConfigsAreValid) {
-  for (const char* f : {"default.yaml", "mi.yaml", "mi_mi.yaml", "cmi_mi.yaml", "building.yaml"}) {
+  for (const char* f :
+       {"default.yaml", "mi.yaml", "mi_mi.yaml", "cmi_mi.yaml", "building.yaml", "cave.yaml"}) {
     const ExperimentConfig c = loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/" + f, {});
     EXPECT_TRUE(std::filesystem::exists(c.scene.mesh)) << f;
   }

@@ -1,0 +1,381 @@
+#include "mmx/scene/cave.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+#include "mmx/scene/furniture.hpp"
+
+namespace mmx {
+namespace {
+
+using furniture::at;
+using furniture::label;
+using Vec2 = Eigen::Vector2d;
+
+// Integer hashing only (splitmix64): the same cave on every machine and standard library.
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+// Uniform in [0, 1) from a seed and up to three integers.
+double uniform(std::uint64_t seed, std::int64_t a, std::int64_t b = 0, std::int64_t c = 0) {
+  std::uint64_t h =
+      mix(seed ^
+          mix(static_cast<std::uint64_t>(a) ^
+              mix(static_cast<std::uint64_t>(b) ^ mix(static_cast<std::uint64_t>(c) + 0x51ull))));
+  return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0);
+}
+
+// Smooth value noise in [-1, 1] over the plane, lattice spacing 1.
+double noise2(std::uint64_t seed, double x, double y) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+  const double tx = x - fx, ty = y - fy;
+  const double sx = tx * tx * (3.0 - 2.0 * tx), sy = ty * ty * (3.0 - 2.0 * ty);
+  auto v = [&](std::int64_t i, std::int64_t j) { return 2.0 * uniform(seed, i, j, 7) - 1.0; };
+  const double a = v(ix, iy) + sx * (v(ix + 1, iy) - v(ix, iy));
+  const double b = v(ix, iy + 1) + sx * (v(ix + 1, iy + 1) - v(ix, iy + 1));
+  return a + sy * (b - a);
+}
+
+struct Segment {
+  Vec2 a, b;
+  double half_width;
+};
+
+double distanceToSegment(const Vec2& p, const Segment& s) {
+  const Vec2 d = s.b - s.a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - s.a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (p - (s.a + t * d)).norm();
+}
+
+// The cave's plan and its fields (see cave.hpp).
+class CaveField {
+ public:
+  explicit CaveField(const CaveParams& p) : p_(p) {
+    const int nx = p.junctions_x, ny = p.junctions_y;
+    if (nx < 1 || ny < 1 || nx * ny < 2)
+      throw std::invalid_argument("cave: at least two junctions are needed");
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        junctions_.push_back(
+            Vec2(p.spacing * (i + 0.5) + p.jitter * (2 * uniform(p.seed, i, j, 1) - 1),
+                 p.spacing * (j + 0.5) + p.jitter * (2 * uniform(p.seed, i, j, 2) - 1)));
+    // The grid's edges with random weights; Kruskal's spanning tree, then the lightest
+    // `extra_loops` of the rest as loops.
+    struct Edge {
+      int a, b;
+      double w;
+    };
+    std::vector<Edge> edges;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int k = j * nx + i;
+        if (i + 1 < nx) edges.push_back({k, k + 1, uniform(p.seed, k, 0, 3)});
+        if (j + 1 < ny) edges.push_back({k, k + nx, uniform(p.seed, k, 1, 3)});
+      }
+    std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+      return x.w < y.w || (x.w == y.w && (x.a < y.a || (x.a == y.a && x.b < y.b)));
+    });
+    std::vector<int> root(junctions_.size());
+    std::iota(root.begin(), root.end(), 0);
+    auto find = [&](int x) {
+      while (root[static_cast<size_t>(x)] != x)
+        x = root[static_cast<size_t>(x)] = root[static_cast<size_t>(root[static_cast<size_t>(x)])];
+      return x;
+    };
+    std::vector<Edge> tunnels, rest;
+    for (const Edge& e : edges) {
+      const int ra = find(e.a), rb = find(e.b);
+      if (ra != rb) {
+        root[static_cast<size_t>(ra)] = rb;
+        tunnels.push_back(e);
+      } else {
+        rest.push_back(e);
+      }
+    }
+    for (int k = 0; k < p.extra_loops && k < static_cast<int>(rest.size()); ++k)
+      tunnels.push_back(rest[static_cast<size_t>(k)]);
+    // Each tunnel bends once: its midpoint displaced across it by up to 0.2 of its length.
+    for (size_t t = 0; t < tunnels.size(); ++t) {
+      const Vec2 a = junctions_[static_cast<size_t>(tunnels[t].a)];
+      const Vec2 b = junctions_[static_cast<size_t>(tunnels[t].b)];
+      const Vec2 d = b - a;
+      const Vec2 across(-d.y(), d.x());
+      const Vec2 m =
+          0.5 * (a + b) + across * (0.4 * uniform(p.seed, static_cast<int>(t), 0, 4) - 0.2);
+      const double hw = p.half_width_min + (p.half_width_max - p.half_width_min) *
+                                               uniform(p.seed, static_cast<int>(t), 0, 5);
+      segments_.push_back({a, m, hw});
+      segments_.push_back({m, b, hw});
+    }
+    // Chambers: the first junction (the start) and about a third of the others.
+    for (size_t k = 0; k < junctions_.size(); ++k)
+      if (k == 0 || uniform(p.seed, static_cast<int>(k), 0, 6) < 0.33)
+        segments_.push_back({junctions_[k], junctions_[k], 1.7 * p.half_width_max});
+  }
+
+  const std::vector<Vec2>& junctions() const { return junctions_; }
+  const std::vector<Segment>& segments() const { return segments_; }
+
+  // u: distance to the nearest tunnel axis over its half-width, roughened (walls vary by
+  // ~8 % of the half-width over ~1 m).
+  double u(const Vec2& q) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Segment& s : segments_)
+      best = std::min(best, distanceToSegment(q, s) / s.half_width);
+    return best * (1.0 + 0.08 * noise2(p_.seed ^ 0x11, q.x() / 1.1, q.y() / 1.1));
+  }
+  double floor(const Vec2& q) const {
+    return 0.12 * noise2(p_.seed ^ 0x22, q.x() / 3.5, q.y() / 3.5);
+  }
+  double crown(const Vec2& q) const {
+    return p_.crown_min + (p_.crown_max - p_.crown_min) *
+                              (0.5 + 0.5 * noise2(p_.seed ^ 0x33, q.x() / 9.0, q.y() / 9.0));
+  }
+  // Free space below 0 (cave.hpp).
+  static double value(double z, double u, double floor, double crown) {
+    const double u3 = u * u * u;
+    return std::max(floor - z, z - floor - crown * (1.0 - u3 * u3));
+  }
+  double value(const Vec3& x) const {
+    const Vec2 q(x.x(), x.y());
+    return value(x.z(), u(q), floor(q), crown(q));
+  }
+  float temperature(const Vec3& x) const {
+    // Rock 10-14 degC: a slow field along the tunnels, cooler near the floor.
+    const double t = 12.0 + 1.2 * noise2(p_.seed ^ 0x44, x.x() / 12.0, x.y() / 12.0) +
+                     0.35 * noise2(p_.seed ^ 0x55, x.x() / 2.0, x.y() / 2.0) +
+                     0.3 * (std::clamp(x.z(), 0.0, 3.0) - 1.5) / 1.5;
+    return static_cast<float>(t);
+  }
+
+ private:
+  CaveParams p_;
+  std::vector<Vec2> junctions_;
+  std::vector<Segment> segments_;
+};
+
+// Marching tetrahedra over the grid (each cube split into the six tetrahedra around its
+// main diagonal, the same split in every cube, so neighbouring faces match); the vertex
+// on a sign-changing grid edge is shared by every triangle that uses it.
+TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
+  const double h = p.cell;
+  const double margin = 2.0;
+  const double x_max = p.spacing * p.junctions_x + margin,
+               y_max = p.spacing * p.junctions_y + margin;
+  const Vec3 origin(-margin, -margin, -0.6);
+  const int nx = static_cast<int>(std::ceil((x_max - origin.x()) / h)) + 1;
+  const int ny = static_cast<int>(std::ceil((y_max - origin.y()) / h)) + 1;
+  const int nz = static_cast<int>(std::ceil((p.crown_max + 0.7 - origin.z()) / h)) + 1;
+  auto index = [&](int i, int j, int k) {
+    return (static_cast<std::int64_t>(k) * ny + j) * nx + i;
+  };
+  auto point = [&](int i, int j, int k) -> Vec3 { return origin + Vec3(i * h, j * h, k * h); };
+  // The field on the grid, by columns: u, floor and crown once per column. Far from every
+  // tunnel (u > 1.3) the column is rock throughout. Values near zero are pushed off it, so
+  // that no triangle collapses onto a grid point.
+  std::vector<float> F(static_cast<size_t>(nx) * ny * nz, 1.0f);
+  const float eps = static_cast<float>(1e-3 * h);
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const Vec3 c = point(i, j, 0);
+      const Vec2 q(c.x(), c.y());
+      const double u = field.u(q);
+      if (u > 1.3) continue;
+      const double f = field.floor(q), cr = field.crown(q);
+      for (int k = 0; k < nz; ++k) {
+        float v = static_cast<float>(CaveField::value(point(i, j, k).z(), u, f, cr));
+        if (std::abs(v) < eps) v = v < 0 ? -eps : eps;
+        F[static_cast<size_t>(index(i, j, k))] = v;
+      }
+    }
+
+  TriangleMesh mesh;
+  std::unordered_map<std::uint64_t, std::uint32_t> edge_vertex;
+  std::vector<Vec3> exact;  // the vertices before rounding to float: the facing is decided on them
+  auto edgePoint = [&](std::int64_t a, const Vec3& pa, std::int64_t b, const Vec3& pb) {
+    const std::int64_t lo = std::min(a, b), hi = std::max(a, b);
+    const std::uint64_t key = static_cast<std::uint64_t>(lo) << 32 | static_cast<std::uint64_t>(hi);
+    const auto it = edge_vertex.find(key);
+    if (it != edge_vertex.end()) return it->second;
+    const double fa = F[static_cast<size_t>(a)], fb = F[static_cast<size_t>(b)];
+    const Vec3 x = pa + (fa / (fa - fb)) * (pb - pa);
+    const float t = field.temperature(x);
+    exact.push_back(x);
+    mesh.vertices.push_back(x.cast<float>());
+    mesh.temperature.push_back(t);
+    // Red: the temperature (the paper's convention); green and blue: a grey by height.
+    const auto grey = static_cast<std::uint8_t>(std::clamp(110.0 + 25.0 * x.z(), 90.0, 200.0));
+    mesh.rgb.push_back({static_cast<std::uint8_t>(std::lround(std::clamp(t, 0.0f, 255.0f))), grey,
+                        static_cast<std::uint8_t>(grey - 10)});
+    const auto id = static_cast<std::uint32_t>(mesh.vertices.size() - 1);
+    edge_vertex.emplace(key, id);
+    return id;
+  };
+  auto triangle = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, const Vec3& to_free) {
+    // Every triangle is kept, slivers too (a vertex close to a grid point): dropping one
+    // would open the surface. Faced towards the free side of its tetrahedron.
+    const Vec3 n = (exact[b] - exact[a]).cross(exact[c] - exact[a]);
+    if (n.dot(to_free) < 0.0) std::swap(b, c);
+    mesh.indices.insert(mesh.indices.end(), {a, b, c});
+    mesh.source.push_back(-1);
+  };
+  // Corner c of a cube: offset (c & 1, c >> 1 & 1, c >> 2 & 1); the six tetrahedra are the
+  // monotone paths from corner 0 to corner 7.
+  static constexpr int kTets[6][4] = {{0, 1, 3, 7}, {0, 2, 3, 7}, {0, 2, 6, 7},
+                                      {0, 4, 6, 7}, {0, 4, 5, 7}, {0, 1, 5, 7}};
+  for (int k = 0; k + 1 < nz; ++k)
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int i = 0; i + 1 < nx; ++i) {
+        std::array<std::int64_t, 8> id;
+        std::array<Vec3, 8> pos;
+        int n_free = 0;
+        for (int c = 0; c < 8; ++c) {
+          const int di = c & 1, dj = c >> 1 & 1, dk = c >> 2 & 1;
+          id[static_cast<size_t>(c)] = index(i + di, j + dj, k + dk);
+          n_free += F[static_cast<size_t>(id[static_cast<size_t>(c)])] < 0.0f;
+        }
+        if (n_free == 0 || n_free == 8) continue;
+        for (int c = 0; c < 8; ++c)
+          pos[static_cast<size_t>(c)] = point(i + (c & 1), j + (c >> 1 & 1), k + (c >> 2 & 1));
+        for (const auto& tet : kTets) {
+          int in[4], out[4], n_in = 0, n_out = 0;
+          for (int v : tet) {
+            if (F[static_cast<size_t>(id[static_cast<size_t>(v)])] < 0.0f)
+              in[n_in++] = v;
+            else
+              out[n_out++] = v;
+          }
+          if (n_in == 0 || n_out == 0) continue;
+          auto P = [&](int v) { return pos[static_cast<size_t>(v)]; };
+          auto E = [&](int a, int b) {
+            return edgePoint(id[static_cast<size_t>(a)], P(a), id[static_cast<size_t>(b)], P(b));
+          };
+          Vec3 c_in = Vec3::Zero(), c_out = Vec3::Zero();
+          for (int q = 0; q < n_in; ++q) c_in += P(in[q]) / n_in;
+          for (int q = 0; q < n_out; ++q) c_out += P(out[q]) / n_out;
+          const Vec3 to_free = c_in - c_out;
+          if (n_in == 1 || n_out == 1) {
+            const int lone = n_in == 1 ? in[0] : out[0];
+            const int* others = n_in == 1 ? out : in;
+            triangle(E(lone, others[0]), E(lone, others[1]), E(lone, others[2]), to_free);
+          } else {
+            const std::uint32_t ac = E(in[0], out[0]), ad = E(in[0], out[1]), bd = E(in[1], out[1]),
+                                bc = E(in[1], out[0]);
+            triangle(ac, ad, bd, to_free);
+            triangle(ac, bd, bc, to_free);
+          }
+        }
+      }
+  return mesh;
+}
+
+}  // namespace
+
+OfficeScene makeCave(const CaveParams& params) {
+  if (!(params.cell > 0.0) || !(params.spacing > 0.0) || !(params.half_width_min > 0.0) ||
+      params.half_width_max < params.half_width_min || params.crown_max < params.crown_min ||
+      !(params.crown_min > 0.0))
+    throw std::invalid_argument("cave: inconsistent parameters");
+  const CaveField field(params);
+  OfficeScene out;
+  out.mesh = marchTetrahedra(field, params);
+
+  // People and machines: at tunnel midpoints (the bend of a tunnel, chosen by the seed),
+  // off the axis towards a wall, oriented along the tunnel; moved towards the axis until
+  // their footprint and height are clear of the rock.
+  struct Placed {
+    const char* name;
+    const char* kind;
+    Posture posture;
+    HeatSourceConfig::Shape shape;
+    double side;  // share of the half-width off the axis
+    float skin, clothed;
+  };
+  using Shape = HeatSourceConfig::Shape;
+  const std::vector<Placed> placed = {
+      {"standing_person_a", "person", Posture::kStanding, Shape::kPersonStanding, 0.55, 36.0f,
+       31.0f},
+      {"lying_person_b", "person", Posture::kLying, Shape::kPersonLying, 0.5, 35.0f, 30.0f},
+      {"seated_person_c", "person", Posture::kSitting, Shape::kPersonSitting, 0.6, 36.0f, 31.0f},
+      {"standing_person_d", "person", Posture::kStanding, Shape::kPersonStanding, 0.5, 36.0f,
+       31.0f},
+      {"lying_person_e", "person", Posture::kLying, Shape::kPersonLying, 0.45, 35.0f, 30.0f},
+      {"generator_f", "machine", Posture::kStanding, Shape::kBox, 0.5, 45.0f, 45.0f},
+  };
+  const std::vector<Segment>& segs = field.segments();
+  // Tunnel midpoints are the ends of the even segments (a tunnel = two segments); taken in
+  // an order drawn from the seed, skipping the tunnels of the start junction.
+  std::vector<int> tunnels;
+  for (int t = 0; 2 * t + 1 < static_cast<int>(segs.size()); ++t)
+    if (segs[static_cast<size_t>(2 * t)].a != segs[static_cast<size_t>(2 * t)].b &&
+        (segs[static_cast<size_t>(2 * t)].a - field.junctions()[0]).norm() > 1e-9 &&
+        (segs[static_cast<size_t>(2 * t + 1)].b - field.junctions()[0]).norm() > 1e-9)
+      tunnels.push_back(t);
+  std::stable_sort(tunnels.begin(), tunnels.end(), [&](int a, int b) {
+    return uniform(params.seed, a, 0, 8) < uniform(params.seed, b, 0, 8);
+  });
+  MeshBuilder b(0.1);
+  b.setShade(255, 180);
+  for (size_t s = 0; s < placed.size() && s < tunnels.size(); ++s) {
+    const Placed& pl = placed[s];
+    const Segment& first = segs[static_cast<size_t>(2 * tunnels[s])];
+    const Segment& second = segs[static_cast<size_t>(2 * tunnels[s] + 1)];
+    const Vec2 dir = (second.b - first.a).normalized();
+    const Vec2 across(-dir.y(), dir.x());
+    const double side_sign = uniform(params.seed, tunnels[s], 0, 9) < 0.5 ? -1.0 : 1.0;
+    const double yaw = std::atan2(dir.y(), dir.x());
+    // The body's extent in its frame (x along the heading): lying people are long.
+    const double half_len = pl.posture == Posture::kLying ? 1.0 : 0.45;
+    const double height = pl.posture == Posture::kStanding  ? 1.9
+                          : pl.posture == Posture::kSitting ? 1.4
+                                                            : 0.5;
+    Vec2 q = first.b;
+    for (double share = pl.side; share >= 0.0; share -= 0.05) {
+      q = first.b + across * (side_sign * share * first.half_width);
+      bool clear = true;
+      for (double s_along : {-half_len, 0.0, half_len})
+        for (double s_across : {-0.45, 0.0, 0.45})
+          for (double z : {0.3, height + 0.2}) {
+            const Vec2 r = q + dir * s_along + across * s_across;
+            if (field.value(Vec3(r.x(), r.y(), field.floor(r) + z)) > -0.05) clear = false;
+          }
+      if (clear) break;
+    }
+    const Vec3 base(q.x(), q.y(), field.floor(q));
+    const double yaw_deg = yaw * 180.0 / kPi;
+    b.setSource(static_cast<int>(s));
+    if (pl.shape == Shape::kBox) {
+      const Vec3 size(1.0, 0.7, 0.9);
+      b.box(at(base.x(), base.y(), base.z() + 0.5 * size.z(), yaw_deg), size,
+            constantTemperature(pl.skin));
+      out.sources.push_back(label(pl.name, pl.kind, pl.shape, base + Vec3(0, 0, 0.5 * size.z()),
+                                  yaw_deg, size, pl.skin, pl.clothed));
+    } else {
+      b.person(pl.posture, at(base.x(), base.y(), base.z(), yaw_deg), pl.skin, pl.clothed);
+      out.sources.push_back(label(pl.name, pl.kind, pl.shape, base, yaw_deg, Vec3(0.5, 0.5, 0.5),
+                                  pl.skin, pl.clothed));
+    }
+  }
+  b.setSource(-1);
+  out.mesh.append(b.take());
+  return out;
+}
+
+Vec3 caveStart(const CaveParams& params) {
+  const CaveField field(params);
+  const Vec2 q = field.junctions()[0];
+  return Vec3(q.x(), q.y(), 1.2);
+}
+
+}  // namespace mmx
