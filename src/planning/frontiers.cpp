@@ -38,19 +38,32 @@ bool FrontierTracker::isWarm(const VoxelMap& map, std::int64_t i) const {
   return t >= warm_lo_ && t <= warm_hi_;
 }
 
+std::uint8_t& FrontierTracker::status(std::int64_t i) {
+  const std::size_t page = static_cast<std::size_t>(i >> kPageBits);
+  if (page >= pages_.size()) pages_.resize(page + 1);
+  std::unique_ptr<std::uint8_t[]>& p = pages_[page];
+  if (!p) p = std::make_unique<std::uint8_t[]>(std::size_t(1) << kPageBits);  // zeroed
+  return p[static_cast<std::size_t>(i & ((std::int64_t(1) << kPageBits) - 1))];
+}
+
 void FrontierTracker::examine(const VoxelMap& map, std::int64_t i) {
-  if (isFrontier(map, i))
-    frontier_.insert(i);
-  else
-    frontier_.erase(i);
-  if (isThermalTarget(map, i))
-    thermal_.insert(i);
-  else
-    thermal_.erase(i);
-  if (isWarm(map, i))
-    warm_.insert(i);
-  else
-    warm_.erase(i);
+  const std::uint8_t now = (isFrontier(map, i) ? kInFrontier : 0) |
+                           (isThermalTarget(map, i) ? kInThermal : 0) |
+                           (isWarm(map, i) ? kInWarm : 0);
+  std::uint8_t& was = status(i);
+  if (now == was) return;
+  const auto apply = [&](std::uint8_t bit, std::unordered_set<std::int64_t>& set) {
+    if ((now ^ was) & bit) {
+      if (now & bit)
+        set.insert(i);
+      else
+        set.erase(i);
+    }
+  };
+  apply(kInFrontier, frontier_);
+  apply(kInThermal, thermal_);
+  apply(kInWarm, warm_);
+  was = now;
 }
 
 void FrontierTracker::update(const VoxelMap& map) {
@@ -74,6 +87,7 @@ void FrontierTracker::rebuild(const VoxelMap& map) {
   frontier_.clear();
   thermal_.clear();
   warm_.clear();
+  pages_.clear();
   for (std::int64_t i = 0; i < map.numCells(); ++i) examine(map, i);
 }
 

@@ -18,8 +18,14 @@
 // Clusters: cells binned into cubes of `bin_size` (m) of the map's cells; a bin with at least
 // `min_cells` cells of one kind is a cluster at the centroid of those cells.
 //
+// Each examined cell's membership of the three sets is kept as bits beside them (pages of
+// the map's flat index, allocated on first touch), so that the sets are only touched where a
+// cell's status changes: most re-examined cells keep theirs, and a hash lookup per set and
+// cell was ~3 % of a building run and 7 % of a cave run (its map stage 9.0 -> 7.1 s).
+//
 // Thread-safety: update() mutates; the const members may run concurrently with each other.
 #include <cstdint>
+#include <memory>
 #include <unordered_map>
 #include <unordered_set>
 #include <vector>
@@ -73,6 +79,11 @@ class FrontierTracker {
   std::unordered_set<std::int64_t> thermal_;
   std::unordered_set<std::int64_t> warm_;
   std::vector<std::int64_t> scratch_;
+  // Membership bits of cell i (kInFrontier | kInThermal | kInWarm): page i >> kPageBits.
+  static constexpr int kPageBits = 12;
+  enum : std::uint8_t { kInFrontier = 1, kInThermal = 2, kInWarm = 4 };
+  std::vector<std::unique_ptr<std::uint8_t[]>> pages_;
+  std::uint8_t& status(std::int64_t i);
 };
 
 }  // namespace mmx
