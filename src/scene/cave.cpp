@@ -283,9 +283,14 @@ TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
 }  // namespace
 
 OfficeScene makeCave(const CaveParams& params) {
-  if (!(params.cell > 0.0) || !(params.spacing > 0.0) || !(params.half_width_min > 0.0) ||
+  // The meshing grid is dense over the footprint (a float per point): 0.05 m over the default
+  // cave is already ~1 GB of it, and a cell wider than the narrowest tunnel loses tunnels.
+  if (!(params.cell >= 0.05 && params.cell <= 0.5))
+    throw std::invalid_argument("cave: meshing grid (--max-edge) " + std::to_string(params.cell) +
+                                " m: expected 0.05 to 0.5 m");
+  if (!(params.spacing > 0.0) || !(params.half_width_min > 0.0) ||
       params.half_width_max < params.half_width_min || params.crown_max < params.crown_min ||
-      !(params.crown_min > 0.0))
+      !(params.crown_min > 0.0) || params.junctions_x > 64 || params.junctions_y > 64)
     throw std::invalid_argument("cave: inconsistent parameters");
   const CaveField field(params);
   OfficeScene out;

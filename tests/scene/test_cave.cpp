@@ -165,5 +165,19 @@ TEST(Cave, DefaultCaveBytesArePinned) {
       << std::hex << "0x" << fnv1a(bytes) << " (" << std::dec << bytes.size() << " bytes)";
 }
 
+TEST(Cave, RefusesAGridItCannotMesh) {
+  // A grid finer than 5 cm would need gigabytes; coarser than 0.5 m loses the narrow tunnels.
+  for (double cell : {0.0, 0.01, 0.8}) {
+    CaveParams p = smallCave();
+    p.cell = cell;
+    try {
+      makeCave(p);
+      ADD_FAILURE() << "cell " << cell << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--max-edge"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace mmx
