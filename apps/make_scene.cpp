@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
       {"office", {"scenes/office.ply", 0.05}},
       {"building", {"scenes/building.ply", 0.1}},
       {"two_rooms", {"scenes/two_rooms.ply", 0.1}},
-      {"cave", {"scenes/cave.ply", 0.2}},
+      {"cave", {"scenes/cave.ply", mmx::CaveParams{}.cell}},
   };
   app.add_option("--scene", scene, "which scene")
       ->check(CLI::IsMember({"office", "building", "two_rooms", "cave"}));

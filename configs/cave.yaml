@@ -1,5 +1,6 @@
-# A procedural cave (scenes/cave.ply, `make_scene --scene cave`, seed 1; scripts/setup.sh
-# generates it, it is not committed): rock tunnels 2.8-4.4 m wide on a random network of 25
+# A procedural cave (scenes/cave.ply, `make_scene --scene cave`, seed 1; every build writes
+# it, target cave_scene, it is not committed): rock tunnels 2.8-4.4 m wide (nominal, at the
+# floor) on a random network of 25
 # junctions over ~80 x 80 m, crowns 2.7-3.5 m high, an uneven floor (+-0.12 m), five people
 # and a warm generator along the tunnels (scenes/README.md). A stand-in for the scanned
 # subterranean tiles and mines planners are flown in: large, no straight walls, most of it far

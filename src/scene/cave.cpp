@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -164,12 +165,44 @@ class CaveField {
   std::vector<Segment> segments_;
 };
 
+// Every parameter finite and in range, and the meshing grid within kMaxGridPoints (its field
+// is a float per point: 2.4 GB at the cap, and the edge keys below need < 2^32 points).
+constexpr double kMaxGridPoints = 6.0e8;
+constexpr double kGridMargin = 2.0;  // around the junctions' grid (m): rock at every seed (test)
+
+void validate(const CaveParams& p) {
+  auto finite = [](double v) { return std::isfinite(v); };
+  // The meshing grid is dense over the footprint: below 5 cm it needs gigabytes, and a cell
+  // wider than the narrowest tunnel loses tunnels.
+  if (!(p.cell >= 0.05 && p.cell <= 0.5))
+    throw std::invalid_argument("cave: meshing grid (--max-edge) " + std::to_string(p.cell) +
+                                " m: expected 0.05 to 0.5 m");
+  if (p.junctions_x < 1 || p.junctions_y < 1 || p.junctions_x > 64 || p.junctions_y > 64 ||
+      p.junctions_x * p.junctions_y < 2 || !finite(p.spacing) || !(p.spacing > 0.0) ||
+      !finite(p.jitter) || p.jitter < 0.0 || p.jitter > 0.3 * p.spacing || p.extra_loops < 0 ||
+      !finite(p.half_width_min) || !(p.half_width_min > 0.0) || !finite(p.half_width_max) ||
+      p.half_width_max < p.half_width_min || 1.7 * p.half_width_max > 0.5 * p.spacing ||
+      !finite(p.crown_min) || !(p.crown_min > 0.0) || !finite(p.crown_max) ||
+      p.crown_max < p.crown_min || p.crown_max > 20.0)
+    throw std::invalid_argument(
+        "cave: inconsistent parameters (1-64 junctions a side, at least two; jitter <= 0.3 of "
+        "the spacing; chambers (1.7 x half_width_max) within half the spacing; 0 < crown_min <= "
+        "crown_max <= 20 m)");
+  const double points = (p.spacing * p.junctions_x + 2 * kGridMargin) / p.cell *
+                        ((p.spacing * p.junctions_y + 2 * kGridMargin) / p.cell) *
+                        ((p.crown_max + 1.3) / p.cell);
+  if (points > kMaxGridPoints)
+    throw std::invalid_argument("cave: " + std::to_string(points) +
+                                " meshing grid points (at most 6e8): a coarser --max-edge or "
+                                "fewer junctions");
+}
+
 // Marching tetrahedra over the grid (each cube split into the six tetrahedra around its
 // main diagonal, the same split in every cube, so neighbouring faces match); the vertex
 // on a sign-changing grid edge is shared by every triangle that uses it.
 TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
   const double h = p.cell;
-  const double margin = 2.0;
+  const double margin = kGridMargin;
   const double x_max = p.spacing * p.junctions_x + margin,
                y_max = p.spacing * p.junctions_y + margin;
   const Vec3 origin(-margin, -margin, -0.6);
@@ -181,8 +214,9 @@ TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
   };
   auto point = [&](int i, int j, int k) -> Vec3 { return origin + Vec3(i * h, j * h, k * h); };
   // The field on the grid, by columns: u, floor and crown once per column. Far from every
-  // tunnel (u > 1.3) the column is rock throughout. Values near zero are pushed off it, so
-  // that no triangle collapses onto a grid point.
+  // tunnel (u > 1.3) the column is rock throughout (1.0 stands for its value: it shifts the
+  // vertices of such an edge a little, never the surface's closure). Values near zero are
+  // pushed off it, so that no triangle collapses onto a grid point.
   std::vector<float> F(static_cast<size_t>(nx) * ny * nz, 1.0f);
   const float eps = static_cast<float>(1e-3 * h);
 #pragma omp parallel for schedule(dynamic, 4)
@@ -196,6 +230,10 @@ TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
       for (int k = 0; k < nz; ++k) {
         float v = static_cast<float>(CaveField::value(point(i, j, k).z(), u, f, cr));
         if (std::abs(v) < eps) v = v < 0 ? -eps : eps;
+        // The grid's faces are rock whatever the parameters: the surface stays closed where a
+        // chamber would reach past the margin (it is flattened there instead).
+        if (i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1)
+          v = std::max(v, eps);
         F[static_cast<size_t>(index(i, j, k))] = v;
       }
     }
@@ -283,15 +321,7 @@ TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
 }  // namespace
 
 OfficeScene makeCave(const CaveParams& params) {
-  // The meshing grid is dense over the footprint (a float per point): 0.05 m over the default
-  // cave is already ~1 GB of it, and a cell wider than the narrowest tunnel loses tunnels.
-  if (!(params.cell >= 0.05 && params.cell <= 0.5))
-    throw std::invalid_argument("cave: meshing grid (--max-edge) " + std::to_string(params.cell) +
-                                " m: expected 0.05 to 0.5 m");
-  if (!(params.spacing > 0.0) || !(params.half_width_min > 0.0) ||
-      params.half_width_max < params.half_width_min || params.crown_max < params.crown_min ||
-      !(params.crown_min > 0.0) || params.junctions_x > 64 || params.junctions_y > 64)
-    throw std::invalid_argument("cave: inconsistent parameters");
+  validate(params);
   const CaveField field(params);
   OfficeScene out;
   out.mesh = marchTetrahedra(field, params);
@@ -330,42 +360,66 @@ OfficeScene makeCave(const CaveParams& params) {
   std::stable_sort(tunnels.begin(), tunnels.end(), [&](int a, int b) {
     return uniform(params.seed, a, 0, 8) < uniform(params.seed, b, 0, 8);
   });
+  // A body fits where every corner and centre of its parts is in the free space with 10 cm
+  // to spare sideways and above, and the floor under it rises nowhere more than 3 cm above
+  // its base (no part sunk into the rock).
+  static const std::array<Vec3, 6> kProbe = {Vec3(0.1, 0, 0),  Vec3(-0.1, 0, 0), Vec3(0, 0.1, 0),
+                                             Vec3(0, -0.1, 0), Vec3(0, 0, 0.1),  Vec3(0, 0, 0)};
+  const auto fits = [&](const Vec3& base, double yaw, const std::vector<PartBox>& parts) {
+    const Isometry3 T = poseFromXyzYaw(base, yaw);
+    for (const PartBox& part : parts)
+      for (int c = 0; c < 9; ++c) {
+        const Vec3 corner =
+            c == 8 ? part.center
+                   : part.center + 0.5 * Vec3((c & 1) ? part.size.x() : -part.size.x(),
+                                              (c & 2) ? part.size.y() : -part.size.y(),
+                                              (c & 4) ? part.size.z() : -part.size.z());
+        const Vec3 w = T * corner + Vec3(0, 0, 0.04);  // the soles 4 cm up: the floor is uneven
+        if (field.floor(Vec2(w.x(), w.y())) > base.z() + 0.03) return false;  // sunk
+        for (const Vec3& d : kProbe)
+          if (field.value(w + d) >= 0.0) return false;
+      }
+    return true;
+  };
   MeshBuilder b(0.1);
   b.setShade(255, 180);
-  for (size_t s = 0; s < placed.size() && s < tunnels.size(); ++s) {
+  size_t next_tunnel = 0;
+  for (size_t s = 0; s < placed.size(); ++s) {
     const Placed& pl = placed[s];
-    const Segment& first = segs[static_cast<size_t>(2 * tunnels[s])];
-    const Segment& second = segs[static_cast<size_t>(2 * tunnels[s] + 1)];
-    const Vec2 dir = (second.b - first.a).normalized();
-    const Vec2 across(-dir.y(), dir.x());
-    const double side_sign = uniform(params.seed, tunnels[s], 0, 9) < 0.5 ? -1.0 : 1.0;
-    const double yaw = std::atan2(dir.y(), dir.x());
-    // The body's extent in its frame (x along the heading): lying people are long.
-    const double half_len = pl.posture == Posture::kLying ? 1.0 : 0.45;
-    const double height = pl.posture == Posture::kStanding  ? 1.9
-                          : pl.posture == Posture::kSitting ? 1.4
-                                                            : 0.5;
-    Vec2 q = first.b;
-    for (double share = pl.side; share >= 0.0; share -= 0.05) {
-      q = first.b + across * (side_sign * share * first.half_width);
-      bool clear = true;
-      for (double s_along : {-half_len, 0.0, half_len})
-        for (double s_across : {-0.45, 0.0, 0.45})
-          for (double z : {0.3, height + 0.2}) {
-            const Vec2 r = q + dir * s_along + across * s_across;
-            if (field.value(Vec3(r.x(), r.y(), field.floor(r) + z)) > -0.05) clear = false;
-          }
-      if (clear) break;
+    const std::vector<PartBox> parts =
+        pl.shape == Shape::kBox
+            ? std::vector<PartBox>{{Vec3(0, 0, 0.45), Vec3(1.0, 0.7, 0.9), false}}
+            : personParts(pl.posture);
+    // The first tunnel left (in the seed's order) with a spot that fits: off the axis by
+    // pl.side of the half-width towards a wall, or nearer the axis.
+    bool placed_here = false;
+    Vec3 base;
+    double yaw = 0.0;
+    for (; next_tunnel < tunnels.size() && !placed_here; ++next_tunnel) {
+      const int t = tunnels[next_tunnel];
+      const Segment& first = segs[static_cast<size_t>(2 * t)];
+      const Segment& second = segs[static_cast<size_t>(2 * t + 1)];
+      const Vec2 dir = (second.b - first.a).normalized();
+      const Vec2 across(-dir.y(), dir.x());
+      const double side_sign = uniform(params.seed, t, 0, 9) < 0.5 ? -1.0 : 1.0;
+      yaw = std::atan2(dir.y(), dir.x());
+      for (double share = pl.side; share >= 0.0 && !placed_here; share -= 0.05) {
+        const Vec2 q = first.b + across * (side_sign * share * first.half_width);
+        base = Vec3(q.x(), q.y(), field.floor(q));
+        placed_here = fits(base, yaw, parts);
+      }
     }
-    const Vec3 base(q.x(), q.y(), field.floor(q));
+    if (!placed_here)
+      throw std::invalid_argument(std::string("cave: no tunnel has room for ") + pl.name +
+                                  " (more junctions or wider tunnels are needed)");
     const double yaw_deg = yaw * 180.0 / kPi;
     b.setSource(static_cast<int>(s));
     if (pl.shape == Shape::kBox) {
-      const Vec3 size(1.0, 0.7, 0.9);
-      b.box(at(base.x(), base.y(), base.z() + 0.5 * size.z(), yaw_deg), size,
+      const PartBox& box = parts.front();
+      b.box(at(base.x(), base.y(), base.z() + box.center.z(), yaw_deg), box.size,
             constantTemperature(pl.skin));
-      out.sources.push_back(label(pl.name, pl.kind, pl.shape, base + Vec3(0, 0, 0.5 * size.z()),
-                                  yaw_deg, size, pl.skin, pl.clothed));
+      out.sources.push_back(label(pl.name, pl.kind, pl.shape, base + Vec3(0, 0, box.center.z()),
+                                  yaw_deg, box.size, pl.skin, pl.clothed));
     } else {
       b.person(pl.posture, at(base.x(), base.y(), base.z(), yaw_deg), pl.skin, pl.clothed);
       out.sources.push_back(label(pl.name, pl.kind, pl.shape, base, yaw_deg, Vec3(0.5, 0.5, 0.5),
@@ -378,6 +432,7 @@ OfficeScene makeCave(const CaveParams& params) {
 }
 
 Vec3 caveStart(const CaveParams& params) {
+  validate(params);
   const CaveField field(params);
   const Vec2 q = field.junctions()[0];
   return Vec3(q.x(), q.y(), 1.2);

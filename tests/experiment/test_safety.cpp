@@ -9,9 +9,9 @@
 // checks assume. The bundled building is flown for the whole 600 s of its benchmark, one run
 // per strategy: minute 10 of a multi-room flight (global moves through doors, the long tail of
 // residual frontiers) is not minute 2 of a room, and the run must have gone beyond its first
-// room (surface coverage above 80 %: the reference sweep's runs reach 0.88 to 0.92); so is
-// the procedural cave. The long form is scripts/safety_sweep.sh (600 s runs, a run pinned
-// above 10 % of its time).
+// room (surface coverage above 80 %: the reference sweep's runs reach 0.88 to 0.92); the
+// procedural cave is flown for 600 s too (coverage above 30 %). The long form is
+// scripts/safety_sweep.sh (600 s runs, a run pinned above 10 % of its time).
 #include <gtest/gtest.h>
 
 #include <filesystem>

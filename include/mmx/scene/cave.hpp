@@ -1,8 +1,8 @@
 #pragma once
 // A procedural cave: a network of rock tunnels over a large footprint (a stand-in for the
 // scanned subterranean tiles, caves and mines that exploration planners are flown in),
-// generated deterministically from a seed (the same mesh on every machine: no std
-// distributions, only integer hashing).
+// generated deterministically from a seed (the same mesh on every x86-64 machine with glibc:
+// no std distributions, only integer hashing; a test pins the default cave's bytes).
 //
 // The tunnels follow the edges of a random spanning tree over a jittered grid of junctions,
 // plus a few loops; each edge bends once (a displaced midpoint) and has its own half-width.
@@ -11,9 +11,8 @@
 // crown, u(x, y) the distance to the nearest tunnel axis over its half-width (plus wall
 // roughness) and w(u) = 1 - u^6 an arched cross-section (walls nearly vertical at the
 // floor). Meshed by marching tetrahedra on a regular grid (vertices shared, normals into
-// the free space). Rock 10-14 degC (cooler low, a slow field along the tunnels); people
-// and warm machines are placed at junctions and along tunnels, on the floor, as labelled
-// sources.
+// the free space). Rock 10-14 degC (a slow field over the plane, cooler low); people and a
+// warm machine are placed at tunnel bends, on the floor, as labelled sources.
 #include <cstdint>
 
 #include "mmx/scene/office.hpp"
