@@ -54,6 +54,16 @@ struct VoxelMap::MissKernel {
   // Log-odds of a cell that a miss leaves as it is: known, at the lower clamp (NaN, matching
   // nothing, when the clamp is the prior, where an unknown cell would be skipped too).
   float at_clamp;
+  // MapConfig::hit_keep_distance (0: off) and the beams' return cells (-1: no return).
+  double keep;
+  const std::int64_t* hit_cells;
+
+  // Where along beam k (from o) a cell that has held a return stops being cleared: its return
+  // less than `keep` beyond the cell's exit.
+  double keepFrom(const Vec3& o, const Vec3* ends, int k) const {
+    return keep > 0.0 && hit_cells[k] >= 0 ? (ends[k] - o).norm() - keep
+                                           : std::numeric_limits<double>::infinity();
+  }
 
   // One thread: beams [begin, end) from o to ends[k] where clears[k]. Two loops: the traversal
   // only claims cells (block lookup once per block crossed, allocating it on first write,
@@ -70,8 +80,9 @@ struct VoxelMap::MissKernel {
     const CellBlock* const prior = bl->priorBlock();
     // The stepper hands the block id and the offset; one table load per cell (an L1 hit), the
     // block allocated on first write.
-    const auto claim = [bl, table, prior, tag, clamp_floor, &claimed](const BlockCell& c, double,
-                                                                      double) {
+    double keep_from = std::numeric_limits<double>::infinity();
+    const auto claim = [bl, table, prior, tag, clamp_floor, &claimed, &keep_from](
+                           const BlockCell& c, double, double t1) {
       CellBlock* blk = table[c.block].load(std::memory_order_acquire);
       if (blk == prior) blk = bl->touch(c.block);
       const int off = c.offset();
@@ -79,6 +90,7 @@ struct VoxelMap::MissKernel {
       // as it is: nothing to do (no write, no entropy change, no class change). Such a cell
       // holds no return of this frame (the hits came first and lifted theirs).
       if (blk->log_odds[off] == clamp_floor) return true;
+      if (t1 > keep_from && (blk->flags[off] & kHit)) return true;
       std::atomic<CellBlock::Stamp>& st = blk->stamp[off];
       if ((st.load(std::memory_order_relaxed) | 1u) == tag) return true;  // a return, or done
       st.store(tag, std::memory_order_relaxed);
@@ -87,7 +99,10 @@ struct VoxelMap::MissKernel {
     };
     const auto stepper = [bl](const Vec3i& c, const int unit[3]) { return bl->stepper(c, unit); };
     for (int k = begin; k < end; ++k)
-      if (clears[k]) traverseCursor(geometry, o, ends[k], stepper, claim);
+      if (clears[k]) {
+        keep_from = keepFrom(o, ends, k);
+        traverseCursor(geometry, o, ends[k], stepper, claim);
+      }
     std::int64_t delta = 0;
     for (const Claim& cl : claimed) delta += update(cl.block, cl.offset, changed);
     entropy_delta += delta;
@@ -110,13 +125,15 @@ struct VoxelMap::MissKernel {
     const std::atomic<CellBlock*>* const table = bl->table();
     std::uint64_t* const seen = s.filter.data();
     std::vector<std::uint64_t>* const bucket = s.bucket;
-    const auto gatherCell = [table, tag, clamp_floor, seen, bucket](const BlockCell& c, double,
-                                                                    double) {
+    double keep_from = std::numeric_limits<double>::infinity();
+    const auto gatherCell = [table, tag, clamp_floor, seen, bucket, &keep_from](const BlockCell& c,
+                                                                                double, double t1) {
       const CellBlock* blk = table[c.block].load(std::memory_order_acquire);
       const int off = c.offset();
       // An unallocated block reads as the prior, never at the clamp (at_clamp is NaN when the
       // clamp is the prior) and never stamped.
       if (blk->log_odds[off] == clamp_floor) return true;
+      if (t1 > keep_from && (blk->flags[off] & kHit)) return true;
       if ((blk->stamp[off].load(std::memory_order_relaxed) | 1u) == tag) return true;
       const std::uint64_t key =
           static_cast<std::uint64_t>(c.block) << kOffsetBits | static_cast<unsigned>(off);
@@ -128,7 +145,10 @@ struct VoxelMap::MissKernel {
     };
     const auto stepper = [bl](const Vec3i& c, const int unit[3]) { return bl->stepper(c, unit); };
     for (int k = begin; k < end; ++k)
-      if (clears[k]) traverseCursor(geometry, o, ends[k], stepper, gatherCell);
+      if (clears[k]) {
+        keep_from = keepFrom(o, ends, k);
+        traverseCursor(geometry, o, ends[k], stepper, gatherCell);
+      }
   }
 
   // Pass 2: the cells of bucket b of every thread's lists. Only this thread touches the blocks
@@ -496,7 +516,9 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
                           lmax_,
                           free_log_odds_,
                           occupied_log_odds_,
-                          lmin_ < l0_ ? lmin_ : std::numeric_limits<float>::quiet_NaN()};
+                          lmin_ < l0_ ? lmin_ : std::numeric_limits<float>::quiet_NaN(),
+                          config_.hit_keep_distance,
+                          tof_hit_cell_.data()};
   std::int64_t misses = 0;
   const Vec3* ends = tof_clear_end_.data();
   const std::uint8_t* clears = tof_clears_.data();

@@ -336,6 +336,44 @@ TEST(Occupancy, CellsHitAgainWhileOccupiedAreNeverClearForFlight) {
   EXPECT_TRUE(m.clearForFlight(stray));
 }
 
+// map.hit_keep_distance: a miss leaves a cell that has held a return as it is when its beam's
+// return lies less than the distance beyond the cell (beams grazing the slanted surface that
+// cuts the cell end on it close by), and clears it when the return lies farther (a doorway).
+// 512 nearly parallel beams, so that two threads take the parallel path; the same for one.
+TEST(Occupancy, HitKeepDistanceLeavesOnceHitCellsToBeamsEndingFarBeyond) {
+  const Vec3 o(0.05, 0.5, 0.5);
+  auto frame = [&](float range) {
+    CameraFrame f = singleBeam(o, range);
+    f.model = PinholeModel(32, 16, 1e-4, 1e-4);
+    f.values.assign(512, range);
+    return f;
+  };
+  for (int threads : {1, 2}) {
+    for (double keep : {0.0, 0.2}) {
+      MapConfig c = smallConfig();
+      c.threads = threads;
+      c.hit_keep_distance = keep;
+      VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
+      const GridGeometry& g = m.geometry();
+      const std::int64_t cell = g.index(g.cellOf(Vec3(0.7, 0.5, 0.5)));  // x in [0.65, 0.75)
+      m.integrate(frame(0.605f), nullptr);  // returns at x = 0.655, near its entry face
+      ASSERT_TRUE(m.everHit(cell));
+      const float hit = m.logOdds(cell);
+      // Returns at x = 0.8: 5 cm beyond the cell's exit.
+      for (int k = 0; k < 5; ++k) m.integrate(frame(0.75f), nullptr);
+      if (keep > 0.0)
+        EXPECT_FLOAT_EQ(m.logOdds(cell), hit) << threads << " threads";
+      else
+        EXPECT_LT(m.logOdds(cell), hit) << threads << " threads";
+      // Returns at x = 1.9, far beyond: they clear it either way.
+      const float before = m.logOdds(cell);
+      for (int k = 0; k < 10; ++k) m.integrate(frame(1.85f), nullptr);
+      EXPECT_LT(m.logOdds(cell), before);
+      EXPECT_TRUE(m.clearForFlight(cell)) << threads << " threads, keep " << keep;
+    }
+  }
+}
+
 // A return deeper inside its cell, along its beam, than the surface margin (surface_margin0 +
 // surface_margin_per_m * range: what range noise can move a return) cannot come from a
 // neighbouring cell: the cell holds a surface at once, and misses never make it clear for

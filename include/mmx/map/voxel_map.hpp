@@ -104,6 +104,12 @@ struct MapConfig {
   // ToF noise (sensors.tof.noise_sigma0 and noise_sigma_per_m 0.005).
   double surface_margin0 = 0.01;       // m
   double surface_margin_per_m = 0.01;  // m per m of range
+  // A miss leaves a cell that has held a return (kHit) as it is when its beam's return lies
+  // less than this beyond the cell: a beam grazing a slanted surface passes through the empty
+  // part of the cells the surface cuts and ends on the same surface close by, and would drive
+  // them firmly free until a view face-on hits them again (the cave's emergency stops,
+  // README). Beams through a doorway end far beyond it and still clear it. 0: off.
+  double hit_keep_distance = 0.0;  // m
   // Bound of the map's storage: the block table and the blocks allocated (MapBudgetError at
   // construction when the table alone exceeds it, after the integrate() or markFree() call
   // that allocated past it otherwise).
@@ -164,6 +170,11 @@ struct MapConfig {
             Range::nonNegative());
     v.field("surface_margin_per_m", surface_margin_per_m,
             "growth of that margin per metre of range (m/m); about 2 sigma of the ToF range noise",
+            Range::nonNegative());
+    v.field("hit_keep_distance", hit_keep_distance,
+            "a ToF miss leaves a cell that has held a return as it is when the beam's return lies "
+            "less than this beyond the cell (beams grazing a slanted surface do not clear the "
+            "cells it cuts); 0: off (m)",
             Range::nonNegative());
     v.field("memory_budget_mb", memory_budget_mb,
             "largest map storage allowed (MiB): block table plus the blocks allocated as cells "
