@@ -306,7 +306,12 @@ TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
           if (n_in == 1 || n_out == 1) {
             const int lone = n_in == 1 ? in[0] : out[0];
             const int* others = n_in == 1 ? out : in;
-            triangle(E(lone, others[0]), E(lone, others[1]), E(lone, others[2]), to_free);
+            // Named, in this order: E creates vertices, and the order of a call's arguments
+            // is unspecified (GCC and Clang differ); this is the order of the pinned cave.
+            const std::uint32_t e2 = E(lone, others[2]);
+            const std::uint32_t e1 = E(lone, others[1]);
+            const std::uint32_t e0 = E(lone, others[0]);
+            triangle(e0, e1, e2, to_free);
           } else {
             const std::uint32_t ac = E(in[0], out[0]), ad = E(in[0], out[1]), bd = E(in[1], out[1]),
                                 bc = E(in[1], out[0]);
