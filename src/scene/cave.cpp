@@ -18,7 +18,7 @@ using furniture::at;
 using furniture::label;
 using Vec2 = Eigen::Vector2d;
 
-// Integer hashing only (splitmix64): the same cave on every machine and standard library.
+// Integer hashing only (splitmix64), no std distributions: the same numbers everywhere.
 std::uint64_t mix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -62,9 +62,7 @@ double distanceToSegment(const Vec2& p, const Segment& s) {
 class CaveField {
  public:
   explicit CaveField(const CaveParams& p) : p_(p) {
-    const int nx = p.junctions_x, ny = p.junctions_y;
-    if (nx < 1 || ny < 1 || nx * ny < 2)
-      throw std::invalid_argument("cave: at least two junctions are needed");
+    const int nx = p.junctions_x, ny = p.junctions_y;  // checked by validate()
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
         junctions_.push_back(
@@ -152,7 +150,7 @@ class CaveField {
     return value(x.z(), u(q), floor(q), crown(q));
   }
   float temperature(const Vec3& x) const {
-    // Rock 10-14 degC: a slow field along the tunnels, cooler near the floor.
+    // Rock 10-14 degC: a slow field over the plane, finer variation, cooler near the floor.
     const double t = 12.0 + 1.2 * noise2(p_.seed ^ 0x44, x.x() / 12.0, x.y() / 12.0) +
                      0.35 * noise2(p_.seed ^ 0x55, x.x() / 2.0, x.y() / 2.0) +
                      0.3 * (std::clamp(x.z(), 0.0, 3.0) - 1.5) / 1.5;
@@ -168,7 +166,15 @@ class CaveField {
 // Every parameter finite and in range, and the meshing grid within kMaxGridPoints (its field
 // is a float per point: 2.4 GB at the cap, and the edge keys below need < 2^32 points).
 constexpr double kMaxGridPoints = 6.0e8;
-constexpr double kGridMargin = 2.0;  // around the junctions' grid (m): rock at every seed (test)
+constexpr double kGridMargin = 2.0;  // around the junctions' grid (m); its faces are rock
+
+// The meshing grid: its lower corner and its side lengths (m), points = ceil(length / cell) + 1
+// per axis (from the floor's lowest to above the highest crown).
+Vec3 gridOrigin() { return Vec3(-kGridMargin, -kGridMargin, -0.6); }
+Vec3 gridLengths(const CaveParams& p) {
+  return Vec3(p.spacing * p.junctions_x + 2 * kGridMargin,
+              p.spacing * p.junctions_y + 2 * kGridMargin, p.crown_max + 1.3);
+}
 
 void validate(const CaveParams& p) {
   auto finite = [](double v) { return std::isfinite(v); };
@@ -188,9 +194,8 @@ void validate(const CaveParams& p) {
         "cave: inconsistent parameters (1-64 junctions a side, at least two; jitter <= 0.3 of "
         "the spacing; chambers (1.7 x half_width_max) within half the spacing; 0 < crown_min <= "
         "crown_max <= 20 m)");
-  const double points = (p.spacing * p.junctions_x + 2 * kGridMargin) / p.cell *
-                        ((p.spacing * p.junctions_y + 2 * kGridMargin) / p.cell) *
-                        ((p.crown_max + 1.3) / p.cell);
+  const Vec3 n = (gridLengths(p) / p.cell).array().ceil() + 1.0;
+  const double points = n.x() * n.y() * n.z();
   if (points > kMaxGridPoints)
     throw std::invalid_argument("cave: " + std::to_string(points) +
                                 " meshing grid points (at most 6e8): a coarser --max-edge or "
@@ -202,13 +207,11 @@ void validate(const CaveParams& p) {
 // on a sign-changing grid edge is shared by every triangle that uses it.
 TriangleMesh marchTetrahedra(const CaveField& field, const CaveParams& p) {
   const double h = p.cell;
-  const double margin = kGridMargin;
-  const double x_max = p.spacing * p.junctions_x + margin,
-               y_max = p.spacing * p.junctions_y + margin;
-  const Vec3 origin(-margin, -margin, -0.6);
-  const int nx = static_cast<int>(std::ceil((x_max - origin.x()) / h)) + 1;
-  const int ny = static_cast<int>(std::ceil((y_max - origin.y()) / h)) + 1;
-  const int nz = static_cast<int>(std::ceil((p.crown_max + 0.7 - origin.z()) / h)) + 1;
+  const Vec3 origin = gridOrigin();
+  const Vec3 lengths = gridLengths(p);
+  const int nx = static_cast<int>(std::ceil(lengths.x() / h)) + 1;
+  const int ny = static_cast<int>(std::ceil(lengths.y() / h)) + 1;
+  const int nz = static_cast<int>(std::ceil(lengths.z() / h)) + 1;
   auto index = [&](int i, int j, int k) {
     return (static_cast<std::int64_t>(k) * ny + j) * nx + i;
   };

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "common/read_bytes.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/scene_files.hpp"
@@ -18,10 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using test::readBytes;
 
 // An axis-aligned box of free space on the plan (the documented interiors).
 struct Box2 {

@@ -13,6 +13,7 @@
 #include <iterator>
 #include <map>
 
+#include "common/read_bytes.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/io.hpp"
 #include "mmx/experiment/scene_files.hpp"
@@ -41,10 +42,7 @@ std::uint64_t fnv1a(const std::string& bytes) {
   return h;
 }
 
-std::string readBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+using test::readBytes;
 
 TEST(Cave, SameMeshWhateverTheThreads) {
   const int threads = omp_get_max_threads();
