@@ -15,10 +15,13 @@ FUZZ_SECONDS=${MMX_FUZZ_SECONDS:-60}
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
-# -O1: the usual optimisation for sanitizers, and the build is the step's largest cost.
+# -O2, not the usual -O1: at -O1 clang leaves Eigen's accessors out of line (61 % of a
+# feasibility test's time in Vector3i::coeff); measured once each on the 2-core machine, -O2
+# builds 24 s longer, runs the unit tests in 145 s instead of 206 s and a 60 s run in 26 s
+# instead of 47 s.
 if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DMMX_SANITIZE=ON -DMMX_FUZZ=ON \
+    -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" -DMMX_SANITIZE=ON -DMMX_FUZZ=ON \
     -DMMX_BUILD_TESTS=ON -DMMX_BUILD_BENCHMARKS=OFF >/dev/null
 fi
 t0=$(date +%s)
@@ -28,7 +31,7 @@ echo "sanitized build: $(($(date +%s) - t0)) s"
 status=0
 t0=$(date +%s)
 # Excluded here (it runs in the GCC build of the main step): RandomMapTest, the feasibility
-# checker against a brute force over every candidate, takes about 4 min per case under
+# checker against a brute force over every candidate, took about 4 min per case under
 # ASan at -O1 (its first case was checked to pass with clang); the checker's code runs
 # sanitized in every other feasibility test and in the sanitized runs below.
 # ClosedLoopSafety (18 runs of 120 s, ~50 s each under ASan) is left to the main step too: the
@@ -37,8 +40,8 @@ t0=$(date +%s)
 # global planner runs sanitized in its unit tests (tests/planning/test_global_planner.cpp).
 # PlanOutcomes (three 60 s runs checking plans.csv against entropy.csv) too: the runner's
 # plan rows are written in the sanitized runs below. So are four tests that repeat code the
-# others run once (under ASan 22-29 s each, 112 s of the step's 511 s of test time): the
-# same short run at three thread counts (Cli.SameSeedSameBytesWhateverTheThreads), 32,767
+# others run once (under ASan at -O1 22-29 s each, 112 s of the step's 511 s of test time):
+# the same short run at three thread counts (Cli.SameSeedSameBytesWhateverTheThreads), 32,767
 # empty map updates (SparseStorage.StampsFoldWithoutLosingUpdates), a brute-force clearance
 # over every start cell (GlobalPlanner.FromAStartWhoseCellCentreIsNotClear) and the
 # controller tracking every lattice candidate (TrackingTest.FollowsLatticeCandidates; the
