@@ -54,15 +54,16 @@ struct VoxelMap::MissKernel {
   // Log-odds of a cell that a miss leaves as it is: known, at the lower clamp (NaN, matching
   // nothing, when the clamp is the prior, where an unknown cell would be skipped too).
   float at_clamp;
-  // MapConfig::hit_keep_distance (0: off) and the beams' return cells (-1: no return).
+  // MapConfig::hit_keep_distance (0: off) and the beams it applies to (keeps[k], see
+  // integrate(); read only when keep > 0).
   double keep;
-  const std::int64_t* hit_cells;
+  const std::uint8_t* keeps;
 
   // Where along beam k (from o) a cell that has held a return stops being cleared: its return
   // less than `keep` beyond the cell's exit.
   double keepFrom(const Vec3& o, const Vec3* ends, int k) const {
-    return keep > 0.0 && hit_cells[k] >= 0 ? (ends[k] - o).norm() - keep
-                                           : std::numeric_limits<double>::infinity();
+    return keep > 0.0 && keeps[k] ? (ends[k] - o).norm() - keep
+                                  : std::numeric_limits<double>::infinity();
   }
 
   // One thread: beams [begin, end) from o to ends[k] where clears[k]. Two loops: the traversal
@@ -339,6 +340,53 @@ void VoxelMap::cacheRays(const PinholeModel& m, PinholeModel& cached, std::vecto
   rays = pixelRays(m);
 }
 
+// The beams whose misses leave once-hit cells as they are (MapConfig::hit_keep_distance):
+// every beam with a return in the grid, or with hit_keep_grazing_deg only those meeting their
+// surface at more than that angle from its normal. The normal is the cross product of the
+// image's two tangents at the pixel, central differences of the neighbouring returns (one-sided
+// where one neighbour has none); a pixel without a returning neighbour along either image axis
+// has no normal and clears as without the rule. Independent per pixel.
+void VoxelMap::markKeepingBeams(const CameraFrame& tof, int threads) {
+  const int w = tof.model.width, h = tof.model.height, n = w * h;
+  tof_keeps_.resize(static_cast<std::size_t>(n));
+  const double grazing_deg = config_.hit_keep_grazing_deg;
+  // |cos| of the angle between beam and normal below this: grazing.
+  const double max_cos = std::cos(grazing_deg * kDegToRad);
+  const Mat3 R_world_cam = tof.T_world_cam.linear();
+  const auto returned = [&](int u, int v) {
+    return u >= 0 && u < w && v >= 0 && v < h && tof_clears_[static_cast<std::size_t>(v * w + u)] &&
+           tof.values[static_cast<std::size_t>(v * w + u)] <= tof.max_range;
+  };
+  const auto point = [&](int u, int v) -> const Vec3& {
+    return tof_points_world_[static_cast<std::size_t>(v * w + u)];
+  };
+  // Tangent along (du, dv) at (u, v); false without a returning neighbour that way.
+  const auto tangent = [&](int u, int v, int du, int dv, Vec3& t) {
+    const bool ahead = returned(u + du, v + dv), behind = returned(u - du, v - dv);
+    if (!ahead && !behind) return false;
+    t = (ahead ? point(u + du, v + dv) : point(u, v)) -
+        (behind ? point(u - du, v - dv) : point(u, v));
+    return true;
+  };
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1)
+  for (int k = 0; k < n; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    std::uint8_t keeps = tof_hit_cell_[kk] >= 0;
+    if (keeps && grazing_deg > 0.0) {
+      const int u = k % w, v = k / w;
+      Vec3 tu, tv;
+      keeps = 0;
+      if (tangent(u, v, 1, 0, tu) && tangent(u, v, 0, 1, tv)) {
+        const Vec3 normal = tu.cross(tv);
+        const double len = normal.norm();
+        const Vec3 ray = R_world_cam * tof_rays_cam_[kk];
+        keeps = len > 0.0 && std::abs(normal.dot(ray)) < max_cos * len;
+      }
+    }
+    tof_keeps_[kk] = keeps;
+  }
+}
+
 IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* thermal) {
   IntegrateStats stats;
   ++frames_;
@@ -412,6 +460,8 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
       tof_deep_[kk] = deep != 0;
     }
   }
+
+  if (config_.hit_keep_distance > 0.0) markKeepingBeams(tof, threads);
 
   // Thermal association (Sect. III-B) before the occupancy update, because case 2 must see
   // the map of frames up to t-1. The naive association runs after it (below).
@@ -518,7 +568,7 @@ IntegrateStats VoxelMap::integrate(const CameraFrame& tof, const CameraFrame* th
                           occupied_log_odds_,
                           lmin_ < l0_ ? lmin_ : std::numeric_limits<float>::quiet_NaN(),
                           config_.hit_keep_distance,
-                          tof_hit_cell_.data()};
+                          tof_keeps_.data()};
   std::int64_t misses = 0;
   const Vec3* ends = tof_clear_end_.data();
   const std::uint8_t* clears = tof_clears_.data();

@@ -170,12 +170,12 @@ TEST(MapConfig, VisitListsEveryKeyAndDefaultsPassTheChecks) {
   MapConfig c;
   KeyCollector v;
   c.visit(v);
-  EXPECT_EQ(v.keys.size(), 26u);
+  EXPECT_EQ(v.keys.size(), 27u);
   EXPECT_TRUE(v.failed_checks.empty());
   for (const char* k :
        {"resolution", "margin", "log_odds_hit", "log_odds_miss", "no_return", "memory_budget_mb",
         "thermal_prior_variance", "thermal_noise", "extent", "bounds_min", "bounds_max", "size",
-        "surface_margin0", "surface_margin_per_m", "hit_keep_distance"})
+        "surface_margin0", "surface_margin_per_m", "hit_keep_distance", "hit_keep_grazing_deg"})
     EXPECT_TRUE(v.keys.count(k)) << k;
   c.log_odds_hit = -1.0;
   KeyCollector bad;

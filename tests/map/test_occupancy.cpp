@@ -374,6 +374,45 @@ TEST(Occupancy, HitKeepDistanceLeavesOnceHitCellsToBeamsEndingFarBeyond) {
   }
 }
 
+// map.hit_keep_grazing_deg: only beams that meet their surface at a slant keep the once-hit
+// cell; the same returns on a surface seen face-on clear it. The 512 beams' returns lie on a
+// plane whose slope along the image's u axis sets the angle between beam and normal: a pixel
+// step moves the return sideways by s (the pixels' angular step times the range) and along the
+// beam by s tan(angle). 50 and 70 degrees against a 60 degree threshold, one and two threads.
+TEST(Occupancy, HitKeepGrazingKeepsOnlyForBeamsMeetingTheirSurfaceAtASlant) {
+  const Vec3 o(0.05, 0.5, 0.5);
+  const PinholeModel model(32, 16, 1e-4, 1e-4);
+  auto frame = [&](float range, double angle_deg) {
+    CameraFrame f = singleBeam(o, range);
+    f.model = model;
+    f.values.resize(512);
+    const double sideways = range / model.fx;  // per pixel along u
+    for (int k = 0; k < 512; ++k)
+      f.values[static_cast<std::size_t>(k)] =
+          range + static_cast<float>((k % 32 - 16) * sideways * std::tan(angle_deg * kDegToRad));
+    return f;
+  };
+  for (int threads : {1, 2}) {
+    for (double angle : {0.0, 50.0, 70.0}) {
+      MapConfig c = smallConfig();
+      c.threads = threads;
+      c.hit_keep_distance = 0.2;
+      c.hit_keep_grazing_deg = 60.0;
+      VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
+      const GridGeometry& g = m.geometry();
+      const std::int64_t cell = g.index(g.cellOf(Vec3(0.7, 0.5, 0.5)));  // x in [0.65, 0.75)
+      m.integrate(frame(0.605f, angle), nullptr);                        // returns at x = 0.655
+      ASSERT_TRUE(m.everHit(cell));
+      const float hit = m.logOdds(cell);
+      for (int k = 0; k < 5; ++k) m.integrate(frame(0.75f, angle), nullptr);  // x = 0.8
+      if (angle > 60.0)
+        EXPECT_FLOAT_EQ(m.logOdds(cell), hit) << threads << " threads, " << angle << " deg";
+      else
+        EXPECT_LT(m.logOdds(cell), hit) << threads << " threads, " << angle << " deg";
+    }
+  }
+}
+
 // A return deeper inside its cell, along its beam, than the surface margin (surface_margin0 +
 // surface_margin_per_m * range: what range noise can move a return) cannot come from a
 // neighbouring cell: the cell holds a surface at once, and misses never make it clear for

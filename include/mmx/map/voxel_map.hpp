@@ -110,6 +110,12 @@ struct MapConfig {
   // them firmly free until a view face-on hits them again (the cave's emergency stops,
   // README). Beams through a doorway end far beyond it and still clear it. 0: off.
   double hit_keep_distance = 0.0;  // m
+  // With hit_keep_distance: only beams that meet their surface more than this angle away from
+  // its normal leave the cells as they are (the normal estimated from the neighbouring returns
+  // of the ToF image, as a real pipeline would); beams meeting it face-on clear as without the
+  // rule, so that a cell in front of a wall that range noise once hit is still cleared. 0: every
+  // beam.
+  double hit_keep_grazing_deg = 0.0;  // degrees
   // Bound of the map's storage: the block table and the blocks allocated (MapBudgetError at
   // construction when the table alone exceeds it, after the integrate() or markFree() call
   // that allocated past it otherwise).
@@ -176,6 +182,11 @@ struct MapConfig {
             "less than this beyond the cell (beams grazing a slanted surface do not clear the "
             "cells it cuts); 0: off (m)",
             Range::nonNegative());
+    v.field("hit_keep_grazing_deg", hit_keep_grazing_deg,
+            "with hit_keep_distance, only beams meeting their surface more than this angle from "
+            "its normal (estimated from neighbouring returns) leave such cells; 0: every beam "
+            "(degrees)",
+            Range::closed(0.0, 89.0));
     v.field("memory_budget_mb", memory_budget_mb,
             "largest map storage allowed (MiB): block table plus the blocks allocated as cells "
             "are observed; the run stops with an error when exceeded",
@@ -480,6 +491,8 @@ class VoxelMap {
   bool associateFirstOccupied(const CameraFrame& thermal, int j);
   void nextStamp();
   static void cacheRays(const PinholeModel& m, PinholeModel& cached, std::vector<Vec3>& rays);
+  // tof_keeps_ of this frame (after the returns are placed; see the definition).
+  void markKeepingBeams(const CameraFrame& tof, int threads);
   void updateThermal(const ThermalObservation* obs, std::size_t n);
   // Throws MapBudgetError if the storage exceeds config.memory_budget_mb.
   void checkBudget() const;
@@ -509,6 +522,7 @@ class VoxelMap {
   std::vector<Vec3> tof_clear_end_;       // end of the free-space segment per ToF pixel
   std::vector<std::uint8_t> tof_clears_;  // 1 if that pixel's beam clears free space
   std::vector<std::uint8_t> tof_deep_;    // 1 if its return lies deep inside its cell
+  std::vector<std::uint8_t> tof_keeps_;   // 1 if its beam keeps once-hit cells (hit_keep_*)
   // Per thread of the miss pass: the cells it claimed and the class changes it found. A cache
   // line each, so that one thread's push_back does not invalidate another's vectors.
   struct alignas(64) MissScratch {
