@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/read_bytes.hpp"
 #include "common/temp_dir.hpp"
 
 namespace {
@@ -41,12 +42,7 @@ Result run(const std::string& args, const std::string& env = "") {
   return r;
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using mmx::test::readBytes;
 
 fs::path fresh(const std::string& name) {
   const fs::path d = mmx::test::tempDir("cli") / name;
@@ -102,8 +98,8 @@ TEST(Cli, RenderWritesImagesAndRawValues) {
   for (const char* f :
        {"depth.png", "thermal.png", "depth.pfm", "thermal.pfm", "depth.csv", "thermal.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
-  EXPECT_EQ(slurp(out / "depth.png").substr(1, 3), "PNG");
-  EXPECT_EQ(lines(slurp(out / "depth.csv")), 64);
+  EXPECT_EQ(readBytes(out / "depth.png").substr(1, 3), "PNG");
+  EXPECT_EQ(lines(readBytes(out / "depth.csv")), 64);
 }
 
 TEST(Cli, SameSeedSameBytesWhateverTheThreads) {
@@ -111,29 +107,29 @@ TEST(Cli, SameSeedSameBytesWhateverTheThreads) {
   ASSERT_EQ(run(kShort + " --out " + a.string(), "OMP_NUM_THREADS=2").code, 0);
   ASSERT_EQ(run(kShort + " --out " + b.string(), "OMP_NUM_THREADS=2").code, 0);
   ASSERT_EQ(run(kShort + " --out " + c.string(), "OMP_NUM_THREADS=1").code, 0);
-  const std::string ea = slurp(a / "entropy.csv");
+  const std::string ea = readBytes(a / "entropy.csv");
   EXPECT_GT(lines(ea), 20);
-  EXPECT_EQ(ea, slurp(b / "entropy.csv"));
-  EXPECT_EQ(ea, slurp(c / "entropy.csv"));
-  EXPECT_EQ(slurp(a / "trajectory.csv"), slurp(c / "trajectory.csv"));
-  const auto summary = nlohmann::json::parse(slurp(a / "summary.json"));
+  EXPECT_EQ(ea, readBytes(b / "entropy.csv"));
+  EXPECT_EQ(ea, readBytes(c / "entropy.csv"));
+  EXPECT_EQ(readBytes(a / "trajectory.csv"), readBytes(c / "trajectory.csv"));
+  const auto summary = nlohmann::json::parse(readBytes(a / "summary.json"));
   EXPECT_TRUE(summary["complete"].get<bool>());
   EXPECT_EQ(summary["strategy"], "cmi_mi");
   EXPECT_EQ(summary["seed"], 3);
   // Another seed gives other noise, hence other entropies.
   const fs::path d = fresh("det_d");
   ASSERT_EQ(run("run --quiet --duration 5 --seed 4 --out " + d.string()).code, 0);
-  EXPECT_NE(ea, slurp(d / "entropy.csv"));
+  EXPECT_NE(ea, readBytes(d / "entropy.csv"));
 }
 
 TEST(Cli, AnExistingRunFolderIsRefusedUnlessForced) {
   const fs::path out = fresh("exists");
   ASSERT_EQ(run(kShort + " --out " + out.string()).code, 0);
-  const std::string before = slurp(out / "entropy.csv");
+  const std::string before = readBytes(out / "entropy.csv");
   const Result again = run(kShort + " --out " + out.string());
   EXPECT_EQ(again.code, 2);
   EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
-  EXPECT_EQ(slurp(out / "entropy.csv"), before);
+  EXPECT_EQ(readBytes(out / "entropy.csv"), before);
   EXPECT_EQ(run(kShort + " --force --out " + out.string()).code, 0);
 }
 
@@ -144,11 +140,11 @@ TEST(Cli, SigintFinishesTheFrameAndLeavesReadableIncompleteFiles) {
   const int status = std::system(cmd.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 130);
-  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  const auto summary = nlohmann::json::parse(readBytes(out / "summary.json"));
   EXPECT_FALSE(summary["complete"].get<bool>());
   EXPECT_TRUE(summary["interrupted"].get<bool>());
   EXPECT_LT(summary["sim_seconds"].get<double>(), 600.0);
-  const std::string entropy = slurp(out / "entropy.csv");
+  const std::string entropy = readBytes(out / "entropy.csv");
   EXPECT_GT(lines(entropy), 1);
   EXPECT_EQ(entropy.back(), '\n');  // whole rows only
   for (const auto& f : fs::directory_iterator(out))

@@ -6,10 +6,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 #include "../map/analytic_world.hpp"
 #include "../map/map_channels.hpp"
+#include "common/read_bytes.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/map_recorder.hpp"
 #include "mmx/map/voxel_map.hpp"
@@ -71,10 +71,7 @@ TEST(MapRecorder, ReplayingTheRecordsGivesTheMapAtEachRecord) {
     EXPECT_FALSE(fs::exists(path));  // only the temporary file until commit
     rec.commit(m, 1.8);
   }
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string s = ss.str();
+  const std::string s = test::readBytes(path);
   ASSERT_GT(s.size(), 60u);
   EXPECT_EQ(s.substr(0, 8), "MMXMAPC1");
   std::size_t pos = 8;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/read_bytes.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/cli.hpp"
 #include "mmx/experiment/config.hpp"
@@ -20,12 +21,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using mmx::test::readBytes;
 
 std::int64_t plyVertices(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -57,7 +53,7 @@ TEST(ViewerOutputs, OctomapAndMapChangesAgreeWithMapPly) {
   EXPECT_NEAR(occupied_cells, occupied, 1e-6 * occupied);
 
   // Replay map_changes.bin (format in map_recorder.hpp) and count the occupied cells.
-  const std::string s = slurp(dir / "map_changes.bin");
+  const std::string s = readBytes(dir / "map_changes.bin");
   ASSERT_EQ(s.substr(0, 8), "MMXMAPC1");
   std::int32_t dims[3];
   float occ_lo;

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <vector>
 
+#include "common/read_bytes.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/common/random.hpp"
 #include "mmx/experiment/io.hpp"
@@ -342,10 +343,7 @@ TEST(Office, BundledSceneFileMatchesTheGenerator) {
   const OfficeScene generated = makeOffice();
   writeMeshPly((dir / "office.ply").string(), generated.mesh, true);
   writeHeatSources((dir / "office.sources.yaml").string(), generated.sources);
-  const auto bytes = [](const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  };
+  const auto bytes = [](const fs::path& path) { return test::readBytes(path); };
   const std::string scenes = std::string(MMX_SOURCE_DIR) + "/scenes/";
   EXPECT_TRUE(bytes(scenes + "office.ply") == bytes(dir / "office.ply"))
       << "scenes/office.ply is stale: regenerate it with build/apps/make_scene";
