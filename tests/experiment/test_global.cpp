@@ -42,6 +42,7 @@ struct TwoRoomsRun {
   double room2_t = -1.0;  // first time inside room 2 (x > 8.4), -1 never
   int global_rows = 0;    // plans.csv rows in mode global
   bool crashed = false;
+  double safety_margin = 0.0;  // the run's feasibility.safety_margin (m)
 };
 
 TwoRoomsRun fly(const std::string& strategy, bool global, double duration) {
@@ -63,6 +64,7 @@ TwoRoomsRun fly(const std::string& strategy, bool global, double duration) {
   options.quiet = true;
   TwoRoomsRun out;
   out.crashed = runExperiment(config, options).crashed;
+  out.safety_margin = config.feasibility.safety_margin;
   std::ifstream in(options.out_dir + "/summary.json");
   out.summary = nlohmann::json::parse(in);
   std::ifstream traj(options.out_dir + "/trajectory.csv");
@@ -90,7 +92,8 @@ TEST_P(ClosedLoopGlobal, ReachesTheSecondRoomSafely) {
   const nlohmann::json& j = r.summary;
   EXPECT_FALSE(r.crashed) << j.value("crash", "");
   EXPECT_TRUE(j["complete"].get<bool>());
-  EXPECT_GT(j["min_clearance"].get<double>(), 0.0);
+  EXPECT_GE(j["min_clearance"].get<double>(), r.safety_margin);  // the true vehicle kept it
+  EXPECT_EQ(j["emergency_stops"].get<int>(), 0);                 // no brake without a feasible stop
   EXPECT_GT(r.room2_t, 0.0) << "never entered room 2; got to x = " << r.max_x;
   EXPECT_LT(r.room2_t, kHorizon) << "entered room 2 only at t = " << r.room2_t;
   EXPECT_GE(j["global_moves"].get<int>(), 1);
