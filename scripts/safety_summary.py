@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Safety table of one or more sweep folders (scripts/sweep.sh layout).
 
-    scripts/safety_summary.py SWEEP_DIR [SWEEP_DIR ...] [--pinned-share 0.1] [--markdown FILE]
+    scripts/safety_summary.py SWEEP_DIR [SWEEP_DIR ...] [--pinned-share 0.1]
+                              [--allow-emergency-stops] [--markdown FILE]
 
 One row per sweep and strategy: runs, complete, crashed, pinned runs, recoveries, emergency
 stops, fallbacks, pinned seconds (median and max), the longest pinned stretch, min_clearance
@@ -9,7 +10,10 @@ stops, fallbacks, pinned seconds (median and max), the longest pinned stretch, m
 (surface_cells_clear_max, median and max; "-" for runs without it). A run is
 *pinned* when its pinned_seconds (time after plans in which no candidate could translate the
 vehicle) exceed --pinned-share of its simulated time. Exit 0 when every run is complete, none
-crashed, none is pinned and every min_clearance is > 0; 1 otherwise; 2 usage; 3 unreadable.
+crashed, none is pinned, none braked in an emergency stop (nothing feasible, the committed
+motion blocked: a stop no check covered; --allow-emergency-stops only counts them) and every
+min_clearance is > 0 and at least the run's feasibility.safety_margin; 1 otherwise (each such
+run named on stderr); 2 usage; 3 unreadable.
 """
 import argparse
 import os
@@ -28,11 +32,19 @@ def clear_cells(values):
     return f"{statistics.median(known):.0f} / {max(known):.0f}"
 
 
+def margin(summary):
+    """feasibility.safety_margin of the run's resolved config (m), 0 when it is not there."""
+    return summary.get("config", {}).get("feasibility", {}).get("safety_margin", 0.0)
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweeps", nargs="+", help="sweep folders")
     ap.add_argument("--pinned-share", type=float, default=0.1,
                     help="share of a run's time above which it counts as pinned (default 0.1)")
+    ap.add_argument("--allow-emergency-stops", action="store_true",
+                    help="count emergency stops without failing on them (e.g. a scene whose "
+                         "stops are a known problem)")
     ap.add_argument("--markdown", help="also write the table as Markdown to this file")
     args = ap.parse_args(argv)
     header = ["sweep", "strategy", "runs", "complete", "crashed", "pinned runs", "recoveries",
@@ -57,6 +69,11 @@ def main(argv):
             pinned = [d for d, s in runs
                       if s.get("pinned_seconds", 0.0) > args.pinned_share * s.get("sim_seconds", 0)]
             clear = [s.get("min_clearance", float("nan")) for _, s in runs]
+            braked = [(d, s["emergency_stops"]) for d, s in runs if s.get("emergency_stops", 0) > 0]
+            # The margin the planner planned with (0 for summaries without their config).
+            too_close = [(d, s["min_clearance"]) for d, s in runs
+                         if not s.get("min_clearance", float("nan"))
+                         >= max(margin(s), sys.float_info.min)]
             pin_s = [s.get("pinned_seconds", 0.0) for _, s in runs]
             rows.append([os.path.basename(os.path.normpath(sweep)), strategy, str(len(runs)),
                          str(complete), str(len(crashed)), str(len(pinned)),
@@ -74,7 +91,12 @@ def main(argv):
                 print(f"crashed: {d}", file=sys.stderr)
             for d in pinned:
                 print(f"pinned: {d}", file=sys.stderr)
-            if complete < len(runs) or crashed or pinned or not all(c > 0 for c in clear):
+            for d, n in braked:
+                print(f"emergency stops: {d} ({n})", file=sys.stderr)
+            for d, c in too_close:
+                print(f"min_clearance below the safety margin: {d} ({c} m)", file=sys.stderr)
+            if (complete < len(runs) or crashed or pinned or too_close
+                    or (braked and not args.allow_emergency_stops)):
                 ok = False
     widths = [max(len(r[i]) for r in rows + [header]) for i in range(len(header))]
     for r in [header] + rows:

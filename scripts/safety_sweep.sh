@@ -4,7 +4,8 @@
 # shared/scenes, or --set scene.mesh=...) and on the bundled building (configs/building.yaml),
 # with seeded take-off poses, then the safety table
 # (scripts/safety_summary.py): crashes, pinned runs, recoveries, emergency stops and
-# min_clearance. Exit 0 when no run crashed or was pinned and every min_clearance is > 0.
+# min_clearance. Exit 0 when no run crashed, was pinned or braked in an emergency stop and
+# every min_clearance is at least the run's feasibility.safety_margin.
 #   scripts/safety_sweep.sh [--out DIR] [--seeds 1-10] [--duration 600] [-j N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,7 +16,7 @@ while [ $# -gt 0 ]; do
     --seeds) seeds=$2; shift 2 ;;
     --duration) duration=$2; shift 2 ;;
     -j) jobs=$2; shift 2 ;;
-    -h|--help) sed -n 2,8p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
     *) echo "safety_sweep.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done

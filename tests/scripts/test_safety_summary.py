@@ -1,6 +1,7 @@
 """scripts/safety_summary.py: one row per sweep and strategy with the safety events, the exit
-status says whether any run crashed or was pinned, and the surface cells the map held clear
-for flight are shown where the runs report them."""
+status says whether any run crashed, was pinned, braked in an emergency stop or came closer
+than its safety margin, and the surface cells the map held clear for flight are shown where
+the runs report them."""
 
 import json
 import os
@@ -14,13 +15,15 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 SCRIPT = os.path.join(ROOT, "scripts", "safety_summary.py")
 
 
-def write_summary(run_dir, strategy, seed, crashed=False, clear=None, pinned=0.0):
+def write_summary(run_dir, strategy, seed, crashed=False, clear=None, pinned=0.0, stops=0,
+                  min_clearance=None):
     os.makedirs(run_dir, exist_ok=True)
     s = {"strategy": strategy, "seed": seed, "complete": not crashed, "crashed": crashed,
-         "sim_seconds": 600.0, "recoveries": 1, "emergency_stops": 2, "fallbacks": 0,
+         "sim_seconds": 600.0, "recoveries": 1, "emergency_stops": stops, "fallbacks": 0,
          "pinned_seconds": pinned, "longest_pinned_seconds": pinned,
-         "min_clearance": 0.1 + seed / 100,
-         "max_tracking_error": 0.01, "global_moves": 3, "final": {"surface_coverage": 0.9}}
+         "min_clearance": 0.1 + seed / 100 if min_clearance is None else min_clearance,
+         "max_tracking_error": 0.01, "global_moves": 3, "final": {"surface_coverage": 0.9},
+         "config": {"feasibility": {"safety_margin": 0.05}}}
     if clear is not None:
         s["surface_cells_clear_max"] = clear
     with open(os.path.join(run_dir, "summary.json"), "w") as f:
@@ -36,12 +39,14 @@ class SafetySummary(unittest.TestCase):
     def test_rows_counts_and_clear_cells(self):
         with tempfile.TemporaryDirectory() as d:
             for seed, clear in ((1, 10), (2, 30), (3, 20)):
-                write_summary(os.path.join(d, "mi", f"seed_{seed:03d}"), "mi", seed, clear=clear)
+                write_summary(os.path.join(d, "mi", f"seed_{seed:03d}"), "mi", seed, clear=clear,
+                              stops=2)
             for seed in (1, 2):  # older runs: no surface_cells_clear_max
                 write_summary(os.path.join(d, "cmi_mi", f"seed_{seed:03d}"), "cmi_mi", seed)
             md = os.path.join(d, "safety.md")
-            code, out, err = run(d, "--markdown", md)
+            code, out, err = run(d, "--markdown", md, "--allow-emergency-stops")
             self.assertEqual(code, 0, err)
+            self.assertIn("emergency stops: ", err)  # counted and named, not failed
             rows = {line.split("|")[2].strip(): [c.strip() for c in line.split("|")[1:-1]]
                     for line in open(md) if line.startswith("| ") and "strategy" not in line}
             self.assertEqual(rows["mi"][2], "3")              # runs
@@ -62,6 +67,24 @@ class SafetySummary(unittest.TestCase):
             code, _, err = run(d)
             self.assertEqual(code, 1)
             self.assertIn("pinned: ", err)
+
+    def test_an_emergency_stop_or_a_clearance_below_the_margin_fails(self):
+        # A brake that no feasibility check covered is no flight to accept, whatever clearance
+        # it kept; nor is a true vehicle that came within the margin the planner plans with.
+        with tempfile.TemporaryDirectory() as d:
+            write_summary(os.path.join(d, "mi", "seed_001"), "mi", 1)
+            self.assertEqual(run(d)[0], 0)
+            write_summary(os.path.join(d, "mi", "seed_002"), "mi", 2, stops=1)
+            code, _, err = run(d)
+            self.assertEqual(code, 1)
+            self.assertIn("emergency stops: ", err)
+            self.assertIn("seed_002 (1)", err)
+            self.assertEqual(run(d, "--allow-emergency-stops")[0], 0)
+        with tempfile.TemporaryDirectory() as d:
+            write_summary(os.path.join(d, "mi", "seed_001"), "mi", 1, min_clearance=0.04)
+            code, _, err = run(d)
+            self.assertEqual(code, 1)
+            self.assertIn("below the safety margin", err)
 
 
 if __name__ == "__main__":
