@@ -16,9 +16,10 @@ export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
 # -O2, not the usual -O1: at -O1 clang leaves Eigen's accessors out of line (61 % of a
-# feasibility test's time in Vector3i::coeff); measured once each on the 2-core machine, -O2
-# builds 24 s longer, runs the unit tests in 145 s instead of 206 s and a 60 s run in 26 s
-# instead of 47 s.
+# feasibility test's time in Vector3i::coeff). Fresh-clone CI, -O1 -> -O2: build 227 -> 304 s,
+# unit tests 206 -> 129 s, the three 60 s runs 58 -> 39 s (the step 555 -> 535 s). The library
+# alone at -O2 and the tests at -O1 ran the unit tests in 195 s: the time is in the tests'
+# own Eigen code (brute-force references) as much as in the library's.
 if [ ! -f "$BUILD/CMakeCache.txt" ]; then
   CC=clang-14 CXX=clang++-14 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=Release \
     -DCMAKE_CXX_FLAGS_RELEASE="-O2 -DNDEBUG" -DMMX_SANITIZE=ON -DMMX_FUZZ=ON \
