@@ -235,7 +235,7 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
 }
 
 bool ExplorationPlanner::committedClear(const VoxelMap& map, const Trajectory& reference,
-                                        double tau, bool escape) const {
+                                        double tau, bool escape, Margin margin) const {
   const LatticeConfig& lc = lattice_.config();
   std::vector<Vec3> samples =
       pathSamples(reference, tau, escape ? 0.025 : lc.sample_spacing, lc.limits.max_speed);
@@ -250,7 +250,7 @@ bool ExplorationPlanner::committedClear(const VoxelMap& map, const Trajectory& r
   if (escape) return checker_.escapeClear(map, samples);
   const FlatState now = reference.sample(tau);
   const bool at_rest = now.v.norm() < 1e-9 && now.a.norm() < 1e-9;
-  return checker_.pathClear(map, samples, at_rest);
+  return checker_.pathClear(map, samples, at_rest, margin);
 }
 
 }  // namespace mmx

@@ -526,8 +526,11 @@ void Run::plan(double t) {
     else
       next_plan_t_ = t + std::min(replan_period, reference_.pieces().front().duration);
   } else if (!reference_.empty() &&
-             planner_.committedClear(map_, reference_, t - t_ref0_, escaping_)) {
-    // Nothing feasible: the committed motion, still clear, goes on.
+             planner_.committedClear(map_, reference_, t - t_ref0_, escaping_, Margin::kKeep)) {
+    // Nothing feasible: the committed motion, still clear by keep_margin, goes on (replanned
+    // each frame while it has lost safety_margin, integrate()). In the sweeps, the cells that
+    // ended committed motions were returns deep in cells beside the path, in the outer shell
+    // of the margin: the motions kept 1-5 cm of safety_margin's 5 (README "Safe flight").
     plan.mode = FlightMode::kFallback;
     ++safety_.fallbacks;
     next_plan_t_ = t + replan_period;

@@ -83,7 +83,9 @@ FeasibilityChecker::FeasibilityChecker(const FeasibilityConfig& config,
                                        const Vec3& collision_semi_axes)
     : config_(config),
       axes_(collision_semi_axes + Vec3::Constant(config.safety_margin + config.tracking_bound)),
-      rest_axes_(collision_semi_axes + Vec3::Constant(config.tracking_bound)) {}
+      rest_axes_(collision_semi_axes + Vec3::Constant(config.tracking_bound)),
+      keep_axes_(collision_semi_axes + Vec3::Constant(config.keep_margin + config.tracking_bound)) {
+}
 
 LocalBlockedGrid FeasibilityChecker::localBox(const GridGeometry& mg, const Vec3& origin,
                                               const std::vector<Vec3>& samples,
@@ -296,16 +298,18 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
 }
 
 bool FeasibilityChecker::pathClearLocal(const LocalBlockedGrid& local,
-                                        const std::vector<Vec3>& samples, bool at_rest) const {
+                                        const std::vector<Vec3>& samples, bool at_rest,
+                                        Margin margin) const {
+  const Vec3& axes = margin == Margin::kKeep ? keep_axes_ : axes_;
   const Vec3& p0 = samples.front();
   const bool stays = std::all_of(samples.begin(), samples.end(),
                                  [&](const Vec3& p) { return (p - p0).squaredNorm() < 1e-12; });
   if (stays && at_rest) return depthNear(local, p0, rest_axes_, kCellOccupied) >= 1.0;
-  double cur = depthNear(local, p0, axes_);
+  double cur = depthNear(local, p0, axes);
   const double z_lo = std::min(config_.z_min, p0.z());
   const double z_hi = std::max(config_.z_max, p0.z());
   return walkSamples(samples.data(), static_cast<int>(samples.size()), z_lo, z_hi, cur,
-                     [&](const Vec3& p, bool) { return depthNear(local, p, axes_); }) &&
+                     [&](const Vec3& p, bool) { return depthNear(local, p, axes); }) &&
          cur >= 1.0;
 }
 

@@ -26,7 +26,7 @@ TEST(Configs, DefaultsAreValidAndKeysUnique) {
   expectValidDefaults<QuadrotorConfig>(15);
   expectValidDefaults<ControllerConfig>(6);
   expectValidDefaults<LatticeConfig>(10 + 4 + 4);  // own keys + limits + energy
-  expectValidDefaults<FeasibilityConfig>(4);
+  expectValidDefaults<FeasibilityConfig>(5);
 }
 
 TEST(Configs, BadValuesAreCaught) {
@@ -47,6 +47,9 @@ TEST(Configs, BadValuesAreCaught) {
   EXPECT_FALSE(test::checkConfig(l).errors.empty());
   FeasibilityConfig f;
   f.z_max = 0.2;
+  EXPECT_FALSE(test::checkConfig(f).errors.empty());
+  f = FeasibilityConfig{};
+  f.keep_margin = f.safety_margin + 0.01;  // a committed motion kept nearer than planned only
   EXPECT_FALSE(test::checkConfig(f).errors.empty());
   ControllerConfig c;
   c.k_rate.z() = 0.0;

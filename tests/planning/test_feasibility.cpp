@@ -424,6 +424,37 @@ TEST(Feasibility, ACommittedMotionIsReCheckedAgainstTheNewMap) {
   EXPECT_FALSE(checker.pathClear(map, hover, true));
 }
 
+TEST(Feasibility, ACommittedMotionIsKeptWhileItKeepsKeepMarginToBlockedCells) {
+  // A cell turning blocked 0.40 m beside the path lies inside the ellipsoid new plans are
+  // checked with (0.34 + 0.05 + 0.03 = 0.42 m) but outside the one a committed motion is kept
+  // with at keep_margin 0.02 (0.39 m); at keep_margin 0.04 (0.41 m) it ends the motion too.
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  FeasibilityConfig config;
+  config.keep_margin = 0.02;
+  const FeasibilityChecker checker(config, kAxes);
+  EXPECT_NEAR(checker.keepAxes().x(), 0.39, 1e-12);
+  EXPECT_NEAR(checker.keepAxes().z(), 0.15, 1e-12);
+  std::vector<Vec3> path;
+  for (int k = 0; k <= 30; ++k) path.push_back(Vec3(0.05 * k, 0.0, 1.55));
+  EXPECT_TRUE(checker.pathClear(map, path, false, Margin::kPlan));
+  EXPECT_TRUE(checker.pathClear(map, path, false, Margin::kKeep));
+  map.state[static_cast<size_t>(map.g.index(40, 34, 15))] = 3;  // x [1, 1.1), y [0.4, 0.5)
+  EXPECT_FALSE(checker.pathClear(map, path, false, Margin::kPlan));
+  EXPECT_TRUE(checker.pathClear(map, path, false, Margin::kKeep));
+  config.keep_margin = 0.04;
+  EXPECT_FALSE(FeasibilityChecker(config, kAxes).pathClear(map, path, false, Margin::kKeep));
+  // Nearer than the kept ellipsoid (0.30 m beside the path, and on it): neither margin flies
+  // through, whatever the cell's state.
+  config.keep_margin = 0.0;
+  const FeasibilityChecker no_keep(config, kAxes);
+  EXPECT_TRUE(no_keep.pathClear(map, path, false, Margin::kKeep));
+  map.state[static_cast<size_t>(map.g.index(43, 33, 15))] = 3;  // x [1.3, 1.4), y [0.3, 0.4)
+  EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kKeep));
+  map.state[static_cast<size_t>(map.g.index(43, 33, 15))] = 1;
+  map.state[static_cast<size_t>(map.g.index(35, 30, 15))] = 2;  // on the path, occupied
+  EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kKeep));
+}
+
 TEST(Feasibility, SamplesAreDenseEnough) {
   const Lattice& l = lattice(2);
   const CandidateSet set = l.expand(startAt(Vec3(1, 2, 1.5), -0.4));

@@ -100,10 +100,10 @@ class ExplorationPlanner {
   /// only (lattice.speed_values). Faster, while the move is clear, no local plan is needed
   /// (the runner makes none: it could neither take over nor is it a fallback).
   bool handbackPossible(const FlatState& start) const;
-  /// Whether the rest of `reference` from local time tau may still be flown on `map` (by the
-  /// relaxed rule of escape.hpp for an escape path).
+  /// Whether the rest of `reference` from local time tau may still be flown on `map` with the
+  /// margin `margin` says (by the relaxed rule of escape.hpp for an escape path).
   bool committedClear(const VoxelMap& map, const Trajectory& reference, double tau,
-                      bool escape = false) const;
+                      bool escape = false, Margin margin = Margin::kPlan) const;
   Strategy strategy() const { return planner_.config().strategy; }
   const Lattice& lattice() const { return lattice_; }
   const FeasibilityChecker& checker() const { return checker_; }

@@ -59,6 +59,11 @@ struct FeasibilityConfig {
   double z_max = 3.0;            // m
   double safety_margin = 0.05;   // m, added to every semi-axis of the collision ellipsoid
   double tracking_bound = 0.03;  // m, bound on the controller's position error (measured 9 mm)
+  // A motion already committed to is given up (nothing feasible: an emergency stop) only when
+  // it comes within keep_margin of a blocked cell, not within safety_margin: a cell beside the
+  // path that turns blocked in the outer shell of the planning margin (a return deep in a
+  // rock cell the vehicle passes, README "Safe flight") leaves the vehicle a checked motion.
+  double keep_margin = 0.0;  // m
 
   template <class V>
   void visit(V& v) {
@@ -71,9 +76,18 @@ struct FeasibilityConfig {
             "bound on the tracking error, added to the semi-axes as well (m); at rest it alone "
             "inflates the vehicle for yaw in place and hover",
             Range::nonNegative());
+    v.field("keep_margin", keep_margin,
+            "margin a committed motion must keep to blocked cells to be flown on when no new "
+            "plan is feasible (m); new plans keep safety_margin, tracking_bound applies to both",
+            Range::nonNegative());
     v.check(z_max > z_min, "z_max", "must be greater than z_min");
+    v.check(keep_margin <= safety_margin, "keep_margin", "must not exceed safety_margin");
   }
 };
+
+/// Which margin a path is checked with: safety_margin (a new plan) or keep_margin (a motion
+/// already committed to, flown on when nothing new is feasible).
+enum class Margin { kPlan, kKeep };
 
 /// Outcome of one planning step's check.
 struct FeasibilityResult {
@@ -116,6 +130,9 @@ class FeasibilityChecker {
   const Vec3& semiAxes() const { return axes_; }
   /// Semi-axes of the vehicle at rest: the true ellipsoid plus tracking_bound (m).
   const Vec3& restAxes() const { return rest_axes_; }
+  /// Semi-axes a committed motion is kept with: the true ellipsoid plus keep_margin and
+  /// tracking_bound (m).
+  const Vec3& keepAxes() const { return keep_axes_; }
 
   /// Checks every candidate of `set` against `map`, any type with
   ///   const GridGeometry& geometry() const; bool clearForFlight(std::int64_t) const;
@@ -130,13 +147,15 @@ class FeasibilityChecker {
   }
 
   /// Whether the rest of a committed trajectory (its samples from now on, `samples[0]` the
-  /// current reference position) may still be flown on `map`, by the same rules.
+  /// current reference position) may still be flown on `map`, by the same rules, with the
+  /// margin `margin` says.
   template <class Map>
-  bool pathClear(const Map& map, const std::vector<Vec3>& samples, bool at_rest) const {
+  bool pathClear(const Map& map, const std::vector<Vec3>& samples, bool at_rest,
+                 Margin margin = Margin::kPlan) const {
     if (samples.empty()) return true;
     LocalBlockedGrid local = localBox(map.geometry(), samples.front(), samples, {});
     fill(map, local);
-    return pathClearLocal(local, samples, at_rest);
+    return pathClearLocal(local, samples, at_rest, margin);
   }
 
   /// The box of map cells covering `origin` and every sample with a margin of the semi-axes
@@ -198,13 +217,14 @@ class FeasibilityChecker {
   /// The check proper, on a filled local grid.
   FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set) const;
   /// pathClear on a filled local grid.
-  bool pathClearLocal(const LocalBlockedGrid& local, const std::vector<Vec3>& samples,
-                      bool at_rest) const;
+  bool pathClearLocal(const LocalBlockedGrid& local, const std::vector<Vec3>& samples, bool at_rest,
+                      Margin margin = Margin::kPlan) const;
 
  private:
   FeasibilityConfig config_;
   Vec3 axes_;
   Vec3 rest_axes_;
+  Vec3 keep_axes_;
 };
 
 }  // namespace mmx
