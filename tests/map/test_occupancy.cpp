@@ -4,6 +4,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "analytic_world.hpp"
@@ -336,6 +337,25 @@ TEST(Occupancy, CellsHitAgainWhileOccupiedAreNeverClearForFlight) {
   EXPECT_TRUE(m.clearForFlight(stray));
 }
 
+// The sequence of the hit_keep tests on a fresh 2 x 1 x 1 m map with config c: frame(0.605)
+// hits the cell x in [0.65, 0.75) near its entry face (returns at x = 0.655), then five frames
+// frame(0.75) pass through it and end 5 cm beyond its exit (x = 0.8); more(map, cell) goes on
+// from there. Returns the cell's log-odds after the hit and after the five frames.
+template <class Frame, class More>
+std::pair<float, float> hitThenEndingBeyond(const MapConfig& c, const Frame& frame,
+                                            const More& more) {
+  VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
+  const GridGeometry& g = m.geometry();
+  const std::int64_t cell = g.index(g.cellOf(Vec3(0.7, 0.5, 0.5)));
+  m.integrate(frame(0.605f), nullptr);
+  EXPECT_TRUE(m.everHit(cell));
+  const float hit = m.logOdds(cell);
+  for (int k = 0; k < 5; ++k) m.integrate(frame(0.75f), nullptr);
+  const float after = m.logOdds(cell);
+  more(m, cell);
+  return {hit, after};
+}
+
 // map.hit_keep_distance: a miss leaves a cell that has held a return as it is when its beam's
 // return lies less than the distance beyond the cell (beams grazing the slanted surface that
 // cuts the cell end on it close by), and clears it when the return lies farther (a doorway).
@@ -353,23 +373,17 @@ TEST(Occupancy, HitKeepDistanceLeavesOnceHitCellsToBeamsEndingFarBeyond) {
       MapConfig c = smallConfig();
       c.threads = threads;
       c.hit_keep_distance = keep;
-      VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
-      const GridGeometry& g = m.geometry();
-      const std::int64_t cell = g.index(g.cellOf(Vec3(0.7, 0.5, 0.5)));  // x in [0.65, 0.75)
-      m.integrate(frame(0.605f), nullptr);  // returns at x = 0.655, near its entry face
-      ASSERT_TRUE(m.everHit(cell));
-      const float hit = m.logOdds(cell);
-      // Returns at x = 0.8: 5 cm beyond the cell's exit.
-      for (int k = 0; k < 5; ++k) m.integrate(frame(0.75f), nullptr);
+      const auto [hit, after] = hitThenEndingBeyond(c, frame, [&](VoxelMap& m, std::int64_t cell) {
+        // Returns at x = 1.9, far beyond: they clear it either way.
+        const float before = m.logOdds(cell);
+        for (int k = 0; k < 10; ++k) m.integrate(frame(1.85f), nullptr);
+        EXPECT_LT(m.logOdds(cell), before);
+        EXPECT_TRUE(m.clearForFlight(cell)) << threads << " threads, keep " << keep;
+      });
       if (keep > 0.0)
-        EXPECT_FLOAT_EQ(m.logOdds(cell), hit) << threads << " threads";
+        EXPECT_FLOAT_EQ(after, hit) << threads << " threads";
       else
-        EXPECT_LT(m.logOdds(cell), hit) << threads << " threads";
-      // Returns at x = 1.9, far beyond: they clear it either way.
-      const float before = m.logOdds(cell);
-      for (int k = 0; k < 10; ++k) m.integrate(frame(1.85f), nullptr);
-      EXPECT_LT(m.logOdds(cell), before);
-      EXPECT_TRUE(m.clearForFlight(cell)) << threads << " threads, keep " << keep;
+        EXPECT_LT(after, hit) << threads << " threads";
     }
   }
 }
@@ -382,33 +396,27 @@ TEST(Occupancy, HitKeepDistanceLeavesOnceHitCellsToBeamsEndingFarBeyond) {
 TEST(Occupancy, HitKeepGrazingKeepsOnlyForBeamsMeetingTheirSurfaceAtASlant) {
   const Vec3 o(0.05, 0.5, 0.5);
   const PinholeModel model(32, 16, 1e-4, 1e-4);
-  auto frame = [&](float range, double angle_deg) {
-    CameraFrame f = singleBeam(o, range);
-    f.model = model;
-    f.values.resize(512);
-    const double sideways = range / model.fx;  // per pixel along u
-    for (int k = 0; k < 512; ++k)
-      f.values[static_cast<std::size_t>(k)] =
-          range + static_cast<float>((k % 32 - 16) * sideways * std::tan(angle_deg * kDegToRad));
-    return f;
-  };
   for (int threads : {1, 2}) {
     for (double angle : {0.0, 50.0, 70.0}) {
+      auto frame = [&](float range) {
+        CameraFrame f = singleBeam(o, range);
+        f.model = model;
+        f.values.resize(512);
+        const double sideways = range / model.fx;  // per pixel along u
+        for (int k = 0; k < 512; ++k)
+          f.values[static_cast<std::size_t>(k)] =
+              range + static_cast<float>((k % 32 - 16) * sideways * std::tan(angle * kDegToRad));
+        return f;
+      };
       MapConfig c = smallConfig();
       c.threads = threads;
       c.hit_keep_distance = 0.2;
       c.hit_keep_grazing_deg = 60.0;
-      VoxelMap m(c, Vec3::Zero(), Vec3(2, 1, 1));
-      const GridGeometry& g = m.geometry();
-      const std::int64_t cell = g.index(g.cellOf(Vec3(0.7, 0.5, 0.5)));  // x in [0.65, 0.75)
-      m.integrate(frame(0.605f, angle), nullptr);                        // returns at x = 0.655
-      ASSERT_TRUE(m.everHit(cell));
-      const float hit = m.logOdds(cell);
-      for (int k = 0; k < 5; ++k) m.integrate(frame(0.75f, angle), nullptr);  // x = 0.8
+      const auto [hit, after] = hitThenEndingBeyond(c, frame, [](VoxelMap&, std::int64_t) {});
       if (angle > 60.0)
-        EXPECT_FLOAT_EQ(m.logOdds(cell), hit) << threads << " threads, " << angle << " deg";
+        EXPECT_FLOAT_EQ(after, hit) << threads << " threads, " << angle << " deg";
       else
-        EXPECT_LT(m.logOdds(cell), hit) << threads << " threads, " << angle << " deg";
+        EXPECT_LT(after, hit) << threads << " threads, " << angle << " deg";
     }
   }
 }
