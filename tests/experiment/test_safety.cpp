@@ -107,6 +107,8 @@ TEST_P(ClosedLoopSafety, NoCrashNoEmergencyStopNoPinningMarginKept) {
   EXPECT_FALSE(r.crashed) << j.value("crash", "");
   EXPECT_TRUE(r.complete);
   // The true vehicle kept the margin the planner plans with (min_clearance: ellipsoid to mesh).
+  // The rules guarantee less to blocked cells when a committed motion is flown on
+  // (feasibility.keep_margin + tracking_bound); this asks for the planning margin to the mesh.
   EXPECT_GE(j["min_clearance"].get<double>(), config.feasibility.safety_margin);
   // An emergency stop is a brake that no feasibility check covered (nothing feasible, the
   // committed motion blocked): the clearance above held, but it is not a flight to accept.
@@ -156,6 +158,9 @@ TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
   EXPECT_EQ(now["emergency_stops"].get<int>(), 0);
   EXPECT_GT(now["fallbacks"].get<int>(), 0);
   EXPECT_GE(now["min_clearance"].get<double>(), FeasibilityConfig{}.safety_margin);
+  // keep_margin 0 leaves the tracking bound alone between the vehicle and a blocked cell: the
+  // controller must have stayed within it.
+  EXPECT_LE(now["max_tracking_error"].get<double>(), FeasibilityConfig{}.tracking_bound);
 }
 
 std::vector<SafetyCase> cases() {

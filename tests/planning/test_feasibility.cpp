@@ -450,9 +450,11 @@ TEST(Feasibility, ACommittedMotionIsKeptWhileItKeepsKeepMarginToBlockedCells) {
   EXPECT_TRUE(no_keep.pathClear(map, path, false, Margin::kKeep));
   map.state[static_cast<size_t>(map.g.index(43, 33, 15))] = 3;  // x [1.3, 1.4), y [0.3, 0.4)
   EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kKeep));
+  EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kPlan));
   map.state[static_cast<size_t>(map.g.index(43, 33, 15))] = 1;
   map.state[static_cast<size_t>(map.g.index(35, 30, 15))] = 2;  // on the path, occupied
   EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kKeep));
+  EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kPlan));
 }
 
 TEST(Feasibility, SamplesAreDenseEnough) {

@@ -17,7 +17,9 @@
 // of a candidate's chain, and the stop from the end of its first edge: the vehicle executes
 // the first edge and then that stop unless a later plan replaces it, so edge + stop is the
 // committed fallback, verified before it is flown. The stop-and-hover candidate is checked
-// like any other; it is infeasible when its path is not clear.
+// like any other; it is infeasible when its path is not clear. Each new map re-checks what is
+// left of the committed motion (pathClear): with safety_margin to decide whether to replan at
+// once, with keep_margin (Margin::kKeep) whether it may be flown on when nothing new is.
 //
 // The distance needed to stop is not a speed-dependent inflation here: the stop itself
 // (stopAndHoverPiece from the first edge's end, the piece the vehicle would fly) is sampled
@@ -77,8 +79,9 @@ struct FeasibilityConfig {
             "inflates the vehicle for yaw in place and hover",
             Range::nonNegative());
     v.field("keep_margin", keep_margin,
-            "margin a committed motion must keep to blocked cells to be flown on when no new "
-            "plan is feasible (m); new plans keep safety_margin, tracking_bound applies to both",
+            "margin a committed motion (lattice step, escape or global move) must keep to "
+            "blocked cells to be flown on when no new plan is feasible (m, at most "
+            "safety_margin); new plans keep safety_margin, tracking_bound applies to both",
             Range::nonNegative());
     v.check(z_max > z_min, "z_max", "must be greater than z_min");
     v.check(keep_margin <= safety_margin, "keep_margin", "must not exceed safety_margin");
