@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/run_summary.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/config_io.hpp"
@@ -22,15 +23,7 @@ nlohmann::json runOffice(const std::vector<Override>& extra, const std::string& 
   sets.insert(sets.end(), extra.begin(), extra.end());
   const ExperimentConfig config =
       loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/default.yaml", sets);
-  RunOptions options;
-  options.out_dir = (test::tempDir("extent") / name).string();
-  options.force = true;
-  options.quiet = true;
-  const RunResult r = runExperiment(config, options);
-  EXPECT_TRUE(r.complete);
-  EXPECT_FALSE(r.crashed);
-  std::ifstream in(options.out_dir + "/summary.json");
-  return nlohmann::json::parse(in);
+  return test::runForSummary(config, (test::tempDir("extent") / name).string());
 }
 
 // Whole multiples of the resolution, to rounding.

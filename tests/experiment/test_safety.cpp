@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/run_summary.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/io.hpp"
@@ -139,16 +140,9 @@ TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
     };
     const ExperimentConfig config =
         loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/cmi_mi.yaml", sets);
-    RunOptions options;
-    options.out_dir = (test::tempDir("safety") / ("keep_margin_" + keep_margin)).string();
-    options.force = true;
-    options.quiet = true;
-    const RunResult r = runExperiment(config, options);
-    EXPECT_TRUE(r.complete);
-    EXPECT_FALSE(r.crashed);
-    std::ifstream in(options.out_dir + "/summary.json");
-    const nlohmann::json j = nlohmann::json::parse(in);
-    fs::remove_all(options.out_dir);
+    const std::string dir = (test::tempDir("safety") / ("keep_margin_" + keep_margin)).string();
+    const nlohmann::json j = test::runForSummary(config, dir);
+    fs::remove_all(dir);
     return j;
   };
   const nlohmann::json before = fly("0.05");

@@ -1,0 +1,27 @@
+// One quiet run of a test's config into a folder, and its summary.json.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "mmx/experiment/runner.hpp"
+
+namespace mmx::test {
+
+// Runs `config` into `out_dir` (replaced if it exists); the run must complete without a crash.
+inline nlohmann::json runForSummary(const ExperimentConfig& config, const std::string& out_dir) {
+  RunOptions options;
+  options.out_dir = out_dir;
+  options.force = true;
+  options.quiet = true;
+  const RunResult r = runExperiment(config, options);
+  EXPECT_TRUE(r.complete);
+  EXPECT_FALSE(r.crashed);
+  std::ifstream in(out_dir + "/summary.json");
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace mmx::test
