@@ -84,6 +84,7 @@ struct SafetyStats {
   double max_tracking_error = 0.0;    // m, largest distance of the vehicle from its reference
   double max_tracking_error_t = 0.0;  // s, when
   int fallbacks = 0;                  // plans that found nothing and kept the committed motion
+  int fallback_episodes = 0;          // runs of consecutive such plans
   int emergencies = 0;                // emergency stops: nothing feasible, committed motion blocked
 };
 
@@ -533,6 +534,7 @@ void Run::plan(double t) {
     // of the margin: the motions kept 1-5 cm of safety_margin's 5 (README "Safe flight").
     plan.mode = FlightMode::kFallback;
     ++safety_.fallbacks;
+    safety_.fallback_episodes += flying_ != FlightMode::kFallback;
     next_plan_t_ = t + replan_period;
   } else {
     // Nothing feasible and the committed motion is blocked: brake as hard as the limits
@@ -737,6 +739,7 @@ void Run::writeSummary() {
                             safety_.min_clearance_at.z()});
   j["recoveries"] = pilot_.recoveries;
   j["fallbacks"] = safety_.fallbacks;
+  j["fallback_episodes"] = safety_.fallback_episodes;
   j["max_tracking_error"] = safety_.max_tracking_error;
   j["max_tracking_error_t"] = safety_.max_tracking_error_t;
   j["emergency_stops"] = safety_.emergencies;

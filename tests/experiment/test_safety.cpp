@@ -150,7 +150,9 @@ TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
   EXPECT_EQ(before["fallbacks"].get<int>(), 0);
   const nlohmann::json now = fly("0.0");
   EXPECT_EQ(now["emergency_stops"].get<int>(), 0);
-  EXPECT_GT(now["fallbacks"].get<int>(), 0);
+  // One episode (the traced one), replanned every frame until the stop came to rest.
+  EXPECT_EQ(now["fallback_episodes"].get<int>(), 1);
+  EXPECT_GT(now["fallbacks"].get<int>(), 1);
   EXPECT_GE(now["min_clearance"].get<double>(), FeasibilityConfig{}.safety_margin);
   // keep_margin 0 leaves the tracking bound alone between the vehicle and a blocked cell: the
   // controller must have stayed within it.
