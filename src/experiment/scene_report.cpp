@@ -639,22 +639,41 @@ std::vector<std::string> drawViews(const SceneReport& r, const Scene& scene, con
   const int ppc = std::max(1, static_cast<int>(std::lround(ppm * g.resolution)));
   const double scale = ppc / g.resolution;  // exact pixels per metre
   const Vec3 top_corner = g.maxCorner();
-  const double floor_cut = 0.15, ceiling_cut = r.height - 0.25;
-  const int zf = g.cellOf(Vec3(0, 0, floor_cut)).z();
-  const int zc = g.cellOf(Vec3(0, 0, ceiling_cut)).z();
+  const double floor_cut = 0.15, ceiling_cut = 0.25;
   const int za0 = g.cellOf(Vec3(0, 0, r.flight_altitude - 0.3)).z();
   const int za1 = g.cellOf(Vec3(0, 0, r.flight_altitude + 0.3)).z();
   std::vector<std::string> written;
 
   // Top: floor (light), obstacles between floor and ceiling (grey), at flight altitude
   // (black), heat sources (red), start poses (blue, ring = clearance), people spots.
+  // Floor and ceiling per column: its lowest surface below the flight band and its highest
+  // above it (the plane at 0 and the room's height where a column has none), so that a cave's
+  // uneven floor and arching crown are not drawn as obstacles; a room's are its planes.
   {
     Canvas c(g.dims.x() * ppc, g.dims.y() * ppc);
     const View v{g.origin.x(), top_corner.y(), scale};
     for (int cy = 0; cy < g.dims.y(); ++cy) {
       for (int cx = 0; cx < g.dims.x(); ++cx) {
+        int lowest = -1, highest = -1;
+        for (int cz = 0; cz < g.dims.z(); ++cz)
+          if (o.at(cx, cy, cz)) {
+            if (lowest < 0) lowest = cz;
+            highest = cz;
+          }
+        // (A ceiling within a cell of the room's height is the room's: its views stay as they
+        // were; a floor cell's centre lies at 0 in a room.)
+        double floor_z = 0.0, ceiling_z = r.height;
+        if (lowest >= 0 && lowest < za0)
+          floor_z = std::max(floor_z, g.center(Vec3i(cx, cy, lowest)).z());
+        if (highest > za1) ceiling_z = std::min(ceiling_z, g.center(Vec3i(cx, cy, highest)).z());
+        if (ceiling_z >= r.height - g.resolution) ceiling_z = r.height;
+        // A column's own floor is measured from the top of its lowest cell: its surface may lie
+        // anywhere in that cell and cross into the next one.
+        const double floor_top = floor_z > 0.0 ? floor_z + 0.5 * g.resolution : 0.0;
+        const int zf = g.cellOf(Vec3(0, 0, floor_top + floor_cut)).z();
+        const int zc = g.cellOf(Vec3(0, 0, ceiling_z - ceiling_cut)).z();
         bool floor = false, obstacle = false, altitude = false, source = false;
-        for (int cz = 0; cz < g.dims.z(); ++cz) {
+        for (int cz = lowest; cz >= 0 && cz <= highest; ++cz) {
           if (!o.at(cx, cy, cz)) continue;
           source = source || o.src[static_cast<std::size_t>(g.index(cx, cy, cz))];
           if (cz < zf)

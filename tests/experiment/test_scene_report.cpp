@@ -1,11 +1,13 @@
 // `mmexplore scene` on generated meshes with known answers: a y-up centimetre room with its
 // floor off zero, and the same room already z-up in metres.
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/io.hpp"
@@ -211,6 +213,44 @@ TEST(SceneReport, SourceVisibilityFromTheFlightBand) {
   EXPECT_TRUE(noted);
   const nlohmann::json j = nlohmann::json::parse(sceneReportJson(r));
   EXPECT_EQ(j["sources"][1]["visible_fraction"], 0.0);
+}
+
+// The top view classifies each column by its own floor and ceiling: a cave's floor rises and
+// its crown arches, a room's are planes. Two halls side by side: the west one 5 m long with
+// its floor at 0 and its ceiling at 2.8 m, the east one 3 m long with its floor 0.3 m higher
+// and its ceiling 0.5 m lower. Both floors are floor in top.png (before, the east one's floor
+// and ceiling lay between the room's floor and ceiling cuts and were drawn as obstacles).
+TEST(SceneReport, TopViewFollowsEachColumnsFloorAndCeiling) {
+  const fs::path dir = test::tempDir("scene_report_halls", true);
+  MeshBuilder b(0.25);
+  const auto temp = constantTemperature(20.0f);
+  Isometry3 T = Isometry3::Identity();
+  T.translation() = Vec3(2.5, 3.0, 1.4);
+  b.box(T, Vec3(5.0, 6.0, 2.8), temp, 0x3D, true);  // without its +x face
+  T.translation() = Vec3(6.5, 3.0, 1.3);
+  b.box(T, Vec3(3.0, 6.0, 2.0), temp, 0x3E, true);  // z in [0.3, 2.3], without its -x face
+  const std::string mesh = (dir / "halls.ply").string();
+  writeMeshPly(mesh, b.take());
+  ExperimentConfig c = configFor(mesh);
+  c.run.start_position = Vec3(2.5, 3.0, 1.2);
+  analyseScene(c, SceneReportOptions(), (dir / "out").string());
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  ASSERT_TRUE(png_image_begin_read_from_file(&image, (dir / "out" / "top.png").c_str()));
+  image.format = PNG_FORMAT_RGB;
+  std::vector<png_byte> rgb(PNG_IMAGE_SIZE(image));
+  ASSERT_TRUE(png_image_finish_read(&image, nullptr, rgb.data(), 0, nullptr));
+  // The image spans the 8 x 6 m bounds (and at most a cell more): sample the halls' middles,
+  // off the metre grid lines.
+  auto pixel = [&](double x, double y) {
+    const auto px = static_cast<std::size_t>(x / 8.0 * image.width);
+    const auto py = static_cast<std::size_t>((6.0 - y) / 6.0 * image.height);
+    const std::size_t k = 3 * (py * image.width + px);
+    return std::vector<int>{rgb[k], rgb[k + 1], rgb[k + 2]};
+  };
+  const std::vector<int> west = pixel(2.5, 2.5), east = pixel(6.5, 2.5);
+  EXPECT_EQ(west, east);
+  EXPECT_GT(west[0], 200) << "light: floor";  // floor is light grey, obstacles dark
 }
 
 }  // namespace
