@@ -373,6 +373,7 @@ TEST(Occupancy, HitKeepDistanceLeavesOnceHitCellsToBeamsEndingFarBeyond) {
       MapConfig c = smallConfig();
       c.threads = threads;
       c.hit_keep_distance = keep;
+      c.hit_keep_grazing_deg = 0.0;  // every beam (these meet their surface face-on)
       const auto [hit, after] = hitThenEndingBeyond(c, frame, [&](VoxelMap& m, std::int64_t cell) {
         // Returns at x = 1.9, far beyond: they clear it either way.
         const float before = m.logOdds(cell);

@@ -109,13 +109,13 @@ struct MapConfig {
   // part of the cells the surface cuts and ends on the same surface close by, and would drive
   // them firmly free until a view face-on hits them again (the cave's emergency stops,
   // README). Beams through a doorway end far beyond it and still clear it. 0: off.
-  double hit_keep_distance = 0.0;  // m
+  double hit_keep_distance = 0.3;  // m
   // With hit_keep_distance: only beams that meet their surface more than this angle away from
   // its normal leave the cells as they are (the normal estimated from the neighbouring returns
   // of the ToF image, as a real pipeline would); beams meeting it face-on clear as without the
   // rule, so that a cell in front of a wall that range noise once hit is still cleared. 0: every
   // beam.
-  double hit_keep_grazing_deg = 0.0;  // degrees
+  double hit_keep_grazing_deg = 60.0;  // degrees
   // Bound of the map's storage: the block table and the blocks allocated (MapBudgetError at
   // construction when the table alone exceeds it, after the integrate() or markFree() call
   // that allocated past it otherwise).
