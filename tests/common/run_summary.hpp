@@ -11,17 +11,19 @@
 
 namespace mmx::test {
 
-// Runs `config` into `out_dir` (replaced if it exists); the run must complete without a crash.
+// Runs `config` into `out_dir` (replaced if it exists); the run must complete without a crash
+// (a crash is reported with summary.json's message).
 inline nlohmann::json runForSummary(const ExperimentConfig& config, const std::string& out_dir) {
   RunOptions options;
   options.out_dir = out_dir;
   options.force = true;
   options.quiet = true;
   const RunResult r = runExperiment(config, options);
-  EXPECT_TRUE(r.complete);
-  EXPECT_FALSE(r.crashed);
   std::ifstream in(out_dir + "/summary.json");
-  return nlohmann::json::parse(in);
+  nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_FALSE(r.crashed) << j.value("crash", "");
+  EXPECT_TRUE(r.complete);
+  return j;
 }
 
 }  // namespace mmx::test

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/run_summary.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/io.hpp"
@@ -38,10 +39,9 @@ const fs::path& twoRooms() {
 
 struct TwoRoomsRun {
   nlohmann::json summary;
-  double max_x = 0.0;     // farthest the vehicle got along the rooms (m)
-  double room2_t = -1.0;  // first time inside room 2 (x > 8.4), -1 never
-  int global_rows = 0;    // plans.csv rows in mode global
-  bool crashed = false;
+  double max_x = 0.0;          // farthest the vehicle got along the rooms (m)
+  double room2_t = -1.0;       // first time inside room 2 (x > 8.4), -1 never
+  int global_rows = 0;         // plans.csv rows in mode global
   double safety_margin = 0.0;  // the run's feasibility.safety_margin (m)
 };
 
@@ -58,16 +58,11 @@ TwoRoomsRun fly(const std::string& strategy, bool global, double duration) {
   };
   const ExperimentConfig config =
       loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/default.yaml", sets);
-  RunOptions options;
-  options.out_dir = (d / (strategy + (global ? "_global" : "_local"))).string();
-  options.force = true;
-  options.quiet = true;
+  const std::string dir = (d / (strategy + (global ? "_global" : "_local"))).string();
   TwoRoomsRun out;
-  out.crashed = runExperiment(config, options).crashed;
+  out.summary = test::runForSummary(config, dir);  // complete, no crash
   out.safety_margin = config.feasibility.safety_margin;
-  std::ifstream in(options.out_dir + "/summary.json");
-  out.summary = nlohmann::json::parse(in);
-  std::ifstream traj(options.out_dir + "/trajectory.csv");
+  std::ifstream traj(dir + "/trajectory.csv");
   std::string line;
   std::getline(traj, line);  // header: t,x,...
   while (std::getline(traj, line)) {
@@ -78,7 +73,7 @@ TwoRoomsRun fly(const std::string& strategy, bool global, double duration) {
     out.max_x = std::max(out.max_x, std::stod(x));
     if (out.room2_t < 0 && std::stod(x) > 8.4) out.room2_t = std::stod(t);
   }
-  std::ifstream plans(options.out_dir + "/plans.csv");
+  std::ifstream plans(dir + "/plans.csv");
   while (std::getline(plans, line)) out.global_rows += line.find(",global,") != std::string::npos;
   return out;
 }
@@ -90,8 +85,6 @@ class ClosedLoopGlobal : public ::testing::TestWithParam<std::string> {};
 TEST_P(ClosedLoopGlobal, ReachesTheSecondRoomSafely) {
   const TwoRoomsRun r = fly(GetParam(), true, 240.0);
   const nlohmann::json& j = r.summary;
-  EXPECT_FALSE(r.crashed) << j.value("crash", "");
-  EXPECT_TRUE(j["complete"].get<bool>());
   EXPECT_GE(j["min_clearance"].get<double>(), r.safety_margin);  // the true vehicle kept it
   EXPECT_EQ(j["emergency_stops"].get<int>(), 0);                 // no brake without a feasible stop
   EXPECT_GT(r.room2_t, 0.0) << "never entered room 2; got to x = " << r.max_x;
@@ -116,7 +109,6 @@ INSTANTIATE_TEST_SUITE_P(Strategies, ClosedLoopGlobal, ::testing::Values("mi", "
 // local planner alone fails.
 TEST(ClosedLoopGlobalBaseline, TheLocalPlannerAloneStaysOutOfRoom2) {
   const TwoRoomsRun r = fly("cmi_mi", false, kHorizon);
-  EXPECT_FALSE(r.crashed);
   EXPECT_LT(r.room2_t, 0.0) << "the local planner reached room 2 at t = " << r.room2_t;
   EXPECT_EQ(r.summary["global_moves"].get<int>(), 0);
   EXPECT_EQ(r.global_rows, 0);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "common/run_summary.hpp"
 #include "common/temp_dir.hpp"
 #include "mmx/experiment/config.hpp"
 #include "mmx/experiment/runner.hpp"
@@ -53,15 +54,10 @@ TEST_P(PlanOutcomes, RealisedGainsTileTheRunAndPredictionsArePartsOfTheirPlans) 
   const ExperimentConfig config =
       loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/default.yaml",
                  {{"planner.strategy", strategy, ""}, {"run.duration", "30", ""}});
-  RunOptions options;
-  options.out_dir = test::tempDir("plan_outcomes_" + strategy, true).string();
-  options.force = true;
-  options.quiet = true;
-  ASSERT_TRUE(runExperiment(config, options).complete);
-  std::ifstream in(options.out_dir + "/summary.json");
-  const nlohmann::json summary = nlohmann::json::parse(in);
-  const auto plans = readCsv(options.out_dir + "/plans.csv");
-  const auto entropy = readCsv(options.out_dir + "/entropy.csv");
+  const std::string dir = test::tempDir("plan_outcomes_" + strategy, true).string();
+  const nlohmann::json summary = test::runForSummary(config, dir);  // complete, no crash
+  const auto plans = readCsv(dir + "/plans.csv");
+  const auto entropy = readCsv(dir + "/entropy.csv");
   ASSERT_EQ(static_cast<int>(plans.size()), summary["plans"].get<int>());
   ASSERT_GT(plans.size(), 10u);
 

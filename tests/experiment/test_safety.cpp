@@ -98,15 +98,8 @@ TEST_P(ClosedLoopSafety, NoCrashNoEmergencyStopNoPinningMarginKept) {
     FAIL() << e.what();
   }
   if (!fs::exists(config.scene.mesh)) GTEST_SKIP() << config.scene.mesh << " is not here";
-  RunOptions options;
-  options.out_dir = (test::tempDir("safety") / caseName({sc, 0})).string();
-  options.force = true;
-  options.quiet = true;
-  const RunResult r = runExperiment(config, options);
-  std::ifstream in(options.out_dir + "/summary.json");
-  const nlohmann::json j = nlohmann::json::parse(in);
-  EXPECT_FALSE(r.crashed) << j.value("crash", "");
-  EXPECT_TRUE(r.complete);
+  const std::string dir = (test::tempDir("safety") / caseName({sc, 0})).string();
+  const nlohmann::json j = test::runForSummary(config, dir);  // complete, no crash
   // The true vehicle kept the margin the planner plans with (min_clearance: ellipsoid to mesh).
   // The rules guarantee less to blocked cells when a committed motion is flown on
   // (feasibility.keep_margin + tracking_bound); this asks for the planning margin to the mesh.
@@ -121,7 +114,7 @@ TEST_P(ClosedLoopSafety, NoCrashNoEmergencyStopNoPinningMarginKept) {
   EXPECT_LE(j["max_tracking_error"].get<double>(), config.feasibility.tracking_bound)
       << "at t = " << j["max_tracking_error_t"];
   EXPECT_GT(j["final"]["surface_coverage"].get<double>(), sc.min_coverage);  // it explored, too
-  fs::remove_all(options.out_dir);
+  fs::remove_all(dir);
 }
 
 // A traced emergency stop: at 24.8 s of this office flight a return deep in a cell beside the
