@@ -120,6 +120,27 @@ BENCHMARK_CAPTURE(BM_VoxelMap, tof_thermal, true)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The same recording into a map that has integrated it ten times before (construction and
+// those passes not timed): the steady state of a long run, where most cells a beam crosses
+// are free at the clamp (60 % of those crossed in a 600 s office run lie in blocks with
+// every cell there). One thread, CPU time.
+void BM_VoxelMapSteady(benchmark::State& state) {
+  const Recording& rec = recording();
+  MapConfig config = mapConfig(state.range(0) * 1e-3);
+  config.threads = 1;
+  VoxelMap map(config, rec.bounds_min, rec.bounds_max);
+  for (int pass = 0; pass < 10; ++pass)
+    for (const CameraFrame& f : rec.tof) map.integrate(f, nullptr);
+  for (auto _ : state) {
+    for (const CameraFrame& f : rec.tof) map.integrate(f, nullptr);
+    benchmark::DoNotOptimize(map.spatialEntropy());
+  }
+  state.counters["beams_per_s"] =
+      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_VoxelMapSteady)->Arg(100)->Unit(benchmark::kMillisecond);
+
 // The dense-grid reference: the map's ToF integration (hits, then misses once per cell and
 // frame, a cell at the lower clamp skipped, class changes listed and sorted, entropy summed in
 // the map's quanta) over flat arrays indexed by the traversal's flat index, the way the map
