@@ -369,7 +369,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   local.geometry =
       GridGeometry(mg.origin + c_lo.cast<double>() * res, res, c_hi - c_lo + Vec3i::Ones());
   local.blocked.assign(static_cast<size_t>(local.geometry.numCells()), kCellClear);
-  FeasibilityChecker::fill(map, local, fc.hit_cells_block);
+  FeasibilityChecker::fill(map, local);
   const ClearanceMasks masks = FeasibilityChecker::masks(local, axes);
   const GridGeometry& g = local.geometry;
   // Global moves keep to view_z_min and above (down to the start's altitude if it is lower):

@@ -457,40 +457,6 @@ TEST(Feasibility, ACommittedMotionIsKeptWhileItKeepsKeepMarginToBlockedCells) {
   EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kPlan));
 }
 
-// FeasibilityConfig::hit_cells_block: free cells that have held a return block new plans as
-// a blocked cell would, and only new plans: a committed motion's re-check keeps the map's rule.
-TEST(Feasibility, CellsThatHeldAReturnBlockNewPlansOnlyWhenAsked) {
-  const Vec3 origin(-2.0, -3.0, -1.5);
-  const Vec3i dims(60, 60, 60);
-  TestMap hit_wall(origin, 0.1, dims, 1), blocked_wall(origin, 0.1, dims, 1);
-  hit_wall.hit.assign(hit_wall.state.size(), 0);
-  for (int z = 0; z < dims.z(); ++z)
-    for (int y = 0; y < dims.y(); ++y) {
-      const auto i = static_cast<size_t>(hit_wall.g.index(32, y, z));  // x in [1.2, 1.3)
-      hit_wall.hit[i] = 1;
-      blocked_wall.state[i] = 3;
-    }
-  FeasibilityConfig cfg;
-  cfg.z_min = -10.0;
-  cfg.z_max = 10.0;
-  const CandidateSet set = lattice(2).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
-  const FeasibilityResult plain = FeasibilityChecker(cfg, kAxes).check(hit_wall, set);
-  EXPECT_EQ(plain.num_feasible, static_cast<int>(set.candidates.size()));
-  cfg.hit_cells_block = true;
-  const FeasibilityChecker checker(cfg, kAxes);
-  const FeasibilityResult asked = checker.check(hit_wall, set);
-  const FeasibilityResult wall = checker.check(blocked_wall, set);
-  EXPECT_EQ(asked.candidate_ok, wall.candidate_ok);
-  EXPECT_GT(asked.num_feasible, 0);
-  EXPECT_LT(asked.num_feasible, static_cast<int>(set.candidates.size()) - 1);
-  // A committed path through the hit cells is still clear to fly on (with either margin).
-  std::vector<Vec3> path;
-  for (int k = 0; k <= 30; ++k) path.push_back(Vec3(0.05 * k, 0.0, 1.5));
-  EXPECT_TRUE(checker.pathClear(hit_wall, path, false, Margin::kPlan));
-  EXPECT_TRUE(checker.pathClear(hit_wall, path, false, Margin::kKeep));
-  EXPECT_FALSE(checker.pathClear(blocked_wall, path, false, Margin::kKeep));
-}
-
 TEST(Feasibility, SamplesAreDenseEnough) {
   const Lattice& l = lattice(2);
   const CandidateSet set = l.expand(startAt(Vec3(1, 2, 1.5), -0.4));

@@ -330,11 +330,6 @@ class VoxelMap {
     const CellBlock* b = blocks_.cell(c, o);
     return clearForFlightAt(b, o);
   }
-  /// everHit() of the cell at coordinates c (inside the grid).
-  bool everHit(const Vec3i& c) const {
-    int o;
-    return blocks_.cell(c, o)->flags[o] & kHit;
-  }
   bool free(std::int64_t i) const {
     int o;
     const CellBlock* b = blocks_.cell(i, o);

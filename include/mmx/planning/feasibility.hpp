@@ -66,11 +66,6 @@ struct FeasibilityConfig {
   // path that turns blocked in the outer shell of the planning margin (a return deep in a
   // rock cell the vehicle passes, README "Safe flight") leaves the vehicle a checked motion.
   double keep_margin = 0.0;  // m
-  // New plans (lattice candidates, global paths) treat a cell that has held a return as
-  // blocked even when it is clear for flight: such cells lie at surfaces, partly filled, and
-  // a later return can block them again beside a motion already flown (the emergency stops
-  // traced in session 20). Re-checks of committed motions keep the map's own rule.
-  bool hit_cells_block = false;
 
   template <class V>
   void visit(V& v) {
@@ -88,9 +83,6 @@ struct FeasibilityConfig {
             "blocked cells to be flown on when no new plan is feasible (m, at most "
             "safety_margin); new plans keep safety_margin, tracking_bound applies to both",
             Range::nonNegative());
-    v.field("hit_cells_block", hit_cells_block,
-            "new plans (lattice candidates, global paths) treat a cell that has held a return as "
-            "blocked even when it is clear for flight; re-checks of committed motions do not");
     v.check(z_max > z_min, "z_max", "must be greater than z_min");
     v.check(keep_margin <= safety_margin, "keep_margin", "must not exceed safety_margin");
   }
@@ -153,7 +145,7 @@ class FeasibilityChecker {
   template <class Map>
   FeasibilityResult check(const Map& map, const CandidateSet& set) const {
     LocalBlockedGrid local = localBox(map.geometry(), set.origin, set.samples, set.stop_samples);
-    fill(map, local, config_.hit_cells_block);
+    fill(map, local);
     return checkBlocked(local, set);
   }
 
@@ -176,10 +168,9 @@ class FeasibilityChecker {
                             const std::vector<Vec3>& more_samples) const;
 
   /// Copies the map's states into `local`: clear only when clear for flight (known free,
-  /// never a surface) and, with hit_blocks, never hit (FeasibilityConfig::hit_cells_block;
-  /// the map type then also needs bool everHit(const Vec3i&) const).
+  /// never hit).
   template <class Map>
-  static void fill(const Map& map, LocalBlockedGrid& local, bool hit_blocks = false) {
+  static void fill(const Map& map, LocalBlockedGrid& local) {
     const GridGeometry& mg = map.geometry();
     const Vec3i& d = local.geometry.dims;
     // Planes in parallel (each cell written once, from the map only): a global search fills
@@ -191,9 +182,9 @@ class FeasibilityChecker {
           const Vec3i c = local.map_offset + Vec3i(x, y, z);
           std::uint8_t state = kCellBlocked;
           if (mg.inside(c))
-            state = map.occupied(c)                                            ? kCellOccupied
-                    : map.clearForFlight(c) && !(hit_blocks && map.everHit(c)) ? kCellClear
-                                                                               : kCellBlocked;
+            state = map.occupied(c)         ? kCellOccupied
+                    : map.clearForFlight(c) ? kCellClear
+                                            : kCellBlocked;
           local.blocked[static_cast<size_t>(local.geometry.index(x, y, z))] = state;
         }
   }
