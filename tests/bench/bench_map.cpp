@@ -78,6 +78,13 @@ MapConfig mapConfig(double resolution) {
   return c;
 }
 
+// The beams_per_s counter of every benchmark here: beams_per_iteration a rate, of CPU time or,
+// with UseRealTime(), of wall time.
+void countBeams(benchmark::State& state, double beams_per_iteration) {
+  state.counters["beams_per_s"] = benchmark::Counter(
+      beams_per_iteration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 // VoxelMap: each iteration integrates the whole recording into a fresh map (construction
 // not timed). range(0) = resolution in mm, range(1) = MapConfig::threads.
 void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
@@ -98,9 +105,7 @@ void BM_VoxelMap(benchmark::State& state, bool with_thermal) {
     // general-purpose register ("+m,r") and hand back garbage.
     benchmark::DoNotOptimize(static_cast<const double&>(entropy));
   }
-  state.counters["beams_per_s"] =
-      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate);
+  countBeams(state, static_cast<double>(rec.beams));
   state.counters["spatial_entropy_bits"] = entropy;
   // The map's storage after the recording (block table and allocated blocks) and what the
   // dense grid of the first version held for the same grid.
@@ -135,9 +140,7 @@ void BM_VoxelMapSteady(benchmark::State& state) {
     for (const CameraFrame& f : rec.tof) map.integrate(f, nullptr);
     benchmark::DoNotOptimize(map.spatialEntropy());
   }
-  state.counters["beams_per_s"] =
-      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate);
+  countBeams(state, static_cast<double>(rec.beams));
 }
 BENCHMARK(BM_VoxelMapSteady)->Arg(100)->Unit(benchmark::kMillisecond);
 
@@ -258,9 +261,7 @@ void BM_DenseReference(benchmark::State& state) {
     entropy = dense.spatialEntropy();
     benchmark::DoNotOptimize(static_cast<const double&>(entropy));
   }
-  state.counters["beams_per_s"] =
-      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate);
+  countBeams(state, static_cast<double>(rec.beams));
   state.counters["spatial_entropy_bits"] = entropy;
 }
 BENCHMARK(BM_DenseReference)->Arg(100)->Unit(benchmark::kMillisecond);
@@ -309,11 +310,12 @@ void BM_Traverse(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(index_sum);
   }
-  const double beams = static_cast<double>(ends.size()) * static_cast<double>(state.iterations());
-  state.counters["beams_per_s"] = benchmark::Counter(beams, benchmark::Counter::kIsRate);
+  countBeams(state, static_cast<double>(ends.size()));
   state.counters["cells_per_s"] =
       benchmark::Counter(static_cast<double>(cells), benchmark::Counter::kIsRate);
-  state.counters["cells_per_beam"] = static_cast<double>(cells) / beams;
+  state.counters["cells_per_beam"] =
+      static_cast<double>(cells) /
+      (static_cast<double>(ends.size()) * static_cast<double>(state.iterations()));
 }
 BENCHMARK(BM_Traverse)->Arg(100)->Unit(benchmark::kMillisecond);
 
@@ -342,8 +344,7 @@ void BM_TraverseBlocks(benchmark::State& state) {
     }
     benchmark::DoNotOptimize(sum);
   }
-  const double beams = static_cast<double>(ends.size()) * static_cast<double>(state.iterations());
-  state.counters["beams_per_s"] = benchmark::Counter(beams, benchmark::Counter::kIsRate);
+  countBeams(state, static_cast<double>(ends.size()));
 }
 BENCHMARK(BM_TraverseBlocks)->Arg(100)->Unit(benchmark::kMillisecond);
 
@@ -468,9 +469,7 @@ void BM_OctoMap(benchmark::State& state) {
     leaves = tree.getNumLeafNodes();
     benchmark::DoNotOptimize(leaves);
   }
-  state.counters["beams_per_s"] =
-      benchmark::Counter(static_cast<double>(rec.beams) * static_cast<double>(state.iterations()),
-                         benchmark::Counter::kIsRate);
+  countBeams(state, static_cast<double>(rec.beams));
   state.counters["leaves"] = static_cast<double>(leaves);
 }
 BENCHMARK(BM_OctoMap)->ArgsProduct({{100}, {0, 1}})->Unit(benchmark::kMillisecond);
