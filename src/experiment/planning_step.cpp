@@ -160,7 +160,20 @@ bool ExplorationPlanner::handbackPossible(const FlatState& start) const {
 PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& start,
                                           PilotState& pilot, const Planner& scorer) const {
   const CandidateSet set = lattice_.expand(start);
-  const FeasibilityResult feasible = checker_.check(map, set);
+  // FeasibilityConfig::hit_keep: the root edges that (or whose stops) move blind.
+  std::vector<std::uint8_t> blind_roots;
+  if (checker_.config().hit_keep) {
+    const SeenDirection seen = [this](const Vec3& d) {
+      return planner_.viewGain().inView(Isometry3::Identity(), d, false);
+    };
+    blind_roots.assign(set.edges.size(), 0);
+    for (std::size_t e = 0; e < set.edges.size(); ++e) {
+      const LatticeEdge& edge = set.edges[e];
+      blind_roots[e] = edge.parent < 0 && (movesBlind(edge.piece, kHitKeepBlindSpeed, seen) ||
+                                           movesBlind(edge.stop, kHitKeepBlindSpeed, seen));
+    }
+  }
+  const FeasibilityResult feasible = checker_.check(map, set, blind_roots);
   const PlanResult r = scorer.plan(map, set, feasible.candidate_ok);
   PlanOutcome out;
   out.candidates = static_cast<int>(set.candidates.size());

@@ -225,17 +225,28 @@ double FeasibilityChecker::depthMasked(const LocalBlockedGrid& local, const Clea
   return depthNear(local, p, axes);
 }
 
-FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local,
-                                                   const CandidateSet& set) const {
+FeasibilityResult FeasibilityChecker::checkBlocked(
+    const LocalBlockedGrid& local, const CandidateSet& set, const LocalBlockedGrid& hits,
+    const std::vector<std::uint8_t>& blind_roots) const {
   const ClearanceMasks m = masks(local, axes_);
-  auto depthAt = [&](const Vec3& p, bool in_contact, std::int64_t& n_exact) -> double {
-    return depthMasked(local, m, p, axes_, in_contact, n_exact);
+  // hits empty: no mask, hm.any_blocked false and its depth 1 everywhere.
+  const ClearanceMasks hm = hits.blocked.empty() ? ClearanceMasks() : masks(hits, keep_axes_);
+  // With the hit_keep rule the contact depth is the smaller of the two ellipsoids' (each 1
+  // when clear).
+  auto depthAt = [&](const Vec3& p, bool in_contact, bool keep_hits,
+                     std::int64_t& n_exact) -> double {
+    const double d = depthMasked(local, m, p, axes_, in_contact, n_exact);
+    if (!keep_hits || !hm.any_blocked || d <= 0.0) return d;
+    return std::min(d, depthMasked(hits, hm, p, keep_axes_, in_contact, n_exact));
   };
 
   const double z_lo = std::min(config_.z_min, set.origin.z());
   const double z_hi = std::max(config_.z_max, set.origin.z());
   FeasibilityResult r;
   r.start_depth = depthNear(local, set.origin, axes_);
+  const double start_depth_hits =
+      hm.any_blocked ? std::min(r.start_depth, depthNear(hits, set.origin, keep_axes_))
+                     : r.start_depth;
   // At rest, staying in the occupied volume (yaw in place, hover) needs only the true
   // ellipsoid plus the tracking bound clear of occupied cells.
   const bool rest_ok =
@@ -258,9 +269,15 @@ FeasibilityResult FeasibilityChecker::checkBlocked(const LocalBlockedGrid& local
       if (edge.parent >= 0 && !r.edge_ok[static_cast<size_t>(edge.parent)]) continue;
       const Vec3* s = set.samples.data() + edge.sample_begin;
       const int n = edge.sample_end - edge.sample_begin;
-      double cur = edge.parent >= 0 ? depth_end[static_cast<size_t>(edge.parent)] : r.start_depth;
+      const bool keep_hits =
+          edge.parent < 0 && !blind_roots.empty() && blind_roots[static_cast<size_t>(e)];
+      double cur = edge.parent >= 0 ? depth_end[static_cast<size_t>(edge.parent)]
+                   : keep_hits      ? start_depth_hits
+                                    : r.start_depth;
       std::int64_t& n_exact = exact_count[static_cast<size_t>(e)];
-      auto at = [&](const Vec3& p, bool in_contact) { return depthAt(p, in_contact, n_exact); };
+      auto at = [&](const Vec3& p, bool in_contact) {
+        return depthAt(p, in_contact, keep_hits, n_exact);
+      };
       bool ok;
       const bool stays = std::all_of(
           s, s + n, [&](const Vec3& p) { return (p - set.origin).squaredNorm() < 1e-12; });
@@ -311,6 +328,28 @@ bool FeasibilityChecker::pathClearLocal(const LocalBlockedGrid& local,
   return walkSamples(samples.data(), static_cast<int>(samples.size()), z_lo, z_hi, cur,
                      [&](const Vec3& p, bool) { return depthNear(local, p, axes); }) &&
          cur >= 1.0;
+}
+
+bool FeasibilityChecker::blindClearLocal(const LocalBlockedGrid& hits,
+                                         const std::vector<Vec3>& samples,
+                                         const std::vector<std::uint8_t>& blind) const {
+  if (samples.empty()) return true;
+  double cur = blind[0] ? depthNear(hits, samples.front(), keep_axes_) : 1.0;
+  for (size_t k = 0; k < samples.size(); ++k) {
+    if (!blind[k]) {
+      cur = 1.0;
+      continue;
+    }
+    const double d = depthNear(hits, samples[k], keep_axes_);
+    if (d >= 1.0) {
+      cur = 1.0;
+    } else if (cur < 1.0 && d >= cur - 1e-12) {
+      cur = d;
+    } else {
+      return false;
+    }
+  }
+  return true;
 }
 
 bool FeasibilityChecker::escapeClearLocal(const LocalBlockedGrid& local,

@@ -371,6 +371,10 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   local.blocked.assign(static_cast<size_t>(local.geometry.numCells()), kCellClear);
   FeasibilityChecker::fill(map, local);
   const ClearanceMasks masks = FeasibilityChecker::masks(local, axes);
+  // FeasibilityConfig::hit_keep: the cells that have held a return, for the blind samples of
+  // the trajectories (step 6).
+  const LocalBlockedGrid hits =
+      fc.hit_keep ? FeasibilityChecker::hitCells(map, local) : LocalBlockedGrid();
   const GridGeometry& g = local.geometry;
   // Global moves keep to view_z_min and above (down to the start's altitude if it is lower):
   // low flight among furniture is the local planner's, which looks where it goes.
@@ -554,6 +558,10 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   auto seen = [&](const Vec3& p, double heading, const Vec3& u) {
     return planner_.viewGain().inView(poseFromXyzYaw(p, heading), p + u, false);
   };
+  // The same for a direction of the body frame (FeasibilityConfig::hit_keep).
+  const SeenDirection tofSees = [&](const Vec3& d) {
+    return planner_.viewGain().inView(Isometry3::Identity(), d, false);
+  };
 
   // 5. Score: three views per viewpoint by the strategy's own terms, per second of travel.
   CandidateViews cv;
@@ -660,6 +668,11 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       const std::vector<Vec3> samples =
           pathSamples(whole, 0.0, lattice_.sample_spacing, lattice_.limits.max_speed);
       if (!checker_.pathClearLocal(local, samples, at_rest)) continue;
+      if (fc.hit_keep && !checker_.blindClearLocal(
+                             hits, samples,
+                             blindSamples(whole, 0.0, lattice_.sample_spacing,
+                                          lattice_.limits.max_speed, kHitKeepBlindSpeed, tofSees)))
+        continue;
       t = whole;
       clear = true;
     }

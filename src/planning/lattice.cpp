@@ -63,22 +63,6 @@ Lattice::StateKey Lattice::keyOf(const Vec3& p, double yaw, int speed) {
   return k;
 }
 
-namespace {
-// True if the piece (body frame of its start) anywhere moves faster than `speed` in a
-// direction `seen` rejects (64 samples; the direction turned into the body frame at its yaw).
-bool movesBlind(const PolyPiece& piece, double speed,
-                const std::function<bool(const Vec3&)>& seen) {
-  constexpr int kSamples = 64;
-  for (int k = 0; k <= kSamples; ++k) {
-    const FlatState s = piece.sample(piece.duration * k / kSamples);
-    const double v = s.v.norm();
-    if (v <= speed) continue;
-    if (!seen(rotationFromRpy(0, 0, s.yaw).transpose() * s.v / v)) return true;
-  }
-  return false;
-}
-}  // namespace
-
 Lattice::Lattice(const LatticeConfig& config, const std::function<bool(const Vec3&)>& seen)
     : config_(config) {
   const auto& speeds = config_.speed_values;

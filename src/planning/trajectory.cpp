@@ -66,4 +66,31 @@ FlatState Trajectory::sample(double t) const {
   return pieces_[i].sample(t - start_times_[i]);
 }
 
+namespace {
+bool blindAt(const FlatState& s, double speed, const SeenDirection& seen) {
+  const double v = s.v.norm();
+  return v > speed && !seen(rotationFromRpy(0, 0, s.yaw).transpose() * s.v / v);
+}
+}  // namespace
+
+bool movesBlind(const PolyPiece& piece, double speed, const SeenDirection& seen) {
+  constexpr int kSamples = 64;
+  for (int k = 0; k <= kSamples; ++k)
+    if (blindAt(piece.sample(piece.duration * k / kSamples), speed, seen)) return true;
+  return false;
+}
+
+std::vector<std::uint8_t> blindSamples(const Trajectory& path, double from, double spacing,
+                                       double max_speed, double speed, const SeenDirection& seen) {
+  // The times of pathSamples (escape.cpp), sample for sample.
+  const double dt = spacing / std::max(max_speed, 1e-6);
+  const double end = path.duration();
+  std::vector<std::uint8_t> blind;
+  for (double t = std::min(from, end);; t += dt) {
+    blind.push_back(blindAt(path.sample(std::min(t, end)), speed, seen));
+    if (t >= end) break;
+  }
+  return blind;
+}
+
 }  // namespace mmx

@@ -25,6 +25,7 @@ struct OfficeMap {
   bool clearForFlight(std::int64_t i) const { return free(i); }
   bool occupied(std::int64_t i) const { return state[static_cast<size_t>(i)] == 2; }
   bool clearForFlight(const Vec3i& c) const { return clearForFlight(g.index(c)); }
+  bool everHit(const Vec3i&) const { return false; }
   bool occupied(const Vec3i& c) const { return occupied(g.index(c)); }
 };
 

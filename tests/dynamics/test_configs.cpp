@@ -26,7 +26,7 @@ TEST(Configs, DefaultsAreValidAndKeysUnique) {
   expectValidDefaults<QuadrotorConfig>(15);
   expectValidDefaults<ControllerConfig>(6);
   expectValidDefaults<LatticeConfig>(10 + 4 + 4);  // own keys + limits + energy
-  expectValidDefaults<FeasibilityConfig>(5);
+  expectValidDefaults<FeasibilityConfig>(6);
 }
 
 TEST(Configs, BadValuesAreCaught) {

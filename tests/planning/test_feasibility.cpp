@@ -10,6 +10,7 @@
 
 #include "mmx/common/random.hpp"
 #include "mmx/map/voxel_map.hpp"
+#include "mmx/planning/escape.hpp"
 #include "mmx/planning/feasibility.hpp"
 
 namespace mmx {
@@ -455,6 +456,111 @@ TEST(Feasibility, ACommittedMotionIsKeptWhileItKeepsKeepMarginToBlockedCells) {
   map.state[static_cast<size_t>(map.g.index(35, 30, 15))] = 2;  // on the path, occupied
   EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kKeep));
   EXPECT_FALSE(no_keep.pathClear(map, path, false, Margin::kPlan));
+}
+
+// FeasibilityConfig::hit_keep: free cells that have held a return keep the keep ellipsoid
+// out of the blind root edges (and their stops) of new plans, as blocked cells at
+// keep_margin would, and so each such committed motion stays flyable (Margin::kKeep) when
+// they turn blocked; without the rule some do not. Root edges not marked blind, and every
+// deeper edge, keep the map's rule.
+TEST(Feasibility, CellsThatHeldAReturnKeepTheKeepEllipsoidOutOfBlindMotions) {
+  const Vec3 origin(-2.0, -3.0, -1.5);
+  const Vec3i dims(60, 60, 60);
+  TestMap hit_wall(origin, 0.1, dims, 1), blocked_wall(origin, 0.1, dims, 1);
+  hit_wall.hit.assign(hit_wall.state.size(), 0);
+  for (int z = 0; z < dims.z(); ++z)
+    for (int y = 0; y < dims.y(); ++y) {
+      const auto i = static_cast<size_t>(hit_wall.g.index(26, y, z));  // x in [0.6, 0.7)
+      hit_wall.hit[i] = 1;
+      blocked_wall.state[i] = 3;
+    }
+  FeasibilityConfig cfg;
+  cfg.z_min = -10.0;
+  cfg.z_max = 10.0;
+  const CandidateSet set = lattice(2).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
+  const size_t n_edges = set.edges.size();
+  std::vector<std::uint8_t> all_blind(n_edges, 0), none_blind(n_edges, 0);
+  for (size_t e = 0; e < n_edges; ++e) all_blind[e] = set.edges[e].parent < 0;
+  const FeasibilityChecker plain(cfg, kAxes);
+  const FeasibilityResult off = plain.check(hit_wall, set, all_blind);
+  EXPECT_EQ(off.num_feasible, static_cast<int>(set.candidates.size()));
+  FeasibilityConfig keep_only = cfg;
+  keep_only.safety_margin = keep_only.keep_margin;
+  const FeasibilityResult at_keep = FeasibilityChecker(keep_only, kAxes).check(blocked_wall, set);
+  cfg.hit_keep = true;
+  const FeasibilityChecker checker(cfg, kAxes);
+  const FeasibilityResult on = checker.check(hit_wall, set, all_blind);
+  EXPECT_EQ(checker.check(hit_wall, set, none_blind).candidate_ok, off.candidate_ok);
+  EXPECT_EQ(checker.check(hit_wall, set).candidate_ok, off.candidate_ok);
+  auto rootOf = [&](size_t c) {
+    int root = set.candidates[c].end_edge;
+    while (set.edges[static_cast<size_t>(root)].parent >= 0)
+      root = set.edges[static_cast<size_t>(root)].parent;
+    return static_cast<size_t>(root);
+  };
+  // The committed motion (a root edge and its stop) of a candidate, re-checked once the
+  // wall's cells are blocked.
+  auto committed = [&](size_t e) {
+    const LatticeEdge& edge = set.edges[e];
+    std::vector<Vec3> path(set.samples.begin() + edge.sample_begin,
+                           set.samples.begin() + edge.sample_end);
+    path.insert(path.end(), set.stop_samples.begin() + edge.stop_begin,
+                set.stop_samples.begin() + edge.stop_end);
+    return path;
+  };
+  int lost_off = 0, lost_on = 0;
+  for (size_t c = 0; c < set.candidates.size(); ++c) {
+    const size_t root = rootOf(c);
+    EXPECT_EQ(on.candidate_ok[c], at_keep.edge_ok[root] && at_keep.stop_ok[root]) << c;
+    const bool kept = checker.pathClear(blocked_wall, committed(root), false, Margin::kKeep);
+    lost_off += off.candidate_ok[c] && !kept;
+    lost_on += on.candidate_ok[c] && !kept;
+  }
+  EXPECT_LT(on.num_feasible, off.num_feasible);
+  EXPECT_GT(on.num_feasible, 0);
+  EXPECT_GT(lost_off, 0);
+  EXPECT_EQ(lost_on, 0);
+
+  // A path towards the wall, ending 0.30 m from it (within the keep ellipsoid): refused where
+  // it moves blind, flown where it does not; backing out from there is allowed.
+  std::vector<Vec3> toward, away;
+  for (int k = 0; k <= 20; ++k) toward.push_back(Vec3(-0.7 + 0.05 * k, 0.0, 1.5));
+  away.assign(toward.rbegin(), toward.rend());
+  LocalBlockedGrid local = checker.localBox(hit_wall.geometry(), toward.front(), toward, {});
+  FeasibilityChecker::fill(hit_wall, local);
+  const LocalBlockedGrid hits = FeasibilityChecker::hitCells(hit_wall, local);
+  const std::vector<std::uint8_t> blind(toward.size(), 1), seen(toward.size(), 0);
+  EXPECT_FALSE(checker.blindClearLocal(hits, toward, blind));
+  EXPECT_TRUE(checker.blindClearLocal(hits, toward, seen));
+  EXPECT_TRUE(checker.blindClearLocal(hits, away, blind));
+  // Re-checks of committed motions keep the map's rule: the hit cells do not block them.
+  EXPECT_TRUE(checker.pathClear(hit_wall, toward, false, Margin::kKeep));
+}
+
+// Blind motion (FeasibilityConfig::hit_keep): a piece is blind where it moves faster than
+// the threshold in a body direction the camera does not see; blindSamples marks the samples
+// of pathSamples, one for one.
+TEST(Feasibility, BlindMotionIsWhereTheCameraDoesNotLook) {
+  const SeenDirection ahead = [](const Vec3& d) { return d.x() > 0.8; };
+  MotionLimits limits;
+  // Forward along x, then sideways along y, at yaw 0, from rest to rest.
+  const Trajectory path = restToRestPath(
+      {Vec3(0.0, 0.0, 1.0), Vec3(1.0, 0.0, 1.0), Vec3(1.0, 1.0, 1.0)}, 0.0, limits, 0.5);
+  ASSERT_GE(path.pieces().size(), 2u);
+  EXPECT_FALSE(movesBlind(path.pieces()[0], 0.05, ahead));
+  EXPECT_TRUE(movesBlind(path.pieces()[1], 0.05, ahead));
+  EXPECT_FALSE(movesBlind(path.pieces()[1], 10.0, ahead));  // never that fast
+  const std::vector<Vec3> samples = pathSamples(path, 0.0, 0.05, 1.0);
+  const std::vector<std::uint8_t> blind = blindSamples(path, 0.0, 0.05, 1.0, 0.05, ahead);
+  ASSERT_EQ(blind.size(), samples.size());
+  int n_blind = 0;
+  for (size_t k = 0; k < samples.size(); ++k) {
+    n_blind += blind[k];
+    // Only the sideways leg, away from its ends at rest.
+    if (blind[k]) EXPECT_TRUE(samples[k].y() > 1e-3 && samples[k].y() < 1.0 - 1e-3) << k;
+    if (samples[k].x() < 1.0 - 1e-3) EXPECT_FALSE(blind[k]) << k;
+  }
+  EXPECT_GT(n_blind, 5);
 }
 
 TEST(Feasibility, SamplesAreDenseEnough) {

@@ -357,6 +357,10 @@ class VoxelMap {
     int o;
     return blocks_.cell(i, o)->flags[o] & kHit;
   }
+  bool everHit(const Vec3i& c) const {
+    int o;
+    return blocks_.cell(c, o)->flags[o] & kHit;
+  }
   /// The cell was hit again while occupied (flag kSurface): never clear for flight.
   bool surface(std::int64_t i) const {
     int o;

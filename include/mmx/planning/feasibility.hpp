@@ -46,6 +46,7 @@
 //
 // Thread-safety: a FeasibilityChecker keeps no state between calls; its const methods may
 // run concurrently with each other and with const use of the map.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -66,6 +67,14 @@ struct FeasibilityConfig {
   // path that turns blocked in the outer shell of the planning margin (a return deep in a
   // rock cell the vehicle passes, README "Safe flight") leaves the vehicle a checked motion.
   double keep_margin = 0.0;  // m
+  // New motions that move where the ToF camera does not look (a lattice candidate's first
+  // edge or its stop, the blind samples of a global move) keep the keep ellipsoid (true +
+  // keep_margin + tracking_bound) clear of cells that are clear for flight but have held a
+  // return: such a cell lies at a surface, partly filled, and a later return can block it
+  // again beside a motion just planned past it sideways, climbing or lifting off (the
+  // emergency stops traced in session 20); the motion then still keeps keep_margin to it and
+  // is flown on. For every motion (not only blind ones) it shut the building's doors.
+  bool hit_keep = false;
 
   template <class V>
   void visit(V& v) {
@@ -83,6 +92,11 @@ struct FeasibilityConfig {
             "blocked cells to be flown on when no new plan is feasible (m, at most "
             "safety_margin); new plans keep safety_margin, tracking_bound applies to both",
             Range::nonNegative());
+    v.field("hit_keep", hit_keep,
+            "new motions that move where the ToF camera does not look (a candidate's first edge "
+            "or its stop, a global move's blind samples) keep the vehicle's keep ellipsoid "
+            "(keep_margin) clear of cells clear for flight that have held a return, so that "
+            "they stay flyable if such a cell is hit again");
     v.check(z_max > z_min, "z_max", "must be greater than z_min");
     v.check(keep_margin <= safety_margin, "keep_margin", "must not exceed safety_margin");
   }
@@ -91,6 +105,10 @@ struct FeasibilityConfig {
 /// Which margin a path is checked with: safety_margin (a new plan) or keep_margin (a motion
 /// already committed to, flown on when nothing new is feasible).
 enum class Margin { kPlan, kKeep };
+
+/// FeasibilityConfig::hit_keep: a motion slower than this (m/s) counts as seen wherever it
+/// goes (a hover's drift, a turn in place).
+constexpr double kHitKeepBlindSpeed = 0.05;
 
 /// Outcome of one planning step's check.
 struct FeasibilityResult {
@@ -142,11 +160,17 @@ class FeasibilityChecker {
   ///   bool occupied(std::int64_t) const; and both of them of a cell's coordinates (const
   ///   Vec3i&), which fill() uses.
   /// (VoxelMap).
+  /// With hit_keep, `blind_roots` (per edge of `set`, 1: a root edge that or whose stop
+  /// moves where the ToF camera does not look) selects the edges the rule applies to.
   template <class Map>
-  FeasibilityResult check(const Map& map, const CandidateSet& set) const {
+  FeasibilityResult check(const Map& map, const CandidateSet& set,
+                          const std::vector<std::uint8_t>& blind_roots = {}) const {
     LocalBlockedGrid local = localBox(map.geometry(), set.origin, set.samples, set.stop_samples);
     fill(map, local);
-    return checkBlocked(local, set);
+    const bool any_blind =
+        std::find(blind_roots.begin(), blind_roots.end(), 1) != blind_roots.end();
+    if (!config_.hit_keep || !any_blind) return checkBlocked(local, set);
+    return checkBlocked(local, set, hitCells(map, local), blind_roots);
   }
 
   /// Whether the rest of a committed trajectory (its samples from now on, `samples[0]` the
@@ -189,6 +213,27 @@ class FeasibilityChecker {
         }
   }
 
+  /// The cells of a filled `local` that are clear there but have held a return
+  /// (FeasibilityConfig::hit_keep) as kCellBlocked, all others kCellClear; the map type also
+  /// needs bool everHit(const Vec3i&) const.
+  template <class Map>
+  static LocalBlockedGrid hitCells(const Map& map, const LocalBlockedGrid& local) {
+    LocalBlockedGrid hits;
+    hits.geometry = local.geometry;
+    hits.map_offset = local.map_offset;
+    hits.blocked.assign(local.blocked.size(), kCellClear);
+    const Vec3i& d = local.geometry.dims;
+#pragma omp parallel for schedule(static) if (local.geometry.numCells() >= 65536)
+    for (int z = 0; z < d.z(); ++z)
+      for (int y = 0; y < d.y(); ++y)
+        for (int x = 0; x < d.x(); ++x) {
+          const size_t i = static_cast<size_t>(local.geometry.index(x, y, z));
+          if (local.blocked[i] == kCellClear && map.everHit(local.map_offset + Vec3i(x, y, z)))
+            hits.blocked[i] = kCellBlocked;
+        }
+    return hits;
+  }
+
   /// Contact depth at p: min over cells of state >= min_state within reach of the
   /// ellipsoid `axes` around p of sum_i (gap_i / a_i)^2, capped at 1 (1 = clear).
   static double depthNear(const LocalBlockedGrid& local, const Vec3& p, const Vec3& axes,
@@ -217,8 +262,17 @@ class FeasibilityChecker {
                             const Vec3& p, const Vec3& axes, bool in_contact,
                             std::int64_t& n_exact);
 
-  /// The check proper, on a filled local grid.
-  FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set) const;
+  /// The check proper, on a filled local grid; with `hits` (hitCells of it), the root edges
+  /// `blind_roots` marks and their stops also keep the keep ellipsoid outside its blocked
+  /// cells (FeasibilityConfig::hit_keep).
+  FeasibilityResult checkBlocked(const LocalBlockedGrid& local, const CandidateSet& set,
+                                 const LocalBlockedGrid& hits = LocalBlockedGrid(),
+                                 const std::vector<std::uint8_t>& blind_roots = {}) const;
+  /// The hit_keep rule along a path on `hits` (hitCells): every sample `blind` marks keeps
+  /// the keep ellipsoid clear of its blocked cells, but for a start in contact backing out
+  /// (the depth never decreasing until clear); the other samples count as clear.
+  bool blindClearLocal(const LocalBlockedGrid& hits, const std::vector<Vec3>& samples,
+                       const std::vector<std::uint8_t>& blind) const;
   /// pathClear on a filled local grid.
   bool pathClearLocal(const LocalBlockedGrid& local, const std::vector<Vec3>& samples, bool at_rest,
                       Margin margin = Margin::kPlan) const;

@@ -9,6 +9,8 @@
 // concurrently.
 #include <array>
 #include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "mmx/common/types.hpp"
@@ -74,5 +76,17 @@ class Trajectory {
   std::vector<double> start_times_;
   double total_ = 0.0;
 };
+
+/// `seen(d)`: whether the ToF camera sees the unit direction d of the body frame.
+using SeenDirection = std::function<bool(const Vec3&)>;
+
+/// True if the piece anywhere moves faster than `speed` in a direction `seen` rejects (64
+/// samples; the velocity turned into the body frame at the piece's yaw there).
+bool movesBlind(const PolyPiece& piece, double speed, const SeenDirection& seen);
+
+/// Per sample of pathSamples(path, from, spacing, max_speed) (the same times): 1 where the
+/// path moves faster than `speed` in a direction `seen` rejects.
+std::vector<std::uint8_t> blindSamples(const Trajectory& path, double from, double spacing,
+                                       double max_speed, double speed, const SeenDirection& seen);
 
 }  // namespace mmx
