@@ -477,6 +477,7 @@ TEST(Feasibility, CellsThatHeldAReturnKeepTheKeepEllipsoidOutOfBlindMotions) {
   FeasibilityConfig cfg;
   cfg.z_min = -10.0;
   cfg.z_max = 10.0;
+  cfg.hit_keep = false;
   const CandidateSet set = lattice(2).expand(startAt(Vec3(0.0, 0.0, 1.5), 0.0));
   const size_t n_edges = set.edges.size();
   std::vector<std::uint8_t> all_blind(n_edges, 0), none_blind(n_edges, 0);
@@ -557,8 +558,12 @@ TEST(Feasibility, BlindMotionIsWhereTheCameraDoesNotLook) {
   for (size_t k = 0; k < samples.size(); ++k) {
     n_blind += blind[k];
     // Only the sideways leg, away from its ends at rest.
-    if (blind[k]) EXPECT_TRUE(samples[k].y() > 1e-3 && samples[k].y() < 1.0 - 1e-3) << k;
-    if (samples[k].x() < 1.0 - 1e-3) EXPECT_FALSE(blind[k]) << k;
+    if (blind[k]) {
+      EXPECT_TRUE(samples[k].y() > 1e-3 && samples[k].y() < 1.0 - 1e-3) << k;
+    }
+    if (samples[k].x() < 1.0 - 1e-3) {
+      EXPECT_FALSE(blind[k]) << k;
+    }
   }
   EXPECT_GT(n_blind, 5);
 }

@@ -73,8 +73,10 @@ struct FeasibilityConfig {
   // return: such a cell lies at a surface, partly filled, and a later return can block it
   // again beside a motion just planned past it sideways, climbing or lifting off (the
   // emergency stops traced in session 20); the motion then still keeps keep_margin to it and
-  // is flown on. For every motion (not only blind ones) it shut the building's doors.
-  bool hit_keep = false;
+  // is flown on. For every motion (not only blind ones) it shut the building's doors. On by
+  // default since session 21 (README "Safe flight": 120 + 30 runs, the reference results'
+  // only emergency stop gone, coverage and gains within the seed-to-seed noise).
+  bool hit_keep = true;
 
   template <class V>
   void visit(V& v) {
