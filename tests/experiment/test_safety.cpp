@@ -121,6 +121,8 @@ TEST_P(ClosedLoopSafety, NoCrashNoEmergencyStopNoPinningMarginKept) {
 // (the stop still cleared it by 2.1 cm of safety_margin's 5), and nothing new was feasible.
 // With keep_margin = safety_margin (the rule before feasibility.keep_margin) the vehicle brakes
 // unchecked there; with the default it flies the committed stop on, re-checked every frame.
+// Both without feasibility.hit_keep, as the traced flight was (with it this flight changes
+// before 24.8 s and no longer meets that cell).
 TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
   auto fly = [](const std::string& keep_margin) {
     const std::vector<Override> sets = {
@@ -129,6 +131,7 @@ TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
         {"run.start_jitter", "[0.3, 0.3, 0.1]", ""},
         {"run.start_yaw_jitter_deg", "180", ""},
         {"feasibility.keep_margin", keep_margin, ""},
+        {"feasibility.hit_keep", "false", ""},
     };
     const ExperimentConfig config =
         loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/cmi_mi.yaml", sets);
@@ -148,6 +151,35 @@ TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
   EXPECT_GE(now["min_clearance"].get<double>(), FeasibilityConfig{}.safety_margin);
   // keep_margin 0 leaves the tracking bound alone between the vehicle and a blocked cell: the
   // controller must have stayed within it.
+  EXPECT_LE(now["max_tracking_error"].get<double>(), FeasibilityConfig{}.tracking_bound);
+}
+
+// The reference results' one emergency stop (office MI seed 13, seeded take-off, at 248.4 s;
+// README "Safe flight"): a cell that had held a return, cleared to firmly free, was hit again
+// beside a sideways motion just planned past it, which lost even the keep ellipsoid to it.
+// With feasibility.hit_keep (the default) such motions keep the keep ellipsoid clear of
+// once-hit cells, and the flight has no stop.
+TEST(ClosedLoopHitKeep, TheTracedStopOfTheReferenceResultsIsGone) {
+  auto fly = [](const std::string& hit_keep) {
+    const std::vector<Override> sets = {
+        {"run.seed", "13", ""},
+        {"run.duration", "255", ""},
+        {"run.start_jitter", "[0.3, 0.3, 0.1]", ""},
+        {"run.start_yaw_jitter_deg", "180", ""},
+        {"feasibility.hit_keep", hit_keep, ""},
+    };
+    const ExperimentConfig config =
+        loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/mi.yaml", sets);
+    const std::string dir = (test::tempDir("safety") / ("hit_keep_" + hit_keep)).string();
+    const nlohmann::json j = test::runForSummary(config, dir);
+    fs::remove_all(dir);
+    return j;
+  };
+  const nlohmann::json before = fly("false");
+  EXPECT_EQ(before["emergency_stops"].get<int>(), 1);
+  const nlohmann::json now = fly("true");
+  EXPECT_EQ(now["emergency_stops"].get<int>(), 0);
+  EXPECT_GE(now["min_clearance"].get<double>(), FeasibilityConfig{}.safety_margin);
   EXPECT_LE(now["max_tracking_error"].get<double>(), FeasibilityConfig{}.tracking_bound);
 }
 
