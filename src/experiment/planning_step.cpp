@@ -48,12 +48,8 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
                     config.vehicle.collision_half_height)),
       planner_(config.planner, config.sensors.tof, config.sensors.thermal, config.map),
       screen_(screenConfig(config), config.sensors.tof, config.sensors.thermal, config.map),
-      // The blind_speed rule: the ToF camera sees a direction of the body frame when a point
-      // 1 m along it is in its image (the lattice calls this while it is built only).
-      lattice_(config.lattice,
-               [this](const Vec3& d) {
-                 return planner_.viewGain().inView(Isometry3::Identity(), d, false);
-               }),
+      // The blind_speed rule (the lattice calls this while it is built only).
+      lattice_(config.lattice, [this](const Vec3& d) { return planner_.viewGain().tofSees(d); }),
       recovery_(config.recovery),
       global_(config.global, checker_, config.lattice, planner_) {}
 
@@ -163,9 +159,7 @@ PlanOutcome ExplorationPlanner::planLocal(const VoxelMap& map, const FlatState& 
   // FeasibilityConfig::hit_keep: the root edges that (or whose stops) move blind.
   std::vector<std::uint8_t> blind_roots;
   if (checker_.config().hit_keep) {
-    const SeenDirection seen = [this](const Vec3& d) {
-      return planner_.viewGain().inView(Isometry3::Identity(), d, false);
-    };
+    const SeenDirection seen = [this](const Vec3& d) { return planner_.viewGain().tofSees(d); };
     blind_roots.assign(set.edges.size(), 0);
     for (std::size_t e = 0; e < set.edges.size(); ++e) {
       const LatticeEdge& edge = set.edges[e];

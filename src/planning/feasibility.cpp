@@ -334,22 +334,14 @@ bool FeasibilityChecker::blindClearLocal(const LocalBlockedGrid& hits,
                                          const std::vector<Vec3>& samples,
                                          const std::vector<std::uint8_t>& blind) const {
   if (samples.empty()) return true;
+  const double inf = std::numeric_limits<double>::infinity();
   double cur = blind[0] ? depthNear(hits, samples.front(), keep_axes_) : 1.0;
-  for (size_t k = 0; k < samples.size(); ++k) {
-    if (!blind[k]) {
-      cur = 1.0;
-      continue;
-    }
-    const double d = depthNear(hits, samples[k], keep_axes_);
-    if (d >= 1.0) {
-      cur = 1.0;
-    } else if (cur < 1.0 && d >= cur - 1e-12) {
-      cur = d;
-    } else {
-      return false;
-    }
-  }
-  return true;
+  // Altitudes are the strict check's (pathClearLocal); a sample not blind counts as clear.
+  return walkSamples(samples.data(), static_cast<int>(samples.size()), -inf, inf, cur,
+                     [&](const Vec3& p, bool) {
+                       const auto k = static_cast<size_t>(&p - samples.data());
+                       return blind[k] ? depthNear(hits, p, keep_axes_) : 1.0;
+                     });
 }
 
 bool FeasibilityChecker::escapeClearLocal(const LocalBlockedGrid& local,

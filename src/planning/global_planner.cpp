@@ -558,10 +558,7 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   auto seen = [&](const Vec3& p, double heading, const Vec3& u) {
     return planner_.viewGain().inView(poseFromXyzYaw(p, heading), p + u, false);
   };
-  // The same for a direction of the body frame (FeasibilityConfig::hit_keep).
-  const SeenDirection tofSees = [&](const Vec3& d) {
-    return planner_.viewGain().inView(Isometry3::Identity(), d, false);
-  };
+  const SeenDirection tofSees = [&](const Vec3& d) { return planner_.viewGain().tofSees(d); };
 
   // 5. Score: three views per viewpoint by the strategy's own terms, per second of travel.
   CandidateViews cv;

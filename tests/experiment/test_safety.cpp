@@ -116,6 +116,25 @@ TEST_P(ClosedLoopSafety, NoCrashNoEmergencyStopNoPinningMarginKept) {
   fs::remove_all(dir);
 }
 
+// A seeded take-off of an office config (configs/<strategy>.yaml) flown for `duration` s
+// with `more` overrides; its summary.json.
+nlohmann::json flyOffice(const std::string& strategy, int seed, double duration,
+                         const std::vector<Override>& more, const std::string& name) {
+  std::vector<Override> sets = {
+      {"run.seed", std::to_string(seed), ""},
+      {"run.duration", std::to_string(duration), ""},
+      {"run.start_jitter", "[0.3, 0.3, 0.1]", ""},
+      {"run.start_yaw_jitter_deg", "180", ""},
+  };
+  sets.insert(sets.end(), more.begin(), more.end());
+  const ExperimentConfig config =
+      loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/" + strategy + ".yaml", sets);
+  const std::string dir = (test::tempDir("safety") / name).string();
+  const nlohmann::json j = test::runForSummary(config, dir);
+  fs::remove_all(dir);
+  return j;
+}
+
 // A traced emergency stop: at 24.8 s of this office flight a return deep in a cell beside the
 // stop the vehicle had committed to turned it blocked, in the outer shell of the planning margin
 // (the stop still cleared it by 2.1 cm of safety_margin's 5), and nothing new was feasible.
@@ -125,20 +144,10 @@ TEST_P(ClosedLoopSafety, NoCrashNoEmergencyStopNoPinningMarginKept) {
 // before 24.8 s and no longer meets that cell).
 TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
   auto fly = [](const std::string& keep_margin) {
-    const std::vector<Override> sets = {
-        {"run.seed", "7", ""},
-        {"run.duration", "30", ""},
-        {"run.start_jitter", "[0.3, 0.3, 0.1]", ""},
-        {"run.start_yaw_jitter_deg", "180", ""},
-        {"feasibility.keep_margin", keep_margin, ""},
-        {"feasibility.hit_keep", "false", ""},
-    };
-    const ExperimentConfig config =
-        loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/cmi_mi.yaml", sets);
-    const std::string dir = (test::tempDir("safety") / ("keep_margin_" + keep_margin)).string();
-    const nlohmann::json j = test::runForSummary(config, dir);
-    fs::remove_all(dir);
-    return j;
+    return flyOffice(
+        "cmi_mi", 7, 30.0,
+        {{"feasibility.keep_margin", keep_margin, ""}, {"feasibility.hit_keep", "false", ""}},
+        "keep_margin_" + keep_margin);
   };
   const nlohmann::json before = fly("0.05");
   EXPECT_EQ(before["emergency_stops"].get<int>(), 1);
@@ -161,19 +170,8 @@ TEST(ClosedLoopKeepMargin, ATracedEmergencyStopBecomesACheckedFallback) {
 // once-hit cells, and the flight has no stop.
 TEST(ClosedLoopHitKeep, TheTracedStopOfTheReferenceResultsIsGone) {
   auto fly = [](const std::string& hit_keep) {
-    const std::vector<Override> sets = {
-        {"run.seed", "13", ""},
-        {"run.duration", "255", ""},
-        {"run.start_jitter", "[0.3, 0.3, 0.1]", ""},
-        {"run.start_yaw_jitter_deg", "180", ""},
-        {"feasibility.hit_keep", hit_keep, ""},
-    };
-    const ExperimentConfig config =
-        loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/mi.yaml", sets);
-    const std::string dir = (test::tempDir("safety") / ("hit_keep_" + hit_keep)).string();
-    const nlohmann::json j = test::runForSummary(config, dir);
-    fs::remove_all(dir);
-    return j;
+    return flyOffice("mi", 13, 255.0, {{"feasibility.hit_keep", hit_keep, ""}},
+                     "hit_keep_" + hit_keep);
   };
   const nlohmann::json before = fly("false");
   EXPECT_EQ(before["emergency_stops"].get<int>(), 1);

@@ -185,6 +185,10 @@ class ViewGain {
   /// Whether `point` (world) is in the image of the thermal camera (else the ToF camera) of a
   /// body pose and within that camera's range.
   bool inView(const Isometry3& T_world_body, const Vec3& point, bool thermal) const;
+  /// Whether the ToF camera sees the unit direction d of the body frame (a point 1 m along it
+  /// in its image): the `seen` of the blind rules (LatticeConfig::blind_speed,
+  /// FeasibilityConfig::hit_keep).
+  bool tofSees(const Vec3& d) const { return inView(Isometry3::Identity(), d, false); }
 
   const ViewGainConfig& config() const { return config_; }
   int numTofBeams() const { return static_cast<int>(tof_rays_.size()); }
