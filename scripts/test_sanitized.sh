@@ -39,7 +39,8 @@ t0=$(date +%s)
 # sanitized 60 s run per strategy below covers the same code. So is ClosedLoopGlobal (its
 # assertions are about where a GCC-built flight goes; clang flies other trajectories): the
 # global planner runs sanitized in its unit tests (tests/planning/test_global_planner.cpp).
-# ClosedLoopKeepMargin as well: it replays an emergency stop traced in a GCC-built flight.
+# ClosedLoopKeepMargin and ClosedLoopHitKeep as well: each replays an emergency stop traced in
+# a GCC-built flight (the clang-built flight of ClosedLoopHitKeep meets no stop at all).
 # PlanOutcomes (three 60 s runs checking plans.csv against entropy.csv) too: the runner's
 # plan rows are written in the sanitized runs below. So are four tests that repeat code the
 # others run once (under ASan at -O1 22-29 s each, 112 s of the step's 511 s of test time):
@@ -49,7 +50,7 @@ t0=$(date +%s)
 # controller tracking every lattice candidate (TrackingTest.FollowsLatticeCandidates; the
 # sanitized runs below track thousands of references).
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" \
-  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal|ClosedLoopKeepMargin|PlanOutcomes|Cli\.SameSeedSameBytesWhateverTheThreads|SparseStorage\.StampsFoldWithoutLosingUpdates|GlobalPlanner\.FromAStartWhoseCellCentreIsNotClear|TrackingTest\.FollowsLatticeCandidates' \
+  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal|ClosedLoopKeepMargin|ClosedLoopHitKeep|PlanOutcomes|Cli\.SameSeedSameBytesWhateverTheThreads|SparseStorage\.StampsFoldWithoutLosingUpdates|GlobalPlanner\.FromAStartWhoseCellCentreIsNotClear|TrackingTest\.FollowsLatticeCandidates' \
   >"$BUILD/ctest.log" 2>&1 || {
   status=1
   grep -E "Failed|\*\*\*|ERROR: AddressSanitizer|runtime error" "$BUILD/ctest.log" | head -40
