@@ -54,7 +54,8 @@ ExplorationPlanner::ExplorationPlanner(const ExperimentConfig& config)
       global_(config.global, checker_, config.lattice, planner_) {}
 
 PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker* frontiers,
-                                     const FlatState& start, double t, PilotState& pilot) const {
+                                     const FlatState& start, double t, PilotState& pilot,
+                                     const InspectionTracker* inspection) const {
   const GlobalConfig& gc = global_.config();
   const bool global = frontiers != nullptr && gc.enabled;
   // During a global move that is still clear, the local plan only decides whether to hand
@@ -85,7 +86,7 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   if (pilot.global_active) {
     if (t >= pilot.global_end_t - 1e-9) {
       pilot.global_active = false;  // arrived: the local planner takes over
-    } else if (ref > 0.0 && handbackPossible(start) &&
+    } else if (ref > 0.0 && !pilot.inspecting && handbackPossible(start) &&
                takesOver(out, (screening ? kScreenShare : 1.0) * gc.handback_fraction * ref) &&
                (!screening || handsBack(map, start, pilot, gc.handback_fraction * ref, out))) {
       pilot.global_active = false;  // local gain is back
@@ -97,6 +98,35 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
       out.mode = FlightMode::kGlobal;
       out.keep_reference = true;
       return out;
+    }
+  }
+
+  pilot.inspecting = false;
+
+  // Person inspection: a candidate seen from too few sides is flown round at once (local
+  // planning would look at it again only by chance), each candidate at most inspect_attempts
+  // times; a search that finds no move waits inspect_retry before the next.
+  if (inspection && gc.inspect_sectors > 0 && t >= pilot.inspect_next_t - 1e-9) {
+    const std::vector<TargetCluster> open = toInspect(*inspection, start.p, pilot);
+    if (!open.empty()) {
+      const GlobalPlan g = global_.plan(map, open, pilot.given_up, start);
+      out.global_tried = true;
+      out.global = g;
+      // Attempts count per column: a candidate's columns change as more of it is seen.
+      auto spend = [&](std::int64_t column) {
+        for (const InspectionCandidate& c : inspection->candidates())
+          if (c.column == column)
+            for (const std::int64_t k : c.columns) ++pilot.inspect_attempts[k];
+      };
+      if (g.found) {
+        spend(g.target.bin);
+        ++pilot.inspections;
+        startGlobal(g, t, pilot, out);
+        pilot.inspecting = true;
+        return out;
+      }
+      for (const TargetCluster& c : open) spend(c.bin);
+      pilot.inspect_next_t = t + gc.inspect_retry;
     }
   }
 
@@ -114,6 +144,40 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
     return out;
   }
   if (++pilot.visits[g.target.key()] >= gc.visit_limit) pilot.given_up.insert(g.target.key());
+  startGlobal(g, t, pilot, out);
+  return out;
+}
+
+std::vector<TargetCluster> ExplorationPlanner::toInspect(const InspectionTracker& inspection,
+                                                         const Vec3& p,
+                                                         const PilotState& pilot) const {
+  const GlobalConfig& gc = global_.config();
+  std::vector<TargetCluster> open;
+  for (const InspectionCandidate& c : inspection.candidates()) {
+    TargetCluster t;
+    t.kind = TargetCluster::kThermal;
+    t.inspect = true;
+    t.bin = c.column;
+    t.centroid = c.centroid;
+    t.cells = c.cells;
+    t.radius = c.radius;
+    t.warm = true;
+    t.allowed_sectors = static_cast<std::uint8_t>(~c.seen);
+    int attempts = 0;
+    for (const std::int64_t k : c.columns) {
+      const auto a = pilot.inspect_attempts.find(k);
+      if (a != pilot.inspect_attempts.end()) attempts = std::max(attempts, a->second);
+    }
+    if (c.sectorsSeen() >= gc.inspect_sectors || attempts >= gc.inspect_attempts ||
+        (c.centroid - p).norm() > gc.inspect_radius)
+      continue;
+    open.push_back(t);
+  }
+  return open;
+}
+
+void ExplorationPlanner::startGlobal(const GlobalPlan& g, double t, PilotState& pilot,
+                                     PlanOutcome& out) const {
   ++pilot.global_moves;
   pilot.global_active = true;
   pilot.global_end_t = t + g.trajectory.duration() - 0.5 * lattice_.config().hover_duration;
@@ -129,7 +193,6 @@ PlanOutcome ExplorationPlanner::plan(const VoxelMap& map, const FrontierTracker*
   out.gain_total = g.gain;
   out.duration = g.trajectory.duration();
   out.rate = g.travel_time > 0.0 ? g.gain / g.travel_time : 0.0;
-  return out;
 }
 
 bool ExplorationPlanner::handsBack(const VoxelMap& map, const FlatState& start, PilotState& pilot,

@@ -269,7 +269,10 @@ class Run {
   Vec3 takeoff_;
   Quadrotor quad_;
   FrontierTracker frontiers_;
+  InspectionTracker inspection_;
   bool global_;
+  bool inspect_;                               // global.inspect_sectors > 0
+  Isometry3 T_sense_ = Isometry3::Identity();  // the body pose the last frame was taken from
 
   // Step counts and fixed quantities.
   double dt_;
@@ -365,9 +368,11 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
                              map_.geometry().resolution)),
       quad_(config.vehicle, Quadrotor(config.vehicle).hoverState(start_.position, start_.yaw)),
       frontiers_(config.global.target_variance,
-                 config.global.warm_weight > 1.0 ? config.global.warm_band[0] : 0.0,
-                 config.global.warm_weight > 1.0 ? config.global.warm_band[1] : 0.0),
+                 config.global.tracksWarm() ? config.global.warm_band[0] : 0.0,
+                 config.global.tracksWarm() ? config.global.warm_band[1] : 0.0),
+      inspection_(config.global.bin_size, config.global.inspect_min_cells),
       global_(config.global.enabled),
+      inspect_(config.global.enabled && config.global.inspect_sectors > 0),
       entropy_csv_(dir_ + "entropy.csv"),
       trajectory_csv_(dir_ + "trajectory.csv"),
       plans_csv_(dir_ + "plans.csv"),
@@ -413,6 +418,7 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
 void Run::sense(double t) {
   StageTimer timer(times_.sensors);
   const Isometry3 T_world_body = bodyPose(quad_.state());
+  T_sense_ = T_world_body;
   const auto seed = static_cast<std::uint64_t>(config_.run.seed);
   depth_ = tof_.render(scene_, T_world_body, frame_, t, seed, config_.sensors.noise);
   heat_ = thermal_.render(scene_, T_world_body, frame_, t, seed, config_.sensors.noise);
@@ -427,6 +433,7 @@ void Run::integrate(double t) {
     map_.integrate(depth_, &heat_);
     map_threads_.report(secondsSince(w0));
     if (global_) frontiers_.update(map_);
+    if (inspect_) inspection_.update(map_, frontiers_.warmCells(), T_sense_, planner_.viewGain());
     tracker_.absorb(map_);
     // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
     if (config_.run.mark_vehicle_free) {
@@ -490,7 +497,8 @@ void Run::plan(double t) {
     plan.mode = FlightMode::kGlobal;
     plan.keep_reference = true;
   } else {
-    plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_);
+    plan = planner_.plan(map_, global_ ? &frontiers_ : nullptr, plan_start, t, pilot_,
+                         inspect_ ? &inspection_ : nullptr);
     // Timed per view scored (steps differ 30-fold in work: a few feasible candidates or 180);
     // a step that also searched for a global move (a serial Dijkstra) or scored nothing says
     // nothing about the threads and is left out.
@@ -594,6 +602,7 @@ void Run::writeGlobalRow(double t, const PlanOutcome& plan) {
   // Every search for a global move, found or not (kind "none": no target worth it).
   const GlobalPlan& g = plan.global;
   const char* kind = !g.found                                   ? "none"
+                     : g.target.inspect                         ? "inspect"
                      : g.target.kind == TargetCluster::kThermal ? "thermal"
                                                                 : "frontier";
   global_csv_.stream() << fmt(t, 3) << ',' << kind << ',' << fmt(g.target.centroid.x(), 3) << ','
@@ -748,6 +757,7 @@ void Run::writeSummary() {
   j["global_moves"] = pilot_.global_moves;
   j["global_failures"] = pilot_.global_failures;
   j["global_handbacks"] = pilot_.global_handbacks;
+  j["inspections"] = pilot_.inspections;
   j["targets_given_up"] = pilot_.given_up.size();
   j["path_length"] = path_length_;
   j["all_found_t"] = orNull(all_found_t_);

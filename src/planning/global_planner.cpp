@@ -8,6 +8,7 @@
 #include <queue>
 
 #include "mmx/planning/escape.hpp"
+#include "mmx/planning/inspection.hpp"
 #include "mmx/planning/primitive.hpp"
 
 namespace mmx {
@@ -339,7 +340,12 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
   // are added nearest first while the box stays within kMaxCells (its state, distances and
   // parents take 13 bytes a cell: 52 MB at most, whatever the scene's size).
   constexpr double kMaxCells = 4.0e6;
-  const Vec3 reach = Vec3::Constant(config_.view_distance_max) + axes + Vec3::Constant(2 * res);
+  const bool any_inspect = std::any_of(targets.begin(), targets.end(),
+                                       [](const TargetCluster* c) { return c->inspect; });
+  const double view_max = any_inspect
+                              ? std::max(config_.view_distance_max, config_.inspect_distance[1])
+                              : config_.view_distance_max;
+  const Vec3 reach = Vec3::Constant(view_max) + axes + Vec3::Constant(2 * res);
   const double z_band_lo = std::min(fc.z_min, p_rest.z()) - axes.z() - 2 * res;
   const double z_band_hi = std::max(fc.z_max, p_rest.z()) + axes.z() + 2 * res;
   auto cellsOf = [&](Vec3 a, Vec3 b, Vec3i& c_a, Vec3i& c_b) {
@@ -499,26 +505,33 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
     const size_t t = static_cast<size_t>(ti);
     std::vector<Viewpoint>& mine = per_target[t];
     const Vec3& c = targets[t]->centroid;
-    const Vec3i a = g.cellOf(c - Vec3::Constant(config_.view_distance_max)).cwiseMax(Vec3i::Zero());
-    const Vec3i b =
-        g.cellOf(c + Vec3::Constant(config_.view_distance_max)).cwiseMin(g.dims - Vec3i::Ones());
+    const bool inspect = targets[t]->inspect;
+    const double r_min = inspect ? config_.inspect_distance[0] : config_.view_distance_min;
+    const double r_max = inspect ? config_.inspect_distance[1] : config_.view_distance_max;
+    const int wanted = inspect ? config_.inspect_viewpoints : config_.viewpoints_per_target;
+    const Vec3i a = g.cellOf(c - Vec3::Constant(r_max)).cwiseMax(Vec3i::Zero());
+    const Vec3i b = g.cellOf(c + Vec3::Constant(r_max)).cwiseMin(g.dims - Vec3i::Ones());
     std::vector<std::pair<float, std::int64_t>> near;
     for (int z = a.z(); z <= b.z(); z += 2)
       for (int y = a.y(); y <= b.y(); y += 2)
         for (int x = a.x(); x <= b.x(); x += 2) {
           const std::int64_t i = g.index(x, y, z);
+          // A candidate to inspect may be close (its unseen side is what counts), in the
+          // sectors not yet seen only.
           if (dist[static_cast<size_t>(i)] == inf ||
-              dist[static_cast<size_t>(i)] < config_.min_travel)
+              (!inspect && dist[static_cast<size_t>(i)] < config_.min_travel))
             continue;
-          const double r = (g.center(Vec3i(x, y, z)) - c).norm();
-          if (r < config_.view_distance_min || r > config_.view_distance_max) continue;
+          const Vec3 d = g.center(Vec3i(x, y, z)) - c;
+          const double r = d.norm();
+          if (r < r_min || r > r_max) continue;
+          if (inspect && !((targets[t]->allowed_sectors >> bearingSector(d)) & 1)) continue;
           near.push_back({dist[static_cast<size_t>(i)], i});
         }
     // Nearest first (by path length, then index: a total order); most targets take their
     // viewpoints among the first few, so a heap, not a full sort.
     std::make_heap(near.begin(), near.end(), std::greater<>());
     int taken = 0;
-    while (!near.empty() && taken < config_.viewpoints_per_target) {
+    while (!near.empty() && taken < wanted) {
       std::pop_heap(near.begin(), near.end(), std::greater<>());
       const auto [d, i] = near.back();
       near.pop_back();
@@ -532,11 +545,13 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
       if (!planner_.viewGain().inView(poseFromXyzYaw(p, view_yaw), c,
                                       targets[t]->kind == TargetCluster::kThermal))
         continue;
-      // Line of sight: no occupied cell between, the target's own cells excepted.
+      // Line of sight: no occupied cell between, the target's own cells excepted (a
+      // candidate to inspect: its cells within its radius, as InspectionTracker sees it).
       bool sight = true;
       traverseSegment(g, p, c, [&](std::int64_t k, double, double) {
+        const Vec3 e = g.center(g.coords(k)) - c;
         if (local.blocked[static_cast<size_t>(k)] == kCellOccupied &&
-            (g.center(g.coords(k)) - c).norm() > 1.5 * res) {
+            (inspect ? std::hypot(e.x(), e.y()) > targets[t]->radius : e.norm() > 1.5 * res)) {
           sight = false;
           return false;
         }
@@ -659,8 +674,11 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
         continue;
       Trajectory whole = traj;
       for (const PolyPiece& piece : path.pieces()) whole.append(piece);
-      whole.append(PolyPiece::constant(way.back(), whole.sample(whole.duration()).yaw,
-                                       lattice_.hover_duration));
+      const bool inspect = targets[static_cast<size_t>(vp.target)]->inspect;
+      whole.append(
+          PolyPiece::constant(way.back(), whole.sample(whole.duration()).yaw,
+                              inspect ? std::max(lattice_.hover_duration, config_.inspect_dwell)
+                                      : lattice_.hover_duration));
       if (clear && whole.duration() >= t.duration()) continue;
       const std::vector<Vec3> samples =
           pathSamples(whole, 0.0, lattice_.sample_spacing, lattice_.limits.max_speed);

@@ -8,22 +8,12 @@
 
 #include "mmx/planning/global_planner.hpp"
 #include "mmx/planning/lattice.hpp"
+#include "paint_free.hpp"
 
 namespace mmx {
 namespace {
 
-// Marks every cell whose centre lies in [lo, hi] free (one miss each).
-void paintFree(VoxelMap& m, const Vec3& lo, const Vec3& hi) {
-  const GridGeometry& g = m.geometry();
-  const Vec3i a = g.cellOf(lo), b = g.cellOf(hi);
-  for (int z = a.z(); z <= b.z(); ++z)
-    for (int y = a.y(); y <= b.y(); ++y)
-      for (int x = a.x(); x <= b.x(); ++x) {
-        const Vec3 c = g.center(Vec3i(x, y, z));
-        if ((c.array() >= lo.array()).all() && (c.array() <= hi.array()).all())
-          m.markFree(c, Vec3::Constant(0.01), VoxelMap::FreeCells::kOverlapping);
-      }
-}
+using test::paintFree;
 
 struct Fixture {
   MapConfig map_config;

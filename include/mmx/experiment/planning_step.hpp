@@ -20,6 +20,7 @@
 #include "mmx/planning/feasibility.hpp"
 #include "mmx/planning/frontiers.hpp"
 #include "mmx/planning/global_planner.hpp"
+#include "mmx/planning/inspection.hpp"
 #include "mmx/planning/lattice.hpp"
 #include "mmx/planning/planner.hpp"
 
@@ -54,6 +55,11 @@ struct PilotState {
   int global_moves = 0;
   int global_failures = 0;   // dry spells in which no target was worth a move or reachable
   int global_handbacks = 0;  // global moves ended early by a good local plan
+  // Person inspection (GlobalConfig::inspect_sectors).
+  bool inspecting = false;                       // the global move flown is an inspection
+  std::map<std::int64_t, int> inspect_attempts;  // per candidate column: searches spent on it
+  double inspect_next_t = 0.0;                   // no inspection search before this time
+  int inspections = 0;                           // inspection moves started
 };
 
 struct PlanOutcome {
@@ -90,8 +96,11 @@ class ExplorationPlanner {
   ExplorationPlanner& operator=(const ExplorationPlanner&) = delete;
   /// Plans from a reference state at time t; updates the pilot's state. With `frontiers`
   /// (kept up to date by the caller) and global.enabled, global moves are made as well.
+  /// With `inspection` as well and global.inspect_sectors > 0, person candidates are
+  /// inspected (a global move to a sector not yet seen) before local planning runs dry.
   PlanOutcome plan(const VoxelMap& map, const FrontierTracker* frontiers, const FlatState& start,
-                   double t, PilotState& pilot) const;
+                   double t, PilotState& pilot,
+                   const InspectionTracker* inspection = nullptr) const;
   /// Local planning and recovery only.
   PlanOutcome plan(const VoxelMap& map, const FlatState& start, PilotState& pilot) const {
     return plan(map, nullptr, start, 0.0, pilot);
@@ -108,6 +117,7 @@ class ExplorationPlanner {
   const Lattice& lattice() const { return lattice_; }
   const FeasibilityChecker& checker() const { return checker_; }
   const GlobalPlanner& globalPlanner() const { return global_; }
+  const ViewGain& viewGain() const { return planner_.viewGain(); }
 
  private:
   PlanOutcome planLocal(const VoxelMap& map, const FlatState& start, PilotState& pilot,
@@ -117,6 +127,12 @@ class ExplorationPlanner {
   // over.
   bool handsBack(const VoxelMap& map, const FlatState& start, PilotState& pilot, double rate,
                  PlanOutcome& out) const;
+  // Turns `out` into the start of the global move `g` found at time t.
+  void startGlobal(const GlobalPlan& g, double t, PilotState& pilot, PlanOutcome& out) const;
+  // The candidates of `inspection` to inspect now from `p`: seen from fewer than
+  // inspect_sectors bearings, within inspect_radius, not left alone yet.
+  std::vector<TargetCluster> toInspect(const InspectionTracker& inspection, const Vec3& p,
+                                       const PilotState& pilot) const;
 
   FeasibilityChecker checker_;
   Planner planner_;

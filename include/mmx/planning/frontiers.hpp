@@ -44,8 +44,16 @@ struct TargetCluster {
   int cells = 0;
   /// A thermal cluster whose bin or a neighbouring bin holds a warm cell.
   bool warm = false;
-  /// Identifies the cluster's bin and kind across updates (for give-up lists).
-  std::int64_t key() const { return bin * 2 + kind; }
+  /// A person candidate to inspect (inspection.hpp; kind kThermal, `bin` its column key):
+  /// viewpoints only in the sectors of `allowed_sectors` around the centroid (bit s = sector
+  /// s of bearingSector), and the candidate's own cells (horizontally within `radius` of the
+  /// centroid) do not block the line of sight.
+  bool inspect = false;
+  std::uint8_t allowed_sectors = 0xFF;
+  double radius = 0.0;
+  /// Identifies the cluster's bin and kind across updates (for give-up lists); candidates to
+  /// inspect have negative keys.
+  std::int64_t key() const { return inspect ? -(bin + 1) : bin * 2 + kind; }
 };
 
 class FrontierTracker {

@@ -81,6 +81,21 @@ struct GlobalConfig {
   // (degC) score warm_weight x their rate; 1 = off.
   std::vector<double> warm_band = {28.0, 38.0};
   double warm_weight = 1.0;
+  // Person inspection (inspection.hpp): a warm candidate seen from fewer than
+  // inspect_sectors of 8 bearings is flown to (a global move to a viewpoint in a sector not
+  // yet seen) as soon as it is within inspect_radius; 0 = off.
+  int inspect_sectors = 0;
+  int inspect_min_cells = 4;    // warm cells of a candidate's column
+  int inspect_attempts = 3;     // searches that chose or failed a candidate before it is left
+  double inspect_radius = 8.0;  // m, straight line from the vehicle
+  double inspect_retry = 5.0;   // s after a search that found no move before the next
+  // m from a candidate's centroid: far enough that a person's height fits in the thermal
+  // image (+-17 deg: 1.5 m at 2.4 m), within its range (2.5 m).
+  std::vector<double> inspect_distance = {1.2, 2.4};
+  int inspect_viewpoints = 12;  // viewpoints scored per candidate
+  double inspect_dwell = 0.0;   // s of hover at an inspection viewpoint (at least the lattice's)
+  /// Warm cells are tracked (FrontierTracker) for the person search or the inspection.
+  bool tracksWarm() const { return warm_weight > 1.0 || inspect_sectors > 0; }
 
   template <class V>
   void visit(V& v) {
@@ -147,6 +162,38 @@ struct GlobalConfig {
             "factor on the rate of thermal targets whose bin (bin_size) or a neighbouring one "
             "holds a warm cell, so that a glimpsed person is looked at from more sides (1 = off)",
             Range::atLeast(1));
+    v.field("inspect_sectors", inspect_sectors,
+            "person inspection: a candidate (a bin_size column with inspect_min_cells warm cells, "
+            "warm_band) seen by the thermal camera from fewer than this many of 8 bearings "
+            "(45-deg sectors around it) is flown to, to a viewpoint in a sector not yet seen, "
+            "without waiting for local planning to run dry (0 = off)",
+            Range::closed(0, 8));
+    v.field("inspect_min_cells", inspect_min_cells, "warm cells a candidate's column needs",
+            Range::atLeast(1));
+    v.field("inspect_attempts", inspect_attempts,
+            "inspection searches that chose a candidate, or found no move to it, before it is "
+            "left alone",
+            Range::atLeast(1));
+    v.field("inspect_radius", inspect_radius,
+            "candidates within this straight-line distance of the vehicle are inspected (m)",
+            Range::positive());
+    v.field("inspect_retry", inspect_retry,
+            "seconds after an inspection search that found no move before the next one",
+            Range::nonNegative());
+    v.field("inspect_distance", inspect_distance,
+            "[min, max] distance of an inspection viewpoint from the candidate's centroid (m): "
+            "far enough for a person's height to fit in the thermal image, within its range");
+    v.field("inspect_viewpoints", inspect_viewpoints,
+            "viewpoints scored per inspected candidate (the nearest by travel in its unseen "
+            "sectors)",
+            Range::closed(1, 256));
+    v.field("inspect_dwell", inspect_dwell,
+            "seconds an inspection move hovers at its viewpoint (at least lattice.hover_duration): "
+            "more thermal frames of the candidate's side",
+            Range::nonNegative());
+    v.check(inspect_distance.size() == 2 && 0.0 <= inspect_distance[0] &&
+                inspect_distance[0] < inspect_distance[1],
+            "inspect_distance", "must be [min, max] with 0 <= min < max");
     v.check(warm_band.size() == 2 && warm_band[0] < warm_band[1], "warm_band",
             "must be [min, max] with min < max");
     v.check(view_distance_max > view_distance_min, "view_distance_max",
