@@ -39,6 +39,9 @@ t0=$(date +%s)
 # sanitized 60 s run per strategy below covers the same code. So is ClosedLoopGlobal (its
 # assertions are about where a GCC-built flight goes; clang flies other trajectories): the
 # global planner runs sanitized in its unit tests (tests/planning/test_global_planner.cpp).
+# So is ClosedLoopInspection (how many people a GCC-built flight finds; the inspection runs
+# sanitized in tests/planning/test_inspection.cpp), and ClosedLoopCheckedStop (a stop traced
+# in a GCC-built flight).
 # ClosedLoopKeepMargin and ClosedLoopHitKeep as well: each replays an emergency stop traced in
 # a GCC-built flight (the clang-built flight of ClosedLoopHitKeep meets no stop at all).
 # PlanOutcomes (three 60 s runs checking plans.csv against entropy.csv) too: the runner's
@@ -50,7 +53,7 @@ t0=$(date +%s)
 # controller tracking every lattice candidate (TrackingTest.FollowsLatticeCandidates; the
 # sanitized runs below track thousands of references).
 ctest --test-dir "$BUILD" --output-on-failure -j "$JOBS" \
-  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal|ClosedLoopKeepMargin|ClosedLoopHitKeep|PlanOutcomes|Cli\.SameSeedSameBytesWhateverTheThreads|SparseStorage\.StampsFoldWithoutLosingUpdates|GlobalPlanner\.FromAStartWhoseCellCentreIsNotClear|TrackingTest\.FollowsLatticeCandidates' \
+  -E 'RandomMapTest\.EqualsBruteForce|ClosedLoopSafety|ClosedLoopGlobal|ClosedLoopKeepMargin|ClosedLoopHitKeep|ClosedLoopInspection|ClosedLoopCheckedStop|PlanOutcomes|Cli\.SameSeedSameBytesWhateverTheThreads|SparseStorage\.StampsFoldWithoutLosingUpdates|GlobalPlanner\.FromAStartWhoseCellCentreIsNotClear|TrackingTest\.FollowsLatticeCandidates' \
   >"$BUILD/ctest.log" 2>&1 || {
   status=1
   grep -E "Failed|\*\*\*|ERROR: AddressSanitizer|runtime error" "$BUILD/ctest.log" | head -40
@@ -61,10 +64,12 @@ echo "sanitized unit tests: $(($(date +%s) - t0)) s"
 t0=$(date +%s)
 work=$(mktemp -d "${TMPDIR:-/tmp}/mmx-sanitized.XXXXXX")
 # The three runs side by side (the step waits for the slowest, not for the sum), reported in
-# order.
+# order; the CMI+MI run inspects the office's people too (global.inspect_sectors).
 declare -A pid
 for strategy in mi mi_mi cmi_mi; do
-  "$BUILD/apps/mmexplore" run --strategy "$strategy" --seed 1 \
+  extra=()
+  [ "$strategy" = cmi_mi ] && extra=(--set global.inspect_sectors=6)
+  "$BUILD/apps/mmexplore" run --strategy "$strategy" --seed 1 "${extra[@]}" \
     --duration "$RUN_SECONDS" --out "$work/$strategy" --quiet 2>"$work/$strategy.log" &
   pid[$strategy]=$!
 done

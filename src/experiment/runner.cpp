@@ -85,7 +85,9 @@ struct SafetyStats {
   double max_tracking_error_t = 0.0;  // s, when
   int fallbacks = 0;                  // plans that found nothing and kept the committed motion
   int fallback_episodes = 0;          // runs of consecutive such plans
-  int emergencies = 0;                // emergency stops: nothing feasible, committed motion blocked
+  int emergencies =
+      0;  // emergency stops: nothing feasible, committed motion blocked, no stop clear
+  int checked_stops = 0;  // of such plans, those that stopped by a stop clear by keep_margin
 };
 
 struct StartPose {
@@ -247,6 +249,9 @@ class Run {
 
  private:
   void writeGlobalRow(double t, const PlanOutcome& plan);
+  // The gentlest of the lattice's stop-and-hover and the emergency stop from `from` that is
+  // clear by keep_margin on this map, made the reference; false if neither is.
+  bool checkedStop(const FlatState& from);
   void closePlanRow(double t);
   void writeSummary();
 
@@ -544,10 +549,22 @@ void Run::plan(double t) {
     ++safety_.fallbacks;
     safety_.fallback_episodes += flying_ != FlightMode::kFallback;
     next_plan_t_ = t + replan_period;
+  } else if (!braking_ && checkedStop(plan_start)) {
+    // Nothing feasible and the committed motion is blocked, but a stop from here is clear by
+    // keep_margin (in the traced cases the block lay metres ahead on a global path through a
+    // door, where no lattice candidate kept safety_margin): fly that stop, checked.
+    plan.mode = FlightMode::kFallback;
+    ++safety_.fallbacks;
+    ++safety_.checked_stops;
+    safety_.fallback_episodes += flying_ != FlightMode::kFallback;
+    escaping_ = false;
+    t_ref0_ = t;
+    next_plan_t_ = t + replan_period;
   } else {
-    // Nothing feasible and the committed motion is blocked: brake as hard as the limits
-    // allow and the vehicle can track (emergencyStopPiece), once (braking again from the braking
-    // state would never end), replanning each frame until a candidate is feasible again.
+    // Nothing feasible, the committed motion blocked and no stop clear: brake as hard as the
+    // limits allow and the vehicle can track (emergencyStopPiece), once (braking again from
+    // the braking state would never end), replanning each frame until a candidate is feasible
+    // again.
     plan.mode = FlightMode::kEmergency;
     if (!braking_) {
       ++safety_.emergencies;
@@ -574,6 +591,19 @@ void Run::plan(double t) {
   pending_plan_ = PendingPlan{
       row.str(), t, map_.spatialEntropy(), map_.thermalEntropy(), flown, std::move(plan.views)};
   if (plan.global_tried) writeGlobalRow(t, plan);
+}
+
+bool Run::checkedStop(const FlatState& from) {
+  const LatticeConfig& lc = config_.lattice;
+  for (const PolyPiece& stop : {stopAndHoverPiece(from, lc.limits, lc.hover_duration),
+                                emergencyStopPiece(from, lc.limits)}) {
+    Trajectory t({stop});
+    if (planner_.committedClear(map_, t, 0.0, false, Margin::kKeep)) {
+      reference_ = std::move(t);
+      return true;
+    }
+  }
+  return false;
 }
 
 void Run::closePlanRow(double t) {
@@ -752,6 +782,7 @@ void Run::writeSummary() {
   j["max_tracking_error"] = safety_.max_tracking_error;
   j["max_tracking_error_t"] = safety_.max_tracking_error_t;
   j["emergency_stops"] = safety_.emergencies;
+  j["checked_stops"] = safety_.checked_stops;
   j["pinned_seconds"] = safety_.pinned_seconds;
   j["longest_pinned_seconds"] = safety_.longest_pinned;
   j["global_moves"] = pilot_.global_moves;

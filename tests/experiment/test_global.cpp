@@ -114,5 +114,44 @@ TEST(ClosedLoopGlobalBaseline, TheLocalPlannerAloneStaysOutOfRoom2) {
   EXPECT_EQ(r.global_rows, 0);
 }
 
+// Person inspection (global.inspect_sectors): on the bundled building with its thermal camera
+// tilted 15 deg down, the same seeded flight (CMI+MI, seed 5, 600 s) with and without it.
+// Without, the planner looks at each person from wherever its path passes and finds none of
+// the five (measured at the commit of this test: 0); with it, every glimpsed person is flown
+// round and at least two are found (measured: 3), safely. GCC-built flights: the sanitized
+// clang build flies others (scripts/test_sanitized.sh leaves this to the main step).
+nlohmann::json flyBuilding(bool inspect) {
+  const std::vector<Override> sets = {
+      {"run.seed", "5", ""},
+      {"run.start_jitter", "[0.3, 0.3, 0.1]", ""},
+      {"run.start_yaw_jitter_deg", "180", ""},
+      {"sensors.thermal.rpy", "[-1.83, 0.0, -1.57]", ""},
+      {"global.inspect_sectors", inspect ? "6" : "0", ""},
+  };
+  const ExperimentConfig config =
+      loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/building.yaml", sets);
+  return test::runForSummary(config,
+                             (test::tempDir("inspect") / (inspect ? "on" : "off")).string());
+}
+
+int peopleFound(const nlohmann::json& j) {
+  int n = 0;
+  for (const auto& s : j["sources"]) n += s["kind"] == "person" && !s["first_found_t"].is_null();
+  return n;
+}
+
+TEST(ClosedLoopInspection, GlimpsedPeopleAreFlownRoundAndFound) {
+  const nlohmann::json on = flyBuilding(true), off = flyBuilding(false);
+  EXPECT_EQ(off["inspections"].get<int>(), 0);
+  EXPECT_GE(on["inspections"].get<int>(), 3);
+  EXPECT_GE(peopleFound(on), 2);
+  EXPECT_GE(peopleFound(on), peopleFound(off) + 2);
+  for (const nlohmann::json* j : {&on, &off}) {
+    EXPECT_EQ((*j)["emergency_stops"].get<int>(), 0);
+    EXPECT_GE((*j)["min_clearance"].get<double>(), 0.05);  // feasibility.safety_margin
+    EXPECT_GE((*j)["final"]["surface_coverage"].get<double>(), 0.85);
+  }
+}
+
 }  // namespace
 }  // namespace mmx

@@ -86,14 +86,14 @@ struct GlobalConfig {
   // yet seen) as soon as it is within inspect_radius; 0 = off.
   int inspect_sectors = 0;
   int inspect_min_cells = 4;    // warm cells of a candidate's column
-  int inspect_attempts = 3;     // searches that chose or failed a candidate before it is left
+  int inspect_attempts = 5;     // searches that chose or failed a candidate before it is left
   double inspect_radius = 8.0;  // m, straight line from the vehicle
   double inspect_retry = 5.0;   // s after a search that found no move before the next
   // m from a candidate's centroid: far enough that a person's height fits in the thermal
   // image (+-17 deg: 1.5 m at 2.4 m), within its range (2.5 m).
   std::vector<double> inspect_distance = {1.2, 2.4};
   int inspect_viewpoints = 12;  // viewpoints scored per candidate
-  double inspect_dwell = 0.0;   // s of hover at an inspection viewpoint (at least the lattice's)
+  double inspect_dwell = 2.0;   // s of hover at an inspection viewpoint (at least the lattice's)
   /// Warm cells are tracked (FrontierTracker) for the person search or the inspection.
   bool tracksWarm() const { return warm_weight > 1.0 || inspect_sectors > 0; }
 
