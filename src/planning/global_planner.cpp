@@ -558,6 +558,10 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
         return true;
       });
       if (!sight) continue;
+      if (inspect && config_.inspect_margin > 0.0 &&
+          FeasibilityChecker::depthNear(local, p, axes + Vec3::Constant(config_.inspect_margin)) <
+              1.0)
+        continue;
       mine.push_back({static_cast<int>(t), i, view_yaw, d});
       ++taken;
     }

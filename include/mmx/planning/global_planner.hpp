@@ -94,6 +94,7 @@ struct GlobalConfig {
   std::vector<double> inspect_distance = {1.2, 2.4};
   int inspect_viewpoints = 12;  // viewpoints scored per candidate
   double inspect_dwell = 2.0;   // s of hover at an inspection viewpoint (at least the lattice's)
+  double inspect_margin = 0.1;  // m more clearance than a path's at an inspection viewpoint
   /// Warm cells are tracked (FrontierTracker) for the person search or the inspection.
   bool tracksWarm() const { return warm_weight > 1.0 || inspect_sectors > 0; }
 
@@ -190,6 +191,11 @@ struct GlobalConfig {
     v.field("inspect_dwell", inspect_dwell,
             "seconds an inspection move hovers at its viewpoint (at least lattice.hover_duration): "
             "more thermal frames of the candidate's side",
+            Range::nonNegative());
+    v.field("inspect_margin", inspect_margin,
+            "an inspection viewpoint keeps this much more clearance to cells not clear for flight "
+            "than a path does (m): inspections go round objects into narrow aisles, where a face "
+            "seen only edge-on is held free by misses (traced: 6 cm from a server rack)",
             Range::nonNegative());
     v.check(inspect_distance.size() == 2 && 0.0 <= inspect_distance[0] &&
                 inspect_distance[0] < inspect_distance[1],
