@@ -18,6 +18,18 @@ lattice:
     # building).
     max_yaw_rate: 2.0   # rad/s
     max_yaw_acc: 4.0    # rad/s^2
+sensors:
+  thermal:
+    # Tilted 15 deg down (the ToF camera stays level; the paper's level mount is the default):
+    # a level thermal camera (+-17 deg vertically, 2.5 m of range) sees a person lying on the
+    # floor from the flight band only beyond its range.
+    rpy: [-1.83, 0.0, -1.57]
+global:
+  # Person inspection (README, Beyond one room): a glimpsed person seen from fewer than 6 of
+  # 8 bearings is flown round. With the tilt, 3 strategies x seeds 1-30 x 600 s: people found
+  # CMI+MI 26 -> 78 of 150 (median per run 1 -> 3), MI 31 -> 74, MI+MI 2 -> 6; surface
+  # coverage 0.921 -> 0.911 (median); no emergency stop, min_clearance >= 0.111 m.
+  inspect_sectors: 6
 feasibility:
   z_min: 0.33   # Sect. IV-A: motion constrained to 0.33 - 3.0 m ...
   z_max: 2.2    # ... but the ceiling is at 2.8 m: keep the vehicle 0.6 m below it

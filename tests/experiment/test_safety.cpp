@@ -181,11 +181,11 @@ TEST(ClosedLoopHitKeep, TheTracedStopOfTheReferenceResultsIsGone) {
   EXPECT_LE(now["max_tracking_error"].get<double>(), FeasibilityConfig{}.tracking_bound);
 }
 
-// A stop traced in the building (MI+MI seed 5 with the person inspection and the tilted
-// thermal camera, at 512.4 s): a global move through a door at 0.36 m/s found a cell blocked
-// 3 m ahead, where it would have stopped, and no lattice candidate kept safety_margin in the
-// door. Braking unchecked there (an emergency stop, before) is not needed: the lattice's stop
-// from the state flown is clear by keep_margin, and that stop is flown, checked.
+// A stop traced in the building (MI+MI seed 5 with the person inspection, before its
+// inspect_margin, and the tilted thermal camera, at 512.4 s): a global move through a door at 0.36
+// m/s found a cell blocked 3 m ahead, where it would have stopped, and no lattice candidate kept
+// safety_margin in the door. Braking unchecked there (an emergency stop, before) is not needed: the
+// lattice's stop from the state flown is clear by keep_margin, and that stop is flown, checked.
 TEST(ClosedLoopCheckedStop, ABlockFarAheadIsMetByACheckedStop) {
   const std::vector<Override> sets = {
       {"planner.strategy", "mi_mi", ""},
@@ -197,6 +197,7 @@ TEST(ClosedLoopCheckedStop, ABlockFarAheadIsMetByACheckedStop) {
       {"global.inspect_sectors", "6", ""},
       {"global.inspect_attempts", "5", ""},
       {"global.inspect_dwell", "2", ""},
+      {"global.inspect_margin", "0", ""},  // as the traced flight (with it, it goes elsewhere)
   };
   const ExperimentConfig config =
       loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/building.yaml", sets);
