@@ -85,9 +85,10 @@ struct SafetyStats {
   double max_tracking_error_t = 0.0;  // s, when
   int fallbacks = 0;                  // plans that found nothing and kept the committed motion
   int fallback_episodes = 0;          // runs of consecutive such plans
-  int emergencies =
-      0;  // emergency stops: nothing feasible, committed motion blocked, no stop clear
-  int checked_stops = 0;  // of such plans, those that stopped by a stop clear by keep_margin
+  // Emergency stops: nothing feasible, the committed motion blocked and no stop clear; and
+  // the plans that found nothing feasible, the committed motion blocked, but a stop clear.
+  int emergencies = 0;
+  int checked_stops = 0;
 };
 
 struct StartPose {

@@ -40,6 +40,10 @@
 //     the best by gain per second of the actual trajectory is returned. The runner re-checks it
 //     against every new map.
 //  Paths and viewpoints keep to `view_z_min` and above (from a lower start they climb).
+//  A person candidate to inspect (TargetCluster::inspect, inspection.hpp) has its viewpoints
+//  in its sectors not yet seen at inspect_distance (min_travel does not apply), the
+//  inspect_viewpoints nearest, each keeping inspect_margin more clearance, and its trajectory
+//  hovers inspect_dwell at the end.
 //
 // Thread-safety: plan() is const (OpenMP inside the scoring only).
 #include <cstdint>
