@@ -5,7 +5,9 @@
                               [--allow-emergency-stops] [--markdown FILE]
 
 One row per sweep and strategy: runs, complete, crashed, pinned runs, recoveries, emergency
-stops, fallbacks, pinned seconds (median and max), the longest pinned stretch, min_clearance
+stops, checked stops (of them, in parentheses, those from within keep_margin of a blocked cell
+that came no nearer to one: checked_stops_no_nearer; "-" for summaries without them),
+fallbacks, pinned seconds (median and max), the longest pinned stretch, min_clearance
 (min and median), the ground-truth surface cells the map held clear for flight
 (surface_cells_clear_max, median and max; "-" for runs without it). A run is
 *pinned* when its pinned_seconds (time after plans in which no candidate could translate the
@@ -32,6 +34,16 @@ def clear_cells(values):
     return f"{statistics.median(known):.0f} / {max(known):.0f}"
 
 
+def checked_stops(summaries):
+    """"N (M)": checked stops and, of them, those checked to come no nearer; "-" when no run
+    reports them (summaries written before they were counted)."""
+    if not any("checked_stops" in s for s in summaries):
+        return "-"
+    n = sum(s.get("checked_stops", 0) for s in summaries)
+    m = sum(s.get("checked_stops_no_nearer", 0) for s in summaries)
+    return f"{n} ({m})"
+
+
 def margin(summary):
     """feasibility.safety_margin of the run's resolved config (m), 0 when it is not there."""
     return summary.get("config", {}).get("feasibility", {}).get("safety_margin", 0.0)
@@ -48,7 +60,7 @@ def main(argv):
     ap.add_argument("--markdown", help="also write the table as Markdown to this file")
     args = ap.parse_args(argv)
     header = ["sweep", "strategy", "runs", "complete", "crashed", "pinned runs", "recoveries",
-              "emergency stops", "fallbacks", "pinned s (median / max)", "longest pinned s (max)",
+              "emergency stops", "checked stops (no nearer)", "fallbacks", "pinned s (median / max)", "longest pinned s (max)",
               "min_clearance m (min / median)", "max tracking error m",
               "global moves (median)", "surface coverage (median)",
               "surface cells clear for flight (median / max)"]
@@ -79,6 +91,7 @@ def main(argv):
                          str(complete), str(len(crashed)), str(len(pinned)),
                          str(sum(s.get("recoveries", 0) for _, s in runs)),
                          str(sum(s.get("emergency_stops", 0) for _, s in runs)),
+                         checked_stops([s for _, s in runs]),
                          str(sum(s.get("fallbacks", 0) for _, s in runs)),
                          f"{statistics.median(pin_s):.1f} / {max(pin_s):.1f}",
                          f"{max(s.get('longest_pinned_seconds', float('nan')) for _, s in runs):.1f}",

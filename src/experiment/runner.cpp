@@ -89,6 +89,7 @@ struct SafetyStats {
   // the plans that found nothing feasible, the committed motion blocked, but a stop clear.
   int emergencies = 0;
   int checked_stops = 0;
+  int checked_stops_no_nearer = 0;  // of them, from within keep_margin (Margin::kNoNearer)
 };
 
 struct StartPose {
@@ -312,6 +313,7 @@ class Run {
   PilotState pilot_;
   bool stuck_ = false;                        // the last plan had no feasible translation
   bool braking_ = false;                      // flying an emergency stop
+  bool stop_no_nearer_ = false;               // flying a stop checked by Margin::kNoNearer
   bool escaping_ = false;                     // flying a recovery's escape path
   FlightMode flying_ = FlightMode::kLocal;    // the mode of the last plan
   double mode_seconds_[5] = {0, 0, 0, 0, 0};  // per FlightMode
@@ -529,6 +531,7 @@ void Run::plan(double t) {
   } else if (!plan.committed.empty()) {
     flown = plan.chosen >= 0;  // a lattice candidate, not an escape or a global move
     braking_ = false;
+    stop_no_nearer_ = false;
     escaping_ = plan.escape;
     reference_ = plan.committed;
     t_ref0_ = t;
@@ -541,11 +544,14 @@ void Run::plan(double t) {
     else
       next_plan_t_ = t + std::min(replan_period, reference_.pieces().front().duration);
   } else if (!reference_.empty() &&
-             planner_.committedClear(map_, reference_, t - t_ref0_, escaping_, Margin::kKeep)) {
+             planner_.committedClear(map_, reference_, t - t_ref0_, escaping_,
+                                     stop_no_nearer_ ? Margin::kNoNearer : Margin::kKeep)) {
     // Nothing feasible: the committed motion, still clear by keep_margin, goes on (replanned
     // each frame while it has lost safety_margin, integrate()). In the sweeps, the cells that
     // ended committed motions were returns deep in cells beside the path, in the outer shell
-    // of the margin: the motions kept 1-5 cm of safety_margin's 5 (README "Safe flight").
+    // of the margin: the motions kept 1-5 cm of safety_margin's 5 (README "Safe flight"). A
+    // stop checked by kNoNearer goes on while it still comes no nearer (begun again each
+    // frame, it would never come to rest, and recovery waits for rest).
     plan.mode = FlightMode::kFallback;
     ++safety_.fallbacks;
     safety_.fallback_episodes += flying_ != FlightMode::kFallback;
@@ -570,6 +576,7 @@ void Run::plan(double t) {
     if (!braking_) {
       ++safety_.emergencies;
       escaping_ = false;
+      stop_no_nearer_ = false;
       reference_ = Trajectory({emergencyStopPiece(plan_start, config_.lattice.limits)});
       t_ref0_ = t;
       braking_ = true;
@@ -596,14 +603,22 @@ void Run::plan(double t) {
 
 bool Run::checkedStop(const FlatState& from) {
   const LatticeConfig& lc = config_.lattice;
-  for (const PolyPiece& stop : {stopAndHoverPiece(from, lc.limits, lc.hover_duration),
-                                emergencyStopPiece(from, lc.limits)}) {
-    Trajectory t({stop});
-    if (planner_.committedClear(map_, t, 0.0, false, Margin::kKeep)) {
-      reference_ = std::move(t);
-      return true;
+  // The lattice's stop, then the hardest one; clear by keep_margin, or else, from a state
+  // already within keep_margin of a blocked cell (a return a turn in place revealed 0.35 m
+  // away, in the traced case), coming no nearer to one: a stop cannot end far from where it
+  // starts, and one that keeps its distance is checked, not a blind brake.
+  const PolyPiece stops[2] = {stopAndHoverPiece(from, lc.limits, lc.hover_duration),
+                              emergencyStopPiece(from, lc.limits)};
+  for (const Margin margin : {Margin::kKeep, Margin::kNoNearer})
+    for (const PolyPiece& stop : stops) {
+      Trajectory t({stop});
+      if (planner_.committedClear(map_, t, 0.0, false, margin)) {
+        reference_ = std::move(t);
+        stop_no_nearer_ = margin == Margin::kNoNearer;
+        safety_.checked_stops_no_nearer += stop_no_nearer_;
+        return true;
+      }
     }
-  }
   return false;
 }
 
@@ -784,6 +799,7 @@ void Run::writeSummary() {
   j["max_tracking_error_t"] = safety_.max_tracking_error_t;
   j["emergency_stops"] = safety_.emergencies;
   j["checked_stops"] = safety_.checked_stops;
+  j["checked_stops_no_nearer"] = safety_.checked_stops_no_nearer;
   j["pinned_seconds"] = safety_.pinned_seconds;
   j["longest_pinned_seconds"] = safety_.longest_pinned;
   j["global_moves"] = pilot_.global_moves;

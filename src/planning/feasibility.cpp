@@ -317,8 +317,15 @@ FeasibilityResult FeasibilityChecker::checkBlocked(
 bool FeasibilityChecker::pathClearLocal(const LocalBlockedGrid& local,
                                         const std::vector<Vec3>& samples, bool at_rest,
                                         Margin margin) const {
-  const Vec3& axes = margin == Margin::kKeep ? keep_axes_ : axes_;
+  const Vec3& axes = margin == Margin::kPlan ? axes_ : keep_axes_;
   const Vec3& p0 = samples.front();
+  if (margin == Margin::kNoNearer) {
+    double cur = depthNear(local, p0, axes);
+    const double z_lo = std::min(config_.z_min, p0.z());
+    const double z_hi = std::max(config_.z_max, p0.z());
+    return walkSamples(samples.data(), static_cast<int>(samples.size()), z_lo, z_hi, cur,
+                       [&](const Vec3& p, bool) { return depthNear(local, p, axes); });
+  }
   const bool stays = std::all_of(samples.begin(), samples.end(),
                                  [&](const Vec3& p) { return (p - p0).squaredNorm() < 1e-12; });
   if (stays && at_rest) return depthNear(local, p0, rest_axes_, kCellOccupied) >= 1.0;

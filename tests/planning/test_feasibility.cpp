@@ -425,6 +425,46 @@ TEST(Feasibility, ACommittedMotionIsReCheckedAgainstTheNewMap) {
   EXPECT_FALSE(checker.pathClear(map, hover, true));
 }
 
+TEST(Feasibility, AStopFromWithinKeepMarginMayNotComeNearer) {
+  // A return 0.30 m beside the vehicle (y in [0.3, 0.4)) puts it within the kept ellipsoid
+  // (0.34 + 0.03 = 0.37 m at keep_margin 0): no stop from here can end clear (kKeep), but one
+  // that keeps its distance or backs off is checked by kNoNearer; one towards the cell is not.
+  TestMap map(Vec3(-3, -3, 0), 0.1, Vec3i(60, 60, 35), 1);
+  FeasibilityConfig config;
+  config.keep_margin = 0.0;
+  const FeasibilityChecker checker(config, kAxes);
+  map.state[static_cast<size_t>(map.g.index(30, 33, 15))] = 2;
+  const Vec3 p(0.05, 0.0, 1.55);
+  const std::vector<Vec3> stay(5, p);
+  auto line = [&](const Vec3& step) {
+    std::vector<Vec3> s;
+    for (int k = 0; k <= 5; ++k) s.push_back(p + k * step);
+    return s;
+  };
+  const std::vector<Vec3> back = line(Vec3(0.0, -0.01, 0.0));   // 5 cm away, still within
+  const std::vector<Vec3> toward = line(Vec3(0.0, 0.01, 0.0));  // 5 cm nearer
+  const std::vector<Vec3> along = line(Vec3(0.01, 0.0, 0.0));   // beside the cell, level
+  EXPECT_FALSE(checker.pathClear(map, stay, false, Margin::kKeep));
+  EXPECT_FALSE(checker.pathClear(map, back, false, Margin::kKeep));
+  EXPECT_TRUE(checker.pathClear(map, stay, false, Margin::kNoNearer));
+  EXPECT_TRUE(checker.pathClear(map, back, false, Margin::kNoNearer));
+  EXPECT_FALSE(checker.pathClear(map, toward, false, Margin::kNoNearer));
+  // Along the cell's face the distance stays 0.30 m while over it, then grows: not nearer.
+  EXPECT_TRUE(checker.pathClear(map, along, false, Margin::kNoNearer));
+  // Away from the cell but into another one: nearer to that one.
+  map.state[static_cast<size_t>(map.g.index(30, 26, 15))] = 3;  // y in [-0.4, -0.3)
+  EXPECT_FALSE(checker.pathClear(map, back, false, Margin::kNoNearer));
+  EXPECT_TRUE(checker.pathClear(map, stay, false, Margin::kNoNearer));
+  // Clear at the start: the kKeep rule (clear all the way).
+  map.state[static_cast<size_t>(map.g.index(30, 33, 15))] = 1;
+  map.state[static_cast<size_t>(map.g.index(30, 26, 15))] = 1;
+  EXPECT_TRUE(checker.pathClear(map, toward, false, Margin::kNoNearer));
+  map.state[static_cast<size_t>(map.g.index(30, 37, 15))] = 2;  // y in [0.7, 0.8): 0.65 m
+  EXPECT_TRUE(checker.pathClear(map, toward, false, Margin::kNoNearer));
+  map.state[static_cast<size_t>(map.g.index(30, 34, 15))] = 2;  // y in [0.4, 0.5): reached
+  EXPECT_FALSE(checker.pathClear(map, toward, false, Margin::kNoNearer));
+}
+
 TEST(Feasibility, ACommittedMotionIsKeptWhileItKeepsKeepMarginToBlockedCells) {
   // A cell turning blocked 0.40 m beside the path lies inside the ellipsoid new plans are
   // checked with (0.34 + 0.05 + 0.03 = 0.42 m) but outside the one a committed motion is kept

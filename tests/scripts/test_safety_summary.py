@@ -16,7 +16,7 @@ SCRIPT = os.path.join(ROOT, "scripts", "safety_summary.py")
 
 
 def write_summary(run_dir, strategy, seed, crashed=False, clear=None, pinned=0.0, stops=0,
-                  min_clearance=None):
+                  min_clearance=None, checked=None):
     os.makedirs(run_dir, exist_ok=True)
     s = {"strategy": strategy, "seed": seed, "complete": not crashed, "crashed": crashed,
          "sim_seconds": 600.0, "recoveries": 1, "emergency_stops": stops, "fallbacks": 0,
@@ -26,6 +26,8 @@ def write_summary(run_dir, strategy, seed, crashed=False, clear=None, pinned=0.0
          "config": {"feasibility": {"safety_margin": 0.05}}}
     if clear is not None:
         s["surface_cells_clear_max"] = clear
+    if checked is not None:
+        s["checked_stops"], s["checked_stops_no_nearer"] = checked
     with open(os.path.join(run_dir, "summary.json"), "w") as f:
         json.dump(s, f)
 
@@ -40,7 +42,7 @@ class SafetySummary(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             for seed, clear in ((1, 10), (2, 30), (3, 20)):
                 write_summary(os.path.join(d, "mi", f"seed_{seed:03d}"), "mi", seed, clear=clear,
-                              stops=2)
+                              stops=2, checked=(seed, 1))
             for seed in (1, 2):  # older runs: no surface_cells_clear_max
                 write_summary(os.path.join(d, "cmi_mi", f"seed_{seed:03d}"), "cmi_mi", seed)
             md = os.path.join(d, "safety.md")
@@ -51,7 +53,9 @@ class SafetySummary(unittest.TestCase):
                     for line in open(md) if line.startswith("| ") and "strategy" not in line}
             self.assertEqual(rows["mi"][2], "3")              # runs
             self.assertEqual(rows["mi"][7], "6")              # emergency stops summed
-            self.assertEqual(rows["mi"][11], "0.110 / 0.120")  # min_clearance min / median
+            self.assertEqual(rows["mi"][8], "6 (3)")          # checked stops (no nearer)
+            self.assertEqual(rows["cmi_mi"][8], "-")          # older runs: not counted
+            self.assertEqual(rows["mi"][12], "0.110 / 0.120")  # min_clearance min / median
             self.assertEqual(rows["mi"][-1], "20 / 30")        # clear cells median / max
             self.assertEqual(rows["cmi_mi"][-1], "-")
 

@@ -105,8 +105,11 @@ struct FeasibilityConfig {
 };
 
 /// Which margin a path is checked with: safety_margin (a new plan) or keep_margin (a motion
-/// already committed to, flown on when nothing new is feasible).
-enum class Margin { kPlan, kKeep };
+/// already committed to, flown on when nothing new is feasible). kNoNearer: keep_margin, but a
+/// path that starts within it need only never come nearer to a blocked cell (the contact
+/// depth never decreasing) and need not end clear: the test of a stop from a state a new
+/// return has put within keep_margin of a cell (a stop can only end near where it starts).
+enum class Margin { kPlan, kKeep, kNoNearer };
 
 /// FeasibilityConfig::hit_keep: a motion slower than this (m/s) counts as seen wherever it
 /// goes (a hover's drift, a turn in place).
