@@ -303,7 +303,8 @@ def plot(runs, scene, out_dir, color_mode="height", clip=0.1, occupied=0.5, log=
     written = []
     for ext in ("png", "pdf"):
         path = os.path.join(out_dir, f"fig4_trajectories.{ext}")
-        fig.savefig(path)
+        # No creation date in the PDF (as plot_entropy.py): the same runs give the same bytes.
+        fig.savefig(path, metadata={"CreationDate": None} if ext == "pdf" else None)
         written.append(path)
     plt.close(fig)
     return written

@@ -52,6 +52,13 @@ class FigureTest(synth_runs.SweepCase):
         for ext in ("png", "pdf"):
             path = os.path.join(self.sweep, "plots", f"fig4_trajectories.{ext}")
             self.assertGreater(os.path.getsize(path), 10000)
+        # The same runs give the same bytes (no creation date in the PDF): a re-published
+        # figure shows in a diff only when it changed.
+        with open(path, "rb") as f:
+            first = f.read()
+        self.assertEqual(run_main(self.sweep)[0], 0)
+        with open(path, "rb") as f:
+            self.assertEqual(f.read(), first)
 
     def test_grid_variants_get_their_own_figure(self):
         for v in ("a=1", "a=2"):
