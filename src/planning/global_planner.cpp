@@ -547,16 +547,12 @@ GlobalPlan GlobalPlanner::plan(const VoxelMap& map, const std::vector<TargetClus
         continue;
       // Line of sight: no occupied cell between, the target's own cells excepted (a
       // candidate to inspect: its cells within its radius, as InspectionTracker sees it).
-      bool sight = true;
-      traverseSegment(g, p, c, [&](std::int64_t k, double, double) {
-        const Vec3 e = g.center(g.coords(k)) - c;
-        if (local.blocked[static_cast<size_t>(k)] == kCellOccupied &&
-            (inspect ? std::hypot(e.x(), e.y()) > targets[t]->radius : e.norm() > 1.5 * res)) {
-          sight = false;
-          return false;
-        }
-        return true;
-      });
+      const bool sight = lineOfSight(
+          g, p, c,
+          [&](std::int64_t k) { return local.blocked[static_cast<size_t>(k)] == kCellOccupied; },
+          [&](const Vec3& e) {
+            return inspect ? std::hypot(e.x(), e.y()) <= targets[t]->radius : e.norm() <= 1.5 * res;
+          });
       if (!sight) continue;
       if (inspect && config_.inspect_margin > 0.0 &&
           FeasibilityChecker::depthNear(local, p, axes + Vec3::Constant(config_.inspect_margin)) <

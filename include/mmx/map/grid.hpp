@@ -219,4 +219,20 @@ void traverseSegment(const GridGeometry& g, const Vec3& a, const Vec3& b, Fn&& f
                 [&fn](const GridCell& c, double t0, double t1) { return fn(c.index, t0, t1); });
 }
 
+/// Line of sight from `eye` to `target`: no cell on the segment (traverseSegment) that is
+/// occupied(index) unless exempt(centre of the cell - target), the target's own cells.
+template <class Occupied, class Exempt>
+bool lineOfSight(const GridGeometry& g, const Vec3& eye, const Vec3& target, Occupied&& occupied,
+                 Exempt&& exempt) {
+  bool sight = true;
+  traverseSegment(g, eye, target, [&](std::int64_t k, double, double) {
+    if (occupied(k) && !exempt(Vec3(g.center(g.coords(k)) - target))) {
+      sight = false;
+      return false;
+    }
+    return true;
+  });
+  return sight;
+}
+
 }  // namespace mmx

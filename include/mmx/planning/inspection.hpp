@@ -146,21 +146,13 @@ void InspectionTracker::update(const Map& map, const std::unordered_set<std::int
     // Seen from here: the centroid in the thermal image, nothing occupied on the way to it
     // but the candidate's own cells within its radius (its far side is what a view from
     // behind shows).
-    if (view.inView(T_world_body, c.centroid, true)) {
-      bool sight = true;
-      traverseSegment(g, eye, c.centroid, [&](std::int64_t k, double, double) {
-        const Vec3 d = g.center(g.coords(k)) - c.centroid;
-        if (map.occupied(k) && std::hypot(d.x(), d.y()) > c.radius) {
-          sight = false;
-          return false;
-        }
-        return true;
-      });
-      if (sight) {
-        const auto bit = static_cast<std::uint8_t>(1u << bearingSector(eye - c.centroid));
-        for (const std::size_t k : members) seen_[columns[k].first] |= bit;
-        seen |= bit;
-      }
+    if (view.inView(T_world_body, c.centroid, true) &&
+        lineOfSight(
+            g, eye, c.centroid, [&](std::int64_t k) { return map.occupied(k); },
+            [&](const Vec3& d) { return std::hypot(d.x(), d.y()) <= c.radius; })) {
+      const auto bit = static_cast<std::uint8_t>(1u << bearingSector(eye - c.centroid));
+      for (const std::size_t k : members) seen_[columns[k].first] |= bit;
+      seen |= bit;
     }
     c.seen = seen;
     candidates_.push_back(c);
