@@ -378,7 +378,8 @@ Run::Run(const ExperimentConfig& config, const RunOptions& options)
       frontiers_(config.global.target_variance,
                  config.global.tracksWarm() ? config.global.warm_band[0] : 0.0,
                  config.global.tracksWarm() ? config.global.warm_band[1] : 0.0),
-      inspection_(config.global.bin_size, config.global.inspect_min_cells),
+      inspection_(config.global.bin_size, config.global.inspect_min_cells,
+                  config.global.inspect_hot_cells),
       global_(config.global.enabled),
       inspect_(config.global.enabled && config.global.inspect_sectors > 0),
       entropy_csv_(dir_ + "entropy.csv"),
@@ -441,7 +442,9 @@ void Run::integrate(double t) {
     map_.integrate(depth_, &heat_);
     map_threads_.report(secondsSince(w0));
     if (global_) frontiers_.update(map_);
-    if (inspect_) inspection_.update(map_, frontiers_.warmCells(), T_sense_, planner_.viewGain());
+    if (inspect_)
+      inspection_.update(map_, frontiers_.warmCells(), frontiers_.hotCells(), T_sense_,
+                         planner_.viewGain());
     tracker_.absorb(map_);
     // The cells wholly inside the vehicle's true volume are empty: nothing touched it.
     if (config_.run.mark_vehicle_free) {

@@ -38,6 +38,11 @@ bool FrontierTracker::isWarm(const VoxelMap& map, std::int64_t i) const {
   return t >= warm_lo_ && t <= warm_hi_;
 }
 
+bool FrontierTracker::isHot(const VoxelMap& map, std::int64_t i) const {
+  if (!(warm_lo_ < warm_hi_) || !map.occupied(i) || !map.hasTemperature(i)) return false;
+  return map.thermalMean(i) > warm_hi_;
+}
+
 std::uint8_t& FrontierTracker::status(std::int64_t i) {
   const std::size_t page = static_cast<std::size_t>(i >> kPageBits);
   if (page >= pages_.size()) pages_.resize(page + 1);
@@ -49,7 +54,7 @@ std::uint8_t& FrontierTracker::status(std::int64_t i) {
 void FrontierTracker::examine(const VoxelMap& map, std::int64_t i) {
   const std::uint8_t now = (isFrontier(map, i) ? kInFrontier : 0) |
                            (isThermalTarget(map, i) ? kInThermal : 0) |
-                           (isWarm(map, i) ? kInWarm : 0);
+                           (isWarm(map, i) ? kInWarm : 0) | (isHot(map, i) ? kInHot : 0);
   std::uint8_t& was = status(i);
   if (now == was) return;
   const auto apply = [&](std::uint8_t bit, std::unordered_set<std::int64_t>& set) {
@@ -63,6 +68,7 @@ void FrontierTracker::examine(const VoxelMap& map, std::int64_t i) {
   apply(kInFrontier, frontier_);
   apply(kInThermal, thermal_);
   apply(kInWarm, warm_);
+  apply(kInHot, hot_);
   was = now;
 }
 
@@ -87,6 +93,7 @@ void FrontierTracker::rebuild(const VoxelMap& map) {
   frontier_.clear();
   thermal_.clear();
   warm_.clear();
+  hot_.clear();
   pages_.clear();
   for (std::int64_t i = 0; i < map.numCells(); ++i) examine(map, i);
 }

@@ -18,10 +18,13 @@ std::set<std::int64_t> sorted(const std::unordered_set<std::int64_t>& s) {
 }
 
 TEST(Frontiers, IncrementalEqualsAFullScanAfterEveryUpdate) {
-  // A warm patch (a person's 33 degC) on the far half of the pillar and beyond:
-  // warm cells are tracked too.
+  // A warm patch (a person's 33 degC) on the far half of the pillar and beyond, hot above
+  // 1.6 m (45 degC, above the band): warm and hot cells are tracked too.
   World w = officeLikeRoom();
-  w.temperature = [](const Vec3& p) { return p.x() > 5.0 ? 33.0f : 20.0f; };
+  w.temperature = [](const Vec3& p) {
+    if (p.x() > 5.0 && p.z() > 1.6) return 45.0f;
+    return p.x() > 5.0 ? 33.0f : 20.0f;
+  };
   const double warm_lo = 28.0, warm_hi = 38.0;
   const Camera tof(CameraConfig::tofDefaults());
   const Camera th(CameraConfig::thermalDefaults());
@@ -32,7 +35,7 @@ TEST(Frontiers, IncrementalEqualsAFullScanAfterEveryUpdate) {
   m.markFree(Vec3(1.0, 3.0, 1.5), Vec3(0.5, 0.5, 0.3), VoxelMap::FreeCells::kOverlapping);
   incremental.update(m);
   Rng rng(7);
-  std::size_t most_frontiers = 0, most_targets = 0, most_warm = 0;
+  std::size_t most_frontiers = 0, most_targets = 0, most_warm = 0, most_hot = 0;
   for (int f = 0; f < 12; ++f) {
     const Vec3 p(1.0 + 0.4 * f, 3.0 + 0.8 * std::sin(f), 1.5);
     const Isometry3 T_world_body = poseFromXyzYaw(p, 0.7 * f);
@@ -47,7 +50,9 @@ TEST(Frontiers, IncrementalEqualsAFullScanAfterEveryUpdate) {
     ASSERT_EQ(sorted(incremental.frontiers()), sorted(full.frontiers())) << "frame " << f;
     ASSERT_EQ(sorted(incremental.thermalTargets()), sorted(full.thermalTargets())) << "frame " << f;
     ASSERT_EQ(sorted(incremental.warmCells()), sorted(full.warmCells())) << "frame " << f;
+    ASSERT_EQ(sorted(incremental.hotCells()), sorted(full.hotCells())) << "frame " << f;
     most_warm = std::max(most_warm, full.warmCells().size());
+    most_hot = std::max(most_hot, full.hotCells().size());
     most_frontiers = std::max(most_frontiers, full.frontiers().size());
     most_targets = std::max(most_targets, full.thermalTargets().size());
   }
@@ -55,6 +60,7 @@ TEST(Frontiers, IncrementalEqualsAFullScanAfterEveryUpdate) {
   EXPECT_GT(most_frontiers, 100u);
   EXPECT_GT(most_targets, 100u);
   EXPECT_GT(most_warm, 20u);
+  EXPECT_GT(most_hot, 10u);
   // Every warm cell is occupied with an estimate in the band, and some occupied cells with an
   // estimate are not (the 20 degC walls).
   std::size_t estimated = 0;
@@ -62,6 +68,9 @@ TEST(Frontiers, IncrementalEqualsAFullScanAfterEveryUpdate) {
     const bool in_band = m.occupied(i) && m.hasTemperature(i) && m.thermalMean(i) >= warm_lo &&
                          m.thermalMean(i) <= warm_hi;
     EXPECT_EQ(incremental.warmCells().count(i) == 1, in_band) << i;
+    EXPECT_EQ(incremental.hotCells().count(i) == 1,
+              m.occupied(i) && m.hasTemperature(i) && m.thermalMean(i) > warm_hi)
+        << i;
     estimated += m.occupied(i) && m.hasTemperature(i);
   }
   EXPECT_GT(estimated, incremental.warmCells().size());

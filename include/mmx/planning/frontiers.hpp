@@ -70,10 +70,13 @@ class FrontierTracker {
   bool isFrontier(const VoxelMap& map, std::int64_t i) const;
   bool isThermalTarget(const VoxelMap& map, std::int64_t i) const;
   bool isWarm(const VoxelMap& map, std::int64_t i) const;
+  /// Occupied with a temperature estimate above the warm band (a hot object, not a person).
+  bool isHot(const VoxelMap& map, std::int64_t i) const;
 
   const std::unordered_set<std::int64_t>& frontiers() const { return frontier_; }
   const std::unordered_set<std::int64_t>& thermalTargets() const { return thermal_; }
   const std::unordered_set<std::int64_t>& warmCells() const { return warm_; }
+  const std::unordered_set<std::int64_t>& hotCells() const { return hot_; }
 
   /// Clusters of both kinds, sorted by (kind, bin).
   std::vector<TargetCluster> clusters(const GridGeometry& g, double bin_size, int min_cells) const;
@@ -86,10 +89,12 @@ class FrontierTracker {
   std::unordered_set<std::int64_t> frontier_;
   std::unordered_set<std::int64_t> thermal_;
   std::unordered_set<std::int64_t> warm_;
+  std::unordered_set<std::int64_t> hot_;
   std::vector<std::int64_t> scratch_;
-  // Membership bits of cell i (kInFrontier | kInThermal | kInWarm): page i >> kPageBits.
+  // Membership bits of cell i (kInFrontier | kInThermal | kInWarm | kInHot): page i >>
+  // kPageBits.
   static constexpr int kPageBits = 12;
-  enum : std::uint8_t { kInFrontier = 1, kInThermal = 2, kInWarm = 4 };
+  enum : std::uint8_t { kInFrontier = 1, kInThermal = 2, kInWarm = 4, kInHot = 8 };
   std::vector<std::unique_ptr<std::uint8_t[]>> pages_;
   std::uint8_t& status(std::int64_t i);
 };

@@ -89,7 +89,11 @@ struct GlobalConfig {
   // inspect_sectors of 8 bearings is flown to (a global move to a viewpoint in a sector not
   // yet seen) as soon as it is within inspect_radius; 0 = off.
   int inspect_sectors = 0;
-  int inspect_min_cells = 4;    // warm cells of a candidate's column
+  int inspect_min_cells = 4;  // warm cells of a candidate's column
+  // A candidate with at least this many hot cells (occupied, estimated above warm_band) in
+  // its columns is the fringe of a hot object (a rack, a radiator), not a person: no
+  // candidate; 0 = off.
+  int inspect_hot_cells = 0;
   int inspect_attempts = 5;     // searches that chose or failed a candidate before it is left
   double inspect_radius = 8.0;  // m, straight line from the vehicle
   double inspect_retry = 5.0;   // s after a search that found no move before the next
@@ -175,6 +179,10 @@ struct GlobalConfig {
             Range::closed(0, 8));
     v.field("inspect_min_cells", inspect_min_cells, "warm cells a candidate's column needs",
             Range::atLeast(1));
+    v.field("inspect_hot_cells", inspect_hot_cells,
+            "hot cells (occupied, estimated above warm_band) in a candidate's columns that make "
+            "it the fringe of a hot object, not a person: no candidate (0 = off)",
+            Range::atLeast(0));
     v.field("inspect_attempts", inspect_attempts,
             "inspection searches that chose a candidate, or found no move to it, before it is "
             "left alone",

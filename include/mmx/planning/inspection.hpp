@@ -13,7 +13,11 @@
 // allowed_sectors); ExplorationPlanner decides when and gives a candidate up.
 //
 // Candidates are rebuilt from the warm cells at each update (their centroids move as more of
-// a person is seen); the sectors seen stay with the column.
+// a person is seen); the sectors seen stay with the column. With GlobalConfig::
+// inspect_hot_cells, warm cells beside hot ones (estimated above the band) are a hot object's
+// fringe (a server rack at 40 degC, a radiator at 52 degC: partial cells and estimates on their
+// way up), not a person: a group of columns with that many hot cells in them is no candidate
+// (in them only: a person a metre from a radiator stays one).
 //
 // Thread-safety: update() mutates; the const members may run concurrently with each other.
 #include <algorithm>
@@ -46,14 +50,17 @@ struct InspectionCandidate {
 
 class InspectionTracker {
  public:
-  InspectionTracker(double bin_size, int min_cells) : bin_size_(bin_size), min_cells_(min_cells) {}
+  /// hot_cells 0: hot cells are not looked at.
+  InspectionTracker(double bin_size, int min_cells, int hot_cells = 0)
+      : bin_size_(bin_size), min_cells_(min_cells), hot_cells_(hot_cells) {}
 
-  /// Rebuilds the candidates from `warm` and marks the sector of each that the thermal frame
-  /// just taken from `T_world_body` saw.
+  /// Rebuilds the candidates from `warm` (and `hot`, FrontierTracker::hotCells) and marks the
+  /// sector of each that the thermal frame just taken from `T_world_body` saw.
   /// Map: VoxelMap, or a test's map with geometry() and occupied(i).
   template <class Map>
   void update(const Map& map, const std::unordered_set<std::int64_t>& warm,
-              const Isometry3& T_world_body, const ViewGain& view);
+              const std::unordered_set<std::int64_t>& hot, const Isometry3& T_world_body,
+              const ViewGain& view);
 
   /// Ordered by column key.
   const std::vector<InspectionCandidate>& candidates() const { return candidates_; }
@@ -61,12 +68,14 @@ class InspectionTracker {
  private:
   double bin_size_;
   int min_cells_;
+  int hot_cells_;
   std::vector<InspectionCandidate> candidates_;
   std::map<std::int64_t, std::uint8_t> seen_;  // per column: the sectors seen so far
 };
 
 template <class Map>
 void InspectionTracker::update(const Map& map, const std::unordered_set<std::int64_t>& warm,
+                               const std::unordered_set<std::int64_t>& hot,
                                const Isometry3& T_world_body, const ViewGain& view) {
   const GridGeometry& g = map.geometry();
   const int bin = std::max(1, static_cast<int>(std::lround(bin_size_ / g.resolution)));
@@ -114,6 +123,22 @@ void InspectionTracker::update(const Map& map, const std::unordered_set<std::int
     }
   std::map<std::size_t, std::vector<std::size_t>> components;  // root -> members, by key
   for (std::size_t k = 0; k < columns.size(); ++k) components[find(k)].push_back(k);
+  // Hot cells per column.
+  std::map<std::int64_t, int> hot_in;
+  if (hot_cells_ > 0)
+    for (const std::int64_t i : hot) {
+      const Vec3i c = g.coords(i);
+      ++hot_in[static_cast<std::int64_t>(c.y() / bin) * columns_x + c.x() / bin];
+    }
+  // The hot cells in a group's columns.
+  auto hotIn = [&](const std::vector<std::size_t>& members) {
+    int n = 0;
+    for (const std::size_t k : members) {
+      const auto it = hot_in.find(columns[k].first);
+      if (it != hot_in.end()) n += it->second;
+    }
+    return n;
+  };
 
   candidates_.clear();
   const Vec3 eye = T_world_body.translation();
@@ -127,6 +152,7 @@ void InspectionTracker::update(const Map& map, const std::unordered_set<std::int
       seen |= seen_[columns[k].first];
     }
     if (n < min_cells_) continue;
+    if (hot_cells_ > 0 && hotIn(members) >= hot_cells_) continue;  // a hot object's fringe
     InspectionCandidate c;
     c.column = columns[root].first;
     for (const std::size_t k : members) c.columns.push_back(columns[k].first);
