@@ -32,15 +32,18 @@ bool FrontierTracker::isThermalTarget(const VoxelMap& map, std::int64_t i) const
   return false;
 }
 
-bool FrontierTracker::isWarm(const VoxelMap& map, std::int64_t i) const {
-  if (!(warm_lo_ < warm_hi_) || !map.occupied(i) || !map.hasTemperature(i)) return false;
+std::uint8_t FrontierTracker::warmth(const VoxelMap& map, std::int64_t i) const {
+  if (!(warm_lo_ < warm_hi_) || !map.occupied(i) || !map.hasTemperature(i)) return 0;
   const double t = map.thermalMean(i);
-  return t >= warm_lo_ && t <= warm_hi_;
+  return t > warm_hi_ ? kInHot : t >= warm_lo_ ? kInWarm : 0;
+}
+
+bool FrontierTracker::isWarm(const VoxelMap& map, std::int64_t i) const {
+  return warmth(map, i) == kInWarm;
 }
 
 bool FrontierTracker::isHot(const VoxelMap& map, std::int64_t i) const {
-  if (!(warm_lo_ < warm_hi_) || !map.occupied(i) || !map.hasTemperature(i)) return false;
-  return map.thermalMean(i) > warm_hi_;
+  return warmth(map, i) == kInHot;
 }
 
 std::uint8_t& FrontierTracker::status(std::int64_t i) {
@@ -53,8 +56,7 @@ std::uint8_t& FrontierTracker::status(std::int64_t i) {
 
 void FrontierTracker::examine(const VoxelMap& map, std::int64_t i) {
   const std::uint8_t now = (isFrontier(map, i) ? kInFrontier : 0) |
-                           (isThermalTarget(map, i) ? kInThermal : 0) |
-                           (isWarm(map, i) ? kInWarm : 0) | (isHot(map, i) ? kInHot : 0);
+                           (isThermalTarget(map, i) ? kInThermal : 0) | warmth(map, i);
   std::uint8_t& was = status(i);
   if (now == was) return;
   const auto apply = [&](std::uint8_t bit, std::unordered_set<std::int64_t>& set) {

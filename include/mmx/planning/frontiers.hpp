@@ -83,6 +83,8 @@ class FrontierTracker {
 
  private:
   void examine(const VoxelMap& map, std::int64_t i);
+  /// kInWarm, kInHot or 0: one read of the cell for both.
+  std::uint8_t warmth(const VoxelMap& map, std::int64_t i) const;
 
   double target_variance_;
   double warm_lo_, warm_hi_;

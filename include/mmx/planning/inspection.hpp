@@ -14,9 +14,9 @@
 //
 // Candidates are rebuilt from the warm cells at each update (their centroids move as more of
 // a person is seen); the sectors seen stay with the column. With GlobalConfig::
-// inspect_hot_cells, warm cells beside hot ones (estimated above the band) are a hot object's
-// fringe (a server rack at 40 degC, a radiator at 52 degC: partial cells and estimates on their
-// way up), not a person: a group of columns with that many hot cells in them is no candidate
+// inspect_hot_cells, warm cells in the columns of hot ones (estimated above the band) are a hot
+// object's fringe (a server rack at 40 degC, a radiator at 52 degC: partial cells and estimates on
+// their way up), not a person: a group of columns with that many hot cells in them is no candidate
 // (in them only: a person a metre from a radiator stays one).
 //
 // Thread-safety: update() mutates; the const members may run concurrently with each other.
@@ -86,10 +86,13 @@ void InspectionTracker::update(const Map& map, const std::unordered_set<std::int
     int n = 0;
     Vec3i lo = Vec3i::Constant(std::numeric_limits<int>::max()), hi = -lo;  // cell box
   };
+  auto columnOf = [&](const Vec3i& c) {
+    return static_cast<std::int64_t>(c.y() / bin) * columns_x + c.x() / bin;
+  };
   std::map<std::int64_t, Column> acc;  // ordered by column key: the same candidates on every run
   for (const std::int64_t i : warm) {
     const Vec3i c = g.coords(i);
-    Column& a = acc[static_cast<std::int64_t>(c.y() / bin) * columns_x + c.x() / bin];
+    Column& a = acc[columnOf(c)];
     for (int k = 0; k < 3; ++k) a.sum[k] += c[k];
     ++a.n;
     a.lo = a.lo.cwiseMin(c);
@@ -126,10 +129,7 @@ void InspectionTracker::update(const Map& map, const std::unordered_set<std::int
   // Hot cells per column.
   std::map<std::int64_t, int> hot_in;
   if (hot_cells_ > 0)
-    for (const std::int64_t i : hot) {
-      const Vec3i c = g.coords(i);
-      ++hot_in[static_cast<std::int64_t>(c.y() / bin) * columns_x + c.x() / bin];
-    }
+    for (const std::int64_t i : hot) ++hot_in[columnOf(g.coords(i))];
   // The hot cells in a group's columns.
   auto hotIn = [&](const std::vector<std::size_t>& members) {
     int n = 0;
