@@ -49,8 +49,9 @@ class SafetySummary(unittest.TestCase):
             code, out, err = run(d, "--markdown", md, "--allow-emergency-stops")
             self.assertEqual(code, 0, err)
             self.assertIn("emergency stops: ", err)  # counted and named, not failed
-            rows = {line.split("|")[2].strip(): [c.strip() for c in line.split("|")[1:-1]]
-                    for line in open(md) if line.startswith("| ") and "strategy" not in line}
+            with open(md) as f:
+                rows = {line.split("|")[2].strip(): [c.strip() for c in line.split("|")[1:-1]]
+                        for line in f if line.startswith("| ") and "strategy" not in line}
             self.assertEqual(rows["mi"][2], "3")              # runs
             self.assertEqual(rows["mi"][7], "6")              # emergency stops summed
             self.assertEqual(rows["mi"][8], "6 (3)")          # checked stops (no nearer)
