@@ -198,6 +198,8 @@ TEST(ClosedLoopCheckedStop, ABlockFarAheadIsMetByACheckedStop) {
       {"global.inspect_attempts", "5", ""},
       {"global.inspect_dwell", "2", ""},
       {"global.inspect_margin", "0", ""},  // as the traced flight (with it, it goes elsewhere)
+      {"global.inspect_distance", "[1.2, 2.4]", ""},
+      {"global.warm_weight", "1", ""},
   };
   const ExperimentConfig config =
       loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/building.yaml", sets);
