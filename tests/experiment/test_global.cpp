@@ -127,6 +127,10 @@ nlohmann::json flyBuilding(bool inspect) {
       {"run.start_yaw_jitter_deg", "180", ""},
       {"sensors.thermal.rpy", "[-1.83, 0.0, -1.57]", ""},
       {"global.inspect_sectors", inspect ? "6" : "0", ""},
+      // The inspection alone (configs/building.yaml also weights thermal targets beside warm
+      // cells, which finds people on its own, and starts its viewpoints nearer).
+      {"global.warm_weight", "1", ""},
+      {"global.inspect_distance", "[1.2, 2.4]", ""},
   };
   const ExperimentConfig config =
       loadConfig(std::string(MMX_SOURCE_DIR) + "/configs/building.yaml", sets);
