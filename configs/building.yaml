@@ -30,14 +30,6 @@ global:
   # CMI+MI 26 -> 78 of 150 (median per run 1 -> 3), MI 31 -> 74, MI+MI 2 -> 6; surface
   # coverage 0.921 -> 0.911 (median); no emergency stop, min_clearance >= 0.111 m.
   inspect_sectors: 6
-  # Inspection viewpoints from 0.9 m (1.2 m before): the storage person stands 0.85-1.05 m from
-  # two walls and 1.5 m from the cabinets, so no viewpoint at 1.2 m or more sees its front;
-  # and thermal targets beside a warm cell score 4x, so that a glimpsed person's unseen sides
-  # are looked at when local planning runs dry. CMI+MI seeds 1-30: people found 78 -> 96 of 150
-  # (Mann-Whitney p = 0.018; storage 8 -> 22 of 30), coverage and gains unchanged, min_clearance
-  # >= 0.111 m (README, Person inspection).
-  inspect_distance: [0.9, 2.2]
-  warm_weight: 4
 feasibility:
   z_min: 0.33   # Sect. IV-A: motion constrained to 0.33 - 3.0 m ...
   z_max: 2.2    # ... but the ceiling is at 2.8 m: keep the vehicle 0.6 m below it
