@@ -127,8 +127,8 @@ nlohmann::json flyBuilding(bool inspect) {
       {"run.start_yaw_jitter_deg", "180", ""},
       {"sensors.thermal.rpy", "[-1.83, 0.0, -1.57]", ""},
       {"global.inspect_sectors", inspect ? "6" : "0", ""},
-      // The inspection alone (configs/building.yaml also weights thermal targets beside warm
-      // cells, which finds people on its own, and starts its viewpoints nearer).
+      // The inspection alone, whatever the building's config tunes: with warm_weight 4 (README,
+      // "nearer viewpoints", measured, not enabled) the flight without it finds two by itself.
       {"global.warm_weight", "1", ""},
       {"global.inspect_distance", "[1.2, 2.4]", ""},
   };
